@@ -1,0 +1,28 @@
+# Two commands do all the set-up: `make draw` (the main job) and `make test`.
+# Both create or reuse the project's own virtual environment in .venv.
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed
+
+.PHONY: draw test bench venv clean
+
+$(STAMP): pyproject.toml setup.py linegeo/_ext/core.c
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e '.[test,viewer,vtk]'
+	touch $(STAMP)
+
+venv: $(STAMP)
+
+draw: $(STAMP)
+	$(BIN)/linegeo edges --npz out/character_lines.npz --json out/character_summary.json
+
+test: $(STAMP)
+	$(BIN)/python -m pytest -n 2 -q
+
+bench: $(STAMP)
+	$(BIN)/python benchmarks/bench_features.py
+
+clean:
+	rm -rf $(VENV) build *.egg-info

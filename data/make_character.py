@@ -1,0 +1,93 @@
+"""Build the bundled toon character, data/character.obj (+ .mtl).
+
+A small bear in a top hat, z up, made of primitives united exactly with
+manifold3d, so the mesh is closed and two-manifold.  Each part keeps its
+material through the booleans (manifold3d's original ids), which gives the
+material edges (M) where the parts meet: body, head, ears, muzzle, eyes,
+nose, arms, feet and hat.  The hat's brim and crown give creases (C).
+
+    python data/make_character.py
+"""
+
+from pathlib import Path
+
+import manifold3d as m3
+import numpy as np
+
+SEG = 40
+
+COLOURS = {
+    "fur": (0.80, 0.55, 0.35),
+    "muzzle": (0.95, 0.85, 0.70),
+    "eyes": (0.05, 0.05, 0.08),
+    "nose": (0.15, 0.08, 0.06),
+    "hat": (0.15, 0.15, 0.25),
+    "band": (0.75, 0.15, 0.15),
+}
+
+
+def sphere(r, centre, scale=(1, 1, 1), seg=SEG):
+    return m3.Manifold.sphere(r, seg).scale(scale).translate(centre)
+
+
+def capsule(a, b, r):
+    return m3.Manifold.batch_hull([sphere(r, a, seg=24), sphere(r, b, seg=24)])
+
+
+def parts():
+    yield "fur", sphere(0.55, (0, 0, 0.6), (1.0, 0.9, 1.1))  # body
+    yield "fur", sphere(0.42, (0, 0, 1.45))  # head
+    for s in (-1, 1):
+        yield "fur", sphere(0.14, (s * 0.30, 0.0, 1.80))  # ears
+        yield "fur", capsule((s * 0.45, 0.0, 0.85), (s * 0.75, -0.15, 0.45), 0.13)  # arms
+        yield "fur", sphere(0.2, (s * 0.28, -0.1, 0.12), (1.0, 1.4, 0.6))  # feet
+        yield "eyes", sphere(0.055, (s * 0.15, -0.36, 1.55))
+    yield "muzzle", sphere(0.18, (0, -0.33, 1.38), (1.0, 0.8, 0.75))
+    yield "nose", sphere(0.06, (0, -0.47, 1.44))
+    brim = m3.Manifold.cylinder(0.03, 0.36, 0.36, SEG).translate((0, 0, 1.78))
+    crown = m3.Manifold.cylinder(0.32, 0.22, 0.2, SEG).translate((0, 0, 1.80))
+    band = m3.Manifold.cylinder(0.06, 0.225, 0.222, SEG).translate((0, 0, 1.81))
+    yield "hat", brim
+    yield "hat", crown
+    yield "band", band
+
+
+def build():
+    names, pieces, ids = [], [], {}
+    for name, shape in parts():
+        shape = shape.as_original()
+        ids[shape.original_id()] = name
+        pieces.append(shape)
+    solid = m3.Manifold.batch_boolean(pieces, m3.OpType.Add)
+    mesh = solid.to_mesh()
+    V = np.asarray(mesh.vert_properties, dtype=np.float64)[:, :3]
+    F = np.asarray(mesh.tri_verts, dtype=np.int64)
+    run_index = np.asarray(mesh.run_index)
+    run_ids = np.asarray(mesh.run_original_id)
+    labels = np.empty(len(F), dtype=object)
+    for start, stop, oid in zip(run_index[:-1] // 3, run_index[1:] // 3, run_ids):
+        labels[start:stop] = ids[int(oid)]
+    return V, F, labels
+
+
+def write_obj(path: Path, V, F, labels):
+    mtl = path.with_suffix(".mtl")
+    with open(mtl, "w") as f:
+        for name, (r, g, b) in COLOURS.items():
+            f.write(f"newmtl {name}\nKd {r} {g} {b}\n\n")
+    with open(path, "w") as f:
+        f.write(f"# linegeo bundled character: {len(V)} vertices, {len(F)} faces\n")
+        f.write(f"mtllib {mtl.name}\n")
+        np.savetxt(f, V, fmt="v %.6f %.6f %.6f")
+        for name in COLOURS:
+            sel = labels == name
+            if sel.any():
+                f.write(f"usemtl {name}\n")
+                np.savetxt(f, F[sel] + 1, fmt="f %d %d %d")
+
+
+if __name__ == "__main__":
+    V, F, labels = build()
+    out = Path(__file__).resolve().parent / "character.obj"
+    write_obj(out, V, F, labels)
+    print(f"wrote {out}: {len(V)} vertices, {len(F)} faces, parts {sorted(set(labels))}")

@@ -1,0 +1,562 @@
+/*
+ * linegeo._core: the three linear-time kernels that numpy cannot do fast.
+ *
+ * Why compiled code: grouping 3.9M half-edges of a 1.3M-face mesh into
+ * unique edges costs 0.22-0.39 s with np.argsort alone (more than VTK's whole
+ * feature-edge filter), and chaining or welding are walks/hash lookups with
+ * no vectorized form.  Each kernel here is O(n): a counting sort, an
+ * open-addressing hash, a walk.  benchmarks/bench_features.py measures them.
+ *
+ * No numpy C API: the Python side (linegeo/_kernels.py) passes C-contiguous
+ * int64 / float64 buffers, output arrays preallocated at their upper bound,
+ * and slices the result.  That keeps the build free of numpy headers.
+ */
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+#include <math.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+typedef int64_t i64;
+
+static int get_i64(PyObject *obj, Py_buffer *view, int writable, const char *name)
+{
+    int flags = PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | (writable ? PyBUF_WRITABLE : 0);
+    if (PyObject_GetBuffer(obj, view, flags) < 0)
+        return -1;
+    const char *f = view->format ? view->format : "B";
+    if (*f == '<' || *f == '=' || *f == '@') f++;
+    if (view->itemsize != 8 || !(f[0] == 'l' || f[0] == 'q') || f[1] != '\0') {
+        PyErr_Format(PyExc_TypeError, "%s must be a contiguous int64 buffer", name);
+        PyBuffer_Release(view);
+        return -1;
+    }
+    return 0;
+}
+
+/* edge_topology(faces, n_vertices, he_edge, perm, offsets, edges, edge_faces, flipped) -> E
+ *
+ * faces:   (3m,) vertex ids; half-edge h = 3f + i runs F[f,i] -> F[f,(i+1)%3].
+ * he_edge: out (3m,) the unique edge of every half-edge.
+ * perm:    out (3m,) half-edges grouped by edge, ascending half-edge id in a
+ *          group, so perm // 3 lists each edge's faces in face order.
+ * offsets: out (3m+1,) CSR offsets of the groups in perm (E + 1 used).
+ * edges:   out (3m*2,) (lo, hi) per edge, edges sorted by (lo, hi).
+ * edge_faces: out (3m*2,) the first two faces of each edge, -1 if none.
+ * flipped: out (3m,) 1 on a two-face edge whose sides run the same way
+ *          (inconsistent winding), else 0.
+ */
+static PyObject *edge_topology(PyObject *self, PyObject *args)
+{
+    PyObject *of, *ohe, *operm, *ooff, *oedges, *oef, *ofl;
+    Py_ssize_t n;
+    if (!PyArg_ParseTuple(args, "OnOOOOOO", &of, &n, &ohe, &operm, &ooff, &oedges, &oef, &ofl))
+        return NULL;
+    Py_buffer bf, bhe, bperm, boff, bedges, bef, bfl;
+    if (get_i64(of, &bf, 0, "faces") < 0) return NULL;
+    if (get_i64(ohe, &bhe, 1, "he_edge") < 0) { PyBuffer_Release(&bf); return NULL; }
+    if (get_i64(operm, &bperm, 1, "perm") < 0) { PyBuffer_Release(&bf); PyBuffer_Release(&bhe); return NULL; }
+    if (get_i64(ooff, &boff, 1, "offsets") < 0) { PyBuffer_Release(&bf); PyBuffer_Release(&bhe); PyBuffer_Release(&bperm); return NULL; }
+    if (get_i64(oedges, &bedges, 1, "edges") < 0) { PyBuffer_Release(&bf); PyBuffer_Release(&bhe); PyBuffer_Release(&bperm); PyBuffer_Release(&boff); return NULL; }
+    if (get_i64(oef, &bef, 1, "edge_faces") < 0) { PyBuffer_Release(&bf); PyBuffer_Release(&bhe); PyBuffer_Release(&bperm); PyBuffer_Release(&boff); PyBuffer_Release(&bedges); return NULL; }
+    if (get_i64(ofl, &bfl, 1, "flipped") < 0) { PyBuffer_Release(&bf); PyBuffer_Release(&bhe); PyBuffer_Release(&bperm); PyBuffer_Release(&boff); PyBuffer_Release(&bedges); PyBuffer_Release(&bef); return NULL; }
+
+    const i64 *F = (const i64 *)bf.buf;
+    i64 H = (i64)(bf.len / 8);
+    i64 *he = (i64 *)bhe.buf, *perm = (i64 *)bperm.buf, *off = (i64 *)boff.buf, *ed = (i64 *)bedges.buf;
+    i64 *ef = (i64 *)bef.buf, *fl = (i64 *)bfl.buf;
+    i64 E = -1;
+    i64 *start = NULL, *hik = NULL;
+    if (H % 3 || bhe.len / 8 < H || bperm.len / 8 < H || boff.len / 8 < H + 1 || bedges.len / 8 < 2 * H
+        || bef.len / 8 < 2 * H || bfl.len / 8 < H) {
+        PyErr_SetString(PyExc_ValueError, "edge_topology: output buffers too small");
+        goto done;
+    }
+    start = (i64 *)calloc((size_t)n + 1, sizeof(i64));
+    /* the upper vertex of each placed half-edge, beside perm, so the bucket
+     * sort below reads contiguous memory instead of chasing faces */
+    hik = (i64 *)malloc((size_t)(H + 1) * sizeof(i64));
+    if (!start || !hik) { PyErr_NoMemory(); goto done; }
+
+    Py_BEGIN_ALLOW_THREADS
+    /* counting sort of half-edges by their lower vertex */
+    for (i64 h = 0; h < H; h += 3) {
+        i64 a = F[h], b = F[h + 1], c = F[h + 2];
+        start[(a < b ? a : b) + 1]++;
+        start[(b < c ? b : c) + 1]++;
+        start[(c < a ? c : a) + 1]++;
+    }
+    for (i64 v = 0; v < n; v++) start[v + 1] += start[v];
+    for (i64 h = 0; h < H; h += 3) {
+        i64 x[4] = {F[h], F[h + 1], F[h + 2], F[h]};
+        for (int i = 0; i < 3; i++) {
+            i64 a = x[i], b = x[i + 1];
+            i64 pos = start[a < b ? a : b]++;
+            perm[pos] = h + i;
+            hik[pos] = a > b ? a : b;
+        }
+    }
+    /* start[v] now holds the end of bucket v; bucket v begins at start[v-1].
+     * The buckets are split into T ranges of about equal size: each thread
+     * sorts and counts its range, then numbers its edges from a prefix. */
+    int T = 1;
+#ifdef _OPENMP
+    T = omp_get_max_threads();
+    if (T > 16) T = 16;
+    if (H < 200000) T = 1;
+#endif
+    i64 vb[17], cnt[17];
+    vb[0] = 0;
+    for (int t = 1; t < T; t++) {
+        i64 target = H * t / T, lo_v = vb[t - 1], hi_v = n;
+        while (lo_v < hi_v) { i64 mid = (lo_v + hi_v) / 2; if (start[mid] < target) lo_v = mid + 1; else hi_v = mid; }
+        vb[t] = lo_v;
+    }
+    vb[T] = n;
+#pragma omp parallel for num_threads(T) schedule(static, 1)
+    for (int t = 0; t < T; t++) {
+        i64 c = 0;
+        for (i64 v = vb[t]; v < vb[t + 1]; v++) {
+            i64 begin = v ? start[v - 1] : 0, end = start[v];
+            /* stable insertion sort of the (few) half-edges of bucket v by hi;
+             * placement left them in ascending half-edge order */
+            for (i64 j = begin + 1; j < end; j++) {
+                i64 h = perm[j], key = hik[j];
+                i64 k = j - 1;
+                while (k >= begin && hik[k] > key) {
+                    perm[k + 1] = perm[k];
+                    hik[k + 1] = hik[k];
+                    k--;
+                }
+                perm[k + 1] = h;
+                hik[k + 1] = key;
+            }
+            for (i64 j = begin; j < end; j++) c += (j == begin || hik[j] != hik[j - 1]);
+        }
+        cnt[t] = c;
+    }
+    i64 base[17];
+    base[0] = 0;
+    for (int t = 0; t < T; t++) base[t + 1] = base[t] + cnt[t];
+#pragma omp parallel for num_threads(T) schedule(static, 1)
+    for (int t = 0; t < T; t++) {
+        i64 e = base[t];
+        for (i64 v = vb[t]; v < vb[t + 1]; v++) {
+            i64 begin = v ? start[v - 1] : 0, end = start[v];
+            for (i64 j = begin; j < end; j++) {
+                if (j == begin || hik[j] != hik[j - 1]) {
+                    off[e] = j;
+                    ed[2 * e] = v;
+                    ed[2 * e + 1] = hik[j];
+                    e++;
+                }
+                he[perm[j]] = e - 1;
+            }
+        }
+    }
+    i64 e = base[T];
+    off[e] = H;
+    E = e;
+#pragma omp parallel for num_threads(T) schedule(static)
+    for (i64 k = 0; k < E; k++) {
+        i64 s0 = off[k], cnt = off[k + 1] - s0;
+        i64 h0 = perm[s0], h1 = cnt >= 2 ? perm[s0 + 1] : -1;
+        ef[2 * k] = h0 / 3;
+        ef[2 * k + 1] = h1 >= 0 ? h1 / 3 : -1;
+        fl[k] = cnt == 2 && ((F[h0] == ed[2 * k]) == (F[h1] == ed[2 * k]));
+    }
+    Py_END_ALLOW_THREADS
+
+done:
+    free(start);
+    free(hik);
+    PyBuffer_Release(&bf); PyBuffer_Release(&bhe); PyBuffer_Release(&bperm);
+    PyBuffer_Release(&boff); PyBuffer_Release(&bedges); PyBuffer_Release(&bef); PyBuffer_Release(&bfl);
+    if (E < 0) return NULL;
+    return PyLong_FromLongLong(E);
+}
+
+/* weld(keys, inverse, first) -> U
+ *
+ * keys:    (3n,) integer cell coordinates of every vertex.
+ * inverse: out (n,) the new id of every vertex; ids in first-seen order.
+ * first:   out (n,) for each new id, the first input vertex with that key.
+ */
+static inline uint64_t mix(uint64_t x)
+{
+    x ^= x >> 33; x *= 0xff51afd7ed558ccdULL;
+    x ^= x >> 33; x *= 0xc4ceb9fe1a85ec53ULL;
+    x ^= x >> 33;
+    return x;
+}
+
+static PyObject *weld(PyObject *self, PyObject *args)
+{
+    PyObject *ok, *oinv, *ofirst;
+    if (!PyArg_ParseTuple(args, "OOO", &ok, &oinv, &ofirst)) return NULL;
+    Py_buffer bk, binv, bfirst;
+    if (get_i64(ok, &bk, 0, "keys") < 0) return NULL;
+    if (get_i64(oinv, &binv, 1, "inverse") < 0) { PyBuffer_Release(&bk); return NULL; }
+    if (get_i64(ofirst, &bfirst, 1, "first") < 0) { PyBuffer_Release(&bk); PyBuffer_Release(&binv); return NULL; }
+    const i64 *K = (const i64 *)bk.buf;
+    i64 n = (i64)(bk.len / 24);
+    i64 *inv = (i64 *)binv.buf, *first = (i64 *)bfirst.buf;
+    i64 U = -1;
+    i64 *table = NULL;
+    uint64_t size = 16;
+    if (binv.len / 8 < n || bfirst.len / 8 < n) {
+        PyErr_SetString(PyExc_ValueError, "weld: output buffers too small");
+        goto done;
+    }
+    while (size < (uint64_t)(2 * n)) size <<= 1;
+    table = (i64 *)malloc(size * sizeof(i64));
+    if (!table) { PyErr_NoMemory(); goto done; }
+    memset(table, 0xff, size * sizeof(i64)); /* -1: empty slot */
+
+    Py_BEGIN_ALLOW_THREADS
+    /* slots hold the first input vertex of a key, so a probe compares keys
+     * with one indirection; new ids are read back through inv[] */
+    i64 u = 0;
+    uint64_t mask = size - 1;
+    for (i64 i = 0; i < n; i++) {
+        const i64 *k = K + 3 * i;
+        uint64_t s = mix((uint64_t)k[0] * 0x9E3779B97F4A7C15ULL ^ mix((uint64_t)k[1] + 0x632BE59BD9B4E019ULL) ^ mix((uint64_t)k[2] * 0x85EBCA77C2B2AE63ULL + 1)) & mask;
+        for (;;) {
+            i64 slot = table[s];
+            if (slot < 0) {
+                table[s] = i;
+                first[u] = i;
+                inv[i] = u++;
+                break;
+            }
+            const i64 *o = K + 3 * slot;
+            if (o[0] == k[0] && o[1] == k[1] && o[2] == k[2]) {
+                inv[i] = inv[slot];
+                break;
+            }
+            s = (s + 1) & mask;
+        }
+    }
+    U = u;
+    Py_END_ALLOW_THREADS
+
+done:
+    free(table);
+    PyBuffer_Release(&bk); PyBuffer_Release(&binv); PyBuffer_Release(&bfirst);
+    if (U < 0) return NULL;
+    return PyLong_FromLongLong(U);
+}
+
+/* chain(pairs, kinds, n_points, pts, segs, pt_off, seg_off, closed) -> (L, P)
+ *
+ * pairs: (2K,) point ids of K segments (no segment may join a point to itself).
+ * kinds: (K,) a code per segment; chains never mix codes.
+ * A point passes a chain through only when exactly two segments meet there
+ * and they have the same code; every other point with segments ends chains.
+ * pts:     out (2K,) point ids of the chains, concatenated.
+ * segs:    out (K,) segment ids in chain order; segs[j] joins the j-th and
+ *          next point of its chain (the last one of a closed chain wraps).
+ * pt_off:  out (K+1,) CSR offsets into pts.  seg_off: out (K+1,) into segs.
+ * closed:  out (K,) 1 for a closed loop (its first point is not repeated).
+ */
+static PyObject *chain(PyObject *self, PyObject *args)
+{
+    PyObject *op, *ok, *opts, *osegs, *opo, *oso, *ocl;
+    Py_ssize_t n;
+    if (!PyArg_ParseTuple(args, "OOnOOOOO", &op, &ok, &n, &opts, &osegs, &opo, &oso, &ocl)) return NULL;
+    Py_buffer b[7];
+    PyObject *objs[7] = {op, ok, opts, osegs, opo, oso, ocl};
+    const char *names[7] = {"pairs", "kinds", "pts", "segs", "pt_off", "seg_off", "closed"};
+    int got = 0;
+    for (; got < 7; got++)
+        if (get_i64(objs[got], &b[got], got >= 2, names[got]) < 0) break;
+    PyObject *result = NULL;
+    i64 *deg = NULL, *adj = NULL;
+    unsigned char *used = NULL, *pass = NULL;
+    if (got < 7) goto done;
+
+    const i64 *P = (const i64 *)b[0].buf, *kind = (const i64 *)b[1].buf;
+    i64 K = (i64)(b[0].len / 16);
+    i64 *pts = (i64 *)b[2].buf, *segs = (i64 *)b[3].buf, *po = (i64 *)b[4].buf, *so = (i64 *)b[5].buf, *cl = (i64 *)b[6].buf;
+    if (b[1].len / 8 < K || b[2].len / 8 < 2 * K || b[3].len / 8 < K || b[4].len / 8 < K + 1 || b[5].len / 8 < K + 1 || b[6].len / 8 < K) {
+        PyErr_SetString(PyExc_ValueError, "chain: buffers too small");
+        goto done;
+    }
+    for (i64 e = 0; e < 2 * K; e++) {
+        if (P[e] < 0 || P[e] >= n) { PyErr_SetString(PyExc_ValueError, "chain: point id out of range"); goto done; }
+    }
+    for (i64 e = 0; e < K; e++) {
+        if (P[2 * e] == P[2 * e + 1]) { PyErr_SetString(PyExc_ValueError, "chain: a segment joins a point to itself"); goto done; }
+    }
+    deg = (i64 *)calloc((size_t)n + 1, sizeof(i64));
+    adj = (i64 *)malloc((size_t)(2 * K + 1) * sizeof(i64));
+    used = (unsigned char *)calloc((size_t)K + 1, 1);
+    pass = (unsigned char *)calloc((size_t)n + 1, 1);
+    if (!deg || !adj || !used || !pass) { PyErr_NoMemory(); goto done; }
+
+    i64 L = 0, np_ = 0, ns = 0;
+    Py_BEGIN_ALLOW_THREADS
+    /* CSR adjacency point -> segments; deg[v] ends up as the end of v's run */
+    for (i64 j = 0; j < 2 * K; j++) deg[P[j] + 1]++;
+    for (i64 v = 0; v < n; v++) deg[v + 1] += deg[v];
+    for (i64 j = 0; j < 2 * K; j++) adj[deg[P[j]]++] = j / 2;
+    /* now the run of v is adj[(v ? deg[v-1] : 0) .. deg[v]) */
+    for (i64 v = 0; v < n; v++) {
+        i64 s = v ? deg[v - 1] : 0;
+        if (deg[v] - s == 2 && kind[adj[s]] == kind[adj[s + 1]]) pass[v] = 1;
+    }
+    po[0] = 0; so[0] = 0;
+    /* open chains: start at every end point, along each unused segment */
+    for (i64 v = 0; v < n; v++) {
+        if (pass[v]) continue;
+        i64 s0 = v ? deg[v - 1] : 0;
+        for (i64 a = s0; a < deg[v]; a++) {
+            i64 e = adj[a];
+            if (used[e]) continue;
+            i64 cur = v;
+            pts[np_++] = cur;
+            for (;;) {
+                used[e] = 1;
+                segs[ns++] = e;
+                cur = P[2 * e] == cur ? P[2 * e + 1] : P[2 * e];
+                pts[np_++] = cur;
+                if (!pass[cur]) break;
+                i64 s = cur ? deg[cur - 1] : 0;
+                e = adj[s] == e ? adj[s + 1] : adj[s];
+                if (used[e]) break;
+            }
+            cl[L] = 0;
+            L++;
+            po[L] = np_; so[L] = ns;
+        }
+    }
+    /* what is left is closed loops of pass-through points */
+    for (i64 e0 = 0; e0 < K; e0++) {
+        if (used[e0]) continue;
+        i64 start = P[2 * e0], cur = start, e = e0;
+        pts[np_++] = cur;
+        for (;;) {
+            used[e] = 1;
+            segs[ns++] = e;
+            cur = P[2 * e] == cur ? P[2 * e + 1] : P[2 * e];
+            if (cur == start) break;
+            pts[np_++] = cur;
+            i64 s = cur ? deg[cur - 1] : 0;
+            e = adj[s] == e ? adj[s + 1] : adj[s];
+        }
+        cl[L] = 1;
+        L++;
+        po[L] = np_; so[L] = ns;
+    }
+    Py_END_ALLOW_THREADS
+    result = Py_BuildValue("(LL)", (long long)L, (long long)np_);
+
+done:
+    free(deg); free(adj); free(used); free(pass);
+    for (int i = 0; i < got; i++) PyBuffer_Release(&b[i]);
+    return result;
+}
+
+
+/* components(a, b, n, labels) -> C
+ *
+ * Connected components of n nodes joined by a[k]-b[k] (negative: no link),
+ * by union-find with
+ * path halving.  labels: out (n,) component ids 0..C-1 in order of each
+ * component's smallest node.
+ */
+static PyObject *components(PyObject *self, PyObject *args)
+{
+    PyObject *oa, *ob, *ol;
+    Py_ssize_t n;
+    if (!PyArg_ParseTuple(args, "OOnO", &oa, &ob, &n, &ol)) return NULL;
+    Py_buffer bp, bq, bl;
+    if (get_i64(oa, &bp, 0, "a") < 0) return NULL;
+    if (get_i64(ob, &bq, 0, "b") < 0) { PyBuffer_Release(&bp); return NULL; }
+    if (get_i64(ol, &bl, 1, "labels") < 0) { PyBuffer_Release(&bp); PyBuffer_Release(&bq); return NULL; }
+    const i64 *A = (const i64 *)bp.buf, *B = (const i64 *)bq.buf;
+    i64 K = (i64)(bp.len / 8);
+    i64 *lab = (i64 *)bl.buf;
+    i64 C = -1;
+    if (bl.len / 8 < n || bq.len / 8 < K) { PyErr_SetString(PyExc_ValueError, "components: buffers too small"); goto done; }
+    for (i64 j = 0; j < K; j++)
+        if (A[j] >= n || B[j] >= n) { PyErr_SetString(PyExc_ValueError, "components: node out of range"); goto done; }
+    Py_BEGIN_ALLOW_THREADS
+    for (i64 v = 0; v < n; v++) lab[v] = v;
+    for (i64 e = 0; e < K; e++) {
+        i64 a = A[e], b = B[e];
+        if (a < 0 || b < 0) continue;
+        while (lab[a] != a) { lab[a] = lab[lab[a]]; a = lab[a]; }
+        while (lab[b] != b) { lab[b] = lab[lab[b]]; b = lab[b]; }
+        if (a != b) { if (a < b) lab[b] = a; else lab[a] = b; }
+    }
+    /* roots are the smallest node of their set; number them in order */
+    i64 c = 0;
+    for (i64 v = 0; v < n; v++) {
+        if (lab[v] == v) lab[v] = -(++c);          /* root: store -(id+1) */
+        else {
+            i64 r = lab[v];
+            while (r >= 0 && lab[r] >= 0 && lab[r] != r) r = lab[r];
+            lab[v] = lab[r];                         /* r < v is already final */
+        }
+    }
+    for (i64 v = 0; v < n; v++) lab[v] = -lab[v] - 1;
+    C = c;
+    Py_END_ALLOW_THREADS
+done:
+    PyBuffer_Release(&bp); PyBuffer_Release(&bq); PyBuffer_Release(&bl);
+    if (C < 0) return NULL;
+    return PyLong_FromLongLong(C);
+}
+
+
+static int get_f64(PyObject *obj, Py_buffer *view, int writable, const char *name)
+{
+    int flags = PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | (writable ? PyBUF_WRITABLE : 0);
+    if (PyObject_GetBuffer(obj, view, flags) < 0)
+        return -1;
+    const char *f = view->format ? view->format : "B";
+    if (*f == '<' || *f == '=' || *f == '@') f++;
+    if (view->itemsize != 8 || f[0] != 'd' || f[1] != '\0') {
+        PyErr_Format(PyExc_TypeError, "%s must be a contiguous float64 buffer", name);
+        PyBuffer_Release(view);
+        return -1;
+    }
+    return 0;
+}
+
+/* face_geometry(V, F, cross, dbl, vol6)
+ *
+ * One pass over the faces (np.cross alone costs 0.2 s on 1.3M faces):
+ * cross: out (3m,) (v1 - v0) x (v2 - v0); dbl: out (m,) its length (twice
+ * the area); vol6: out (m,) v0 . (v1 x v2), six times the signed volume of
+ * the tetrahedron with the origin.
+ */
+static PyObject *face_geometry(PyObject *self, PyObject *args)
+{
+    PyObject *ov, *of, *oc, *od, *ovol;
+    if (!PyArg_ParseTuple(args, "OOOOO", &ov, &of, &oc, &od, &ovol)) return NULL;
+    Py_buffer bv, bf, bc, bd, bvol;
+    if (get_f64(ov, &bv, 0, "V") < 0) return NULL;
+    if (get_i64(of, &bf, 0, "F") < 0) { PyBuffer_Release(&bv); return NULL; }
+    if (get_f64(oc, &bc, 1, "cross") < 0) { PyBuffer_Release(&bv); PyBuffer_Release(&bf); return NULL; }
+    if (get_f64(od, &bd, 1, "dbl") < 0) { PyBuffer_Release(&bv); PyBuffer_Release(&bf); PyBuffer_Release(&bc); return NULL; }
+    if (get_f64(ovol, &bvol, 1, "vol6") < 0) { PyBuffer_Release(&bv); PyBuffer_Release(&bf); PyBuffer_Release(&bc); PyBuffer_Release(&bd); return NULL; }
+    const double *V = (const double *)bv.buf;
+    const i64 *F = (const i64 *)bf.buf;
+    double *C = (double *)bc.buf, *D = (double *)bd.buf, *W = (double *)bvol.buf;
+    i64 m = (i64)(bf.len / 24), n = (i64)(bv.len / 24);
+    int ok = 1;
+    if (bc.len / 8 < 3 * m || bd.len / 8 < m || bvol.len / 8 < m) {
+        PyErr_SetString(PyExc_ValueError, "face_geometry: buffers too small");
+        ok = 0;
+    }
+    for (i64 j = 0; ok && j < 3 * m; j++)
+        if (F[j] < 0 || F[j] >= n) { PyErr_SetString(PyExc_ValueError, "face_geometry: vertex id out of range"); ok = 0; }
+    if (ok) {
+        Py_BEGIN_ALLOW_THREADS
+#pragma omp parallel for schedule(static) if (m > 100000)
+        for (i64 f = 0; f < m; f++) {
+            const double *a = V + 3 * F[3 * f], *b = V + 3 * F[3 * f + 1], *c = V + 3 * F[3 * f + 2];
+            double ux = b[0] - a[0], uy = b[1] - a[1], uz = b[2] - a[2];
+            double vx = c[0] - a[0], vy = c[1] - a[1], vz = c[2] - a[2];
+            double cx = uy * vz - uz * vy, cy = uz * vx - ux * vz, cz = ux * vy - uy * vx;
+            C[3 * f] = cx; C[3 * f + 1] = cy; C[3 * f + 2] = cz;
+            D[f] = sqrt(cx * cx + cy * cy + cz * cz);
+            W[f] = a[0] * (b[1] * c[2] - b[2] * c[1]) + a[1] * (b[2] * c[0] - b[0] * c[2]) + a[2] * (b[0] * c[1] - b[1] * c[0]);
+        }
+        Py_END_ALLOW_THREADS
+    }
+    PyBuffer_Release(&bv); PyBuffer_Release(&bf); PyBuffer_Release(&bc); PyBuffer_Release(&bd); PyBuffer_Release(&bvol);
+    if (!ok) return NULL;
+    Py_RETURN_NONE;
+}
+
+
+/* edge_cos(normals, edge_faces, degenerate, out)
+ *
+ * out: (E,) n0 . n1 of every edge with exactly two faces, both of non-zero
+ * area; NaN elsewhere.  edge_faces: (2E,); degenerate: (m,) 0/1; a second
+ * face of -1 means a boundary.  counts: (E,) faces per edge.
+ */
+static PyObject *edge_cos(PyObject *self, PyObject *args)
+{
+    PyObject *on, *oef, *ocnt, *odeg, *oout;
+    if (!PyArg_ParseTuple(args, "OOOOO", &on, &oef, &ocnt, &odeg, &oout)) return NULL;
+    Py_buffer bn, bef, bcnt, bdeg, bout;
+    if (get_f64(on, &bn, 0, "normals") < 0) return NULL;
+    if (get_i64(oef, &bef, 0, "edge_faces") < 0) { PyBuffer_Release(&bn); return NULL; }
+    if (get_i64(ocnt, &bcnt, 0, "counts") < 0) { PyBuffer_Release(&bn); PyBuffer_Release(&bef); return NULL; }
+    if (get_i64(odeg, &bdeg, 0, "degenerate") < 0) { PyBuffer_Release(&bn); PyBuffer_Release(&bef); PyBuffer_Release(&bcnt); return NULL; }
+    if (get_f64(oout, &bout, 1, "out") < 0) { PyBuffer_Release(&bn); PyBuffer_Release(&bef); PyBuffer_Release(&bcnt); PyBuffer_Release(&bdeg); return NULL; }
+    const double *N = (const double *)bn.buf;
+    const i64 *EF = (const i64 *)bef.buf, *CNT = (const i64 *)bcnt.buf, *DG = (const i64 *)bdeg.buf;
+    double *out = (double *)bout.buf;
+    i64 E = (i64)(bout.len / 8), m = (i64)(bdeg.len / 8);
+    int ok = bef.len / 8 >= 2 * E && bcnt.len / 8 >= E && bn.len / 8 >= 3 * m;
+    if (!ok) PyErr_SetString(PyExc_ValueError, "edge_cos: buffers too small");
+    for (i64 k = 0; ok && k < 2 * E; k++)
+        if (EF[k] >= m) { PyErr_SetString(PyExc_ValueError, "edge_cos: face id out of range"); ok = 0; }
+    if (ok) {
+        Py_BEGIN_ALLOW_THREADS
+#pragma omp parallel for schedule(static) if (E > 100000)
+        for (i64 k = 0; k < E; k++) {
+            i64 a = EF[2 * k], b = EF[2 * k + 1];
+            if (CNT[k] != 2 || a < 0 || b < 0 || DG[a] || DG[b]) { out[k] = NAN; continue; }
+            const double *p = N + 3 * a, *q = N + 3 * b;
+            out[k] = p[0] * q[0] + p[1] * q[1] + p[2] * q[2];
+        }
+        Py_END_ALLOW_THREADS
+    }
+    PyBuffer_Release(&bn); PyBuffer_Release(&bef); PyBuffer_Release(&bcnt); PyBuffer_Release(&bdeg); PyBuffer_Release(&bout);
+    if (!ok) return NULL;
+    Py_RETURN_NONE;
+}
+
+
+/* bounds(V, out) -> number of vertices with a non-finite coordinate
+ * out: (6,) min x, y, z then max x, y, z over the finite vertices. */
+static PyObject *bounds(PyObject *self, PyObject *args)
+{
+    PyObject *ov, *oo;
+    if (!PyArg_ParseTuple(args, "OO", &ov, &oo)) return NULL;
+    Py_buffer bv, bo;
+    if (get_f64(ov, &bv, 0, "V") < 0) return NULL;
+    if (get_f64(oo, &bo, 1, "out") < 0) { PyBuffer_Release(&bv); return NULL; }
+    const double *V = (const double *)bv.buf;
+    double *o = (double *)bo.buf;
+    i64 n = (i64)(bv.len / 24), bad = 0;
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    if (bo.len / 8 >= 6) {
+        for (i64 i = 0; i < n; i++) {
+            const double *p = V + 3 * i;
+            if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) { bad++; continue; }
+            for (int d = 0; d < 3; d++) {
+                lo[d] = p[d] < lo[d] ? p[d] : lo[d];
+                hi[d] = p[d] > hi[d] ? p[d] : hi[d];
+            }
+        }
+        for (int d = 0; d < 3; d++) { o[d] = lo[d]; o[3 + d] = hi[d]; }
+    }
+    PyBuffer_Release(&bv); PyBuffer_Release(&bo);
+    return PyLong_FromLongLong(bad);
+}
+
+static PyMethodDef methods[] = {
+    {"edge_topology", edge_topology, METH_VARARGS, "Group half-edges into unique edges (counting sort)."},
+    {"weld", weld, METH_VARARGS, "Merge equal integer keys (hash), first-seen order."},
+    {"face_geometry", face_geometry, METH_VARARGS, "Face cross products, double areas, signed volumes."},
+    {"bounds", bounds, METH_VARARGS, "Bounding box and count of non-finite vertices."},
+    {"edge_cos", edge_cos, METH_VARARGS, "Cosine between the two face normals of each edge."},
+    {"components", components, METH_VARARGS, "Union-find connected components."},
+    {"chain", chain, METH_VARARGS, "Walk segments into maximal chains."},
+    {NULL, NULL, 0, NULL},
+};
+
+static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_core", NULL, -1, methods};
+
+PyMODINIT_FUNC PyInit__core(void) { return PyModule_Create(&module); }

@@ -1,0 +1,126 @@
+"""Thin numpy wrappers around the C kernels in ``linegeo/_ext/core.c``.
+
+Each wrapper allocates the outputs at their upper bound, calls the kernel and
+returns trimmed arrays.  Nothing else in linegeo imports ``linegeo._core``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import _core
+
+
+def _i64(a):
+    return np.ascontiguousarray(a, dtype=np.int64)
+
+
+def edge_topology(faces, n_vertices):
+    """Group the half-edges of a triangle mesh into unique edges.
+
+    Parameters
+    ----------
+    faces : (m, 3) int
+    n_vertices : int
+
+    Returns
+    -------
+    edges : (E, 2) int64
+        ``lo < hi`` vertex ids, sorted lexicographically.
+    face_edges : (m, 3) int64
+        The edge of half-edge ``faces[f, i] -> faces[f, (i + 1) % 3]``.
+    edge_face_offsets : (E + 1,) int64
+    edge_halfedges : (3m,) int64
+        Half-edges ``3 f + i`` of each edge, CSR by ``edge_face_offsets``,
+        in ascending face order.
+    edge_faces : (E, 2) int64
+        The first two faces of each edge, -1 where there is none.
+    flipped : (E,) bool
+        Two-face edges whose sides run the same way (inconsistent winding).
+    """
+    F = _i64(faces).reshape(-1)
+    H = F.size
+    he = np.empty(H, np.int64)
+    perm = np.empty(H, np.int64)
+    off = np.empty(H + 1, np.int64)
+    edges = np.empty(2 * H, np.int64)
+    ef = np.empty(2 * H, np.int64)
+    fl = np.empty(H, np.int64)
+    E = _core.edge_topology(F, int(n_vertices), he, perm, off, edges, ef, fl)
+    return (edges[: 2 * E].reshape(E, 2), he.reshape(-1, 3), off[: E + 1], perm,
+            ef[: 2 * E].reshape(E, 2), fl[:E].astype(bool))
+
+
+def edge_cos(normals, edge_faces, counts, degenerate):
+    """``n0 . n1`` per two-face edge with no zero-area face, NaN elsewhere."""
+    out = np.empty(len(edge_faces), np.float64)
+    _core.edge_cos(np.ascontiguousarray(normals, dtype=np.float64).reshape(-1), _i64(edge_faces).reshape(-1),
+                   _i64(counts), _i64(degenerate), out)
+    return out
+
+
+def weld_keys(keys):
+    """Merge rows of an ``(n, 3)`` integer key array that are equal.
+
+    Returns ``(inverse, first)``: the new id of every row, in first-seen
+    order, and for each new id the first row that has it.
+    """
+    K = _i64(keys)
+    n = K.shape[0]
+    inverse = np.empty(n, np.int64)
+    first = np.empty(n, np.int64)
+    U = _core.weld(K.reshape(-1), inverse, first)
+    return inverse, first[:U].copy()
+
+
+def chain_segments(pairs, kinds, n_points):
+    """Walk segments into maximal chains (see ``linegeo.chain``).
+
+    Returns ``(points, point_offsets, segments, segment_offsets, closed)``:
+    point ids and segment ids of every chain in CSR form, and a closed flag.
+    """
+    P = _i64(pairs).reshape(-1)
+    K = P.size // 2
+    kinds = _i64(kinds)
+    pts = np.empty(2 * K, np.int64)
+    segs = np.empty(K, np.int64)
+    po = np.empty(K + 1, np.int64)
+    so = np.empty(K + 1, np.int64)
+    closed = np.empty(max(K, 1), np.int64)
+    L, NP = _core.chain(P, kinds, int(n_points), pts, segs, po, so, closed)
+    return pts[:NP].copy(), po[: L + 1].copy(), segs, so[: L + 1].copy(), closed[:L].astype(bool)
+
+
+def components(a, b, n):
+    """Connected components of ``n`` nodes joined by ``a[k]-b[k]`` (links
+    with a negative end are ignored).
+
+    Returns ``(labels, count)``; labels number components in order of their
+    smallest node.
+    """
+    a, b = _i64(a), _i64(b)
+    labels = np.empty(n, np.int64)
+    C = _core.components(a, b, int(n), labels)
+    return labels, C
+
+
+def face_geometry(vertices, faces):
+    """Per face: ``(v1 - v0) x (v2 - v0)`` ``(m, 3)``, its length ``(m,)``
+    (twice the area) and ``v0 . (v1 x v2)`` ``(m,)`` (six signed volumes)."""
+    V = np.ascontiguousarray(vertices, dtype=np.float64)
+    F = _i64(faces)
+    m = len(F)
+    cross = np.empty((m, 3), np.float64)
+    dbl = np.empty(m, np.float64)
+    vol6 = np.empty(m, np.float64)
+    _core.face_geometry(V.reshape(-1), F.reshape(-1), cross.reshape(-1), dbl, vol6)
+    return cross, dbl, vol6
+
+
+def bounds(vertices):
+    """``(lo, hi, n_bad)``: the bounding box of the finite vertices and the
+    number of vertices with a NaN or infinite coordinate, in one pass."""
+    V = np.ascontiguousarray(vertices, dtype=np.float64)
+    out = np.empty(6, np.float64)
+    bad = _core.bounds(V.reshape(-1), out)
+    return out[:3], out[3:], bad

@@ -1,0 +1,114 @@
+"""``feature_edges()``: the view-independent lines of a model (boundary,
+crease, material and non-manifold edges) as an ``Edges`` record."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .errors import LinegeoError
+from .lines import PRIORITY, Edges, Kind, kind_code
+from .model import Model
+
+STATIC_KINDS = ("boundary", "crease", "material", "nonmanifold")
+
+
+def check_crease_angle(crease_angle) -> float:
+    try:
+        a = float(crease_angle)
+    except (TypeError, ValueError):
+        raise LinegeoError(f"crease_angle must be a number of degrees, got {crease_angle!r}") from None
+    if not (math.isfinite(a) and 0.0 <= a <= 180.0):
+        raise LinegeoError(f"crease_angle must be between 0 and 180 degrees, got {crease_angle!r}")
+    return a
+
+
+def edge_flags(model: Model, crease_angle: float, kinds) -> np.ndarray:
+    """Bit flags (``Kind.flag``) of every model edge for the static kinds."""
+    t = model.topology
+    count = t.edge_face_count
+    flags = np.zeros(len(t.edges), np.uint8)
+    if Kind.BOUNDARY in kinds:
+        flags[count == 1] |= Kind.BOUNDARY.flag
+    if Kind.NONMANIFOLD in kinds:
+        flags[count >= 3] |= Kind.NONMANIFOLD.flag
+    if Kind.CREASE in kinds:
+        # Compare cosines, as VTK does (n0 . n1 <= cos(angle)): NaN (boundary,
+        # non-manifold, zero-area neighbour) compares False, so never a crease.
+        with np.errstate(invalid="ignore"):
+            crease = t.edge_cos <= math.cos(math.radians(crease_angle))
+        flags[crease] |= Kind.CREASE.flag
+    if Kind.MATERIAL in kinds and len(model.label_names) > 1:
+        lab = model.labels
+        f0, f1 = t.edge_faces[:, 0], t.edge_faces[:, 1]
+        differ = (count >= 2) & (lab[f0] != lab[np.maximum(f1, 0)])
+        many = np.flatnonzero(count >= 3)
+        if len(many):  # non-manifold edges: any two of their faces differ
+            ids = t.edge_face_ids
+            starts = t.edge_face_offsets[many]
+            ends = t.edge_face_offsets[many + 1]
+            sizes = ends - starts
+            rows = np.repeat(np.arange(len(many)), sizes)
+            cols = np.arange(sizes.sum()) + np.repeat(starts - (np.cumsum(sizes) - sizes), sizes)
+            vals = lab[ids[cols]]
+            lo = np.full(len(many), np.iinfo(np.int64).max)
+            hi = np.full(len(many), np.iinfo(np.int64).min)
+            np.minimum.at(lo, rows, vals)
+            np.maximum.at(hi, rows, vals)
+            differ[many] = lo != hi
+        flags[differ] |= Kind.MATERIAL.flag
+    return flags
+
+
+def kinds_from_flags(flags: np.ndarray) -> np.ndarray:
+    """The drawn kind of every edge: the first of ``PRIORITY`` it has."""
+    kinds = np.zeros(len(flags), np.int8)
+    for k in reversed(PRIORITY):
+        kinds[(flags & k.flag) != 0] = int(k)
+    return kinds
+
+
+def edges_record(model: Model, edge_ids: np.ndarray, flags: np.ndarray) -> Edges:
+    """An ``Edges`` record of the model edges ``edge_ids`` with their flags."""
+    t = model.topology
+    c = t.edge_cos[edge_ids]
+    dihedral = np.degrees(np.arccos(np.clip(c, -1.0, 1.0)))
+    return Edges(
+        vertices=model.vertices,
+        pairs=t.edges[edge_ids],
+        kinds=kinds_from_flags(flags),
+        flags=flags,
+        edge_ids=edge_ids,
+        faces=t.edge_faces[edge_ids],
+        dihedral=dihedral,
+        convex=t.convex_of(edge_ids),
+    )
+
+
+def feature_edges(model: Model, crease_angle: float = 30.0, kinds=STATIC_KINDS) -> Edges:
+    """Boundary, crease, material and non-manifold edges.
+
+    Parameters
+    ----------
+    model : Model
+    crease_angle : float
+        Degrees between the two face normals (0 = flat), as in VTK and
+        trimesh; an edge whose normals differ by at least this is a crease.
+        Blender's crease angle is 180 minus this.
+    kinds : iterable of str
+        Any of ``"boundary"``, ``"crease"``, ``"material"``, ``"nonmanifold"``.
+
+    Returns
+    -------
+    Edges
+        One row per edge that is any of ``kinds``; ``flags`` says which,
+        ``kinds`` the one it is drawn as (``lines.PRIORITY``).
+    """
+    angle = check_crease_angle(crease_angle)
+    wanted = {kind_code(k) for k in ([kinds] if isinstance(kinds, str) else kinds)}
+    if Kind.SILHOUETTE in wanted:
+        raise LinegeoError("silhouettes depend on the view: use silhouette_edges(model, camera)")
+    flags = edge_flags(model, angle, wanted)
+    ids = np.flatnonzero(flags)
+    return edges_record(model, ids, flags[ids])

@@ -1,0 +1,233 @@
+"""The line data model: kind codes, ``Edges`` and ``Polylines``.
+
+Everything that linegeo extracts flows through these two records of plain
+numpy arrays.  ``Edges`` are mesh edges as ``(K, 2)`` vertex ids with a kind
+code each; ``Polylines`` are chains in CSR form: points ``(P, 3)`` and
+offsets ``(L + 1,)`` so that line ``i`` is ``points[offsets[i]:offsets[i+1]]``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import IntEnum
+
+import numpy as np
+
+
+class Kind(IntEnum):
+    """Line kind codes.  Where an edge is several kinds at once, its single
+    ``kind`` is the first of ``PRIORITY``; ``Edges.flags`` keeps all of them."""
+
+    SILHOUETTE = 1
+    BOUNDARY = 2
+    CREASE = 3
+    MATERIAL = 4
+    NONMANIFOLD = 5
+
+    @property
+    def flag(self) -> int:
+        return 1 << int(self)
+
+    @property
+    def label(self) -> str:
+        return self.name.lower()
+
+
+#: the kind an edge is drawn as when it is several kinds at once
+PRIORITY = (Kind.SILHOUETTE, Kind.BOUNDARY, Kind.NONMANIFOLD, Kind.CREASE, Kind.MATERIAL)
+
+
+def kind_code(name) -> Kind:
+    """``Kind`` from a code, a ``Kind`` or a name such as ``"crease"``."""
+    if isinstance(name, str):
+        try:
+            return Kind[name.strip().upper()]
+        except KeyError:
+            valid = ", ".join(k.label for k in Kind)
+            raise ValueError(f"unknown line kind {name!r}; expected one of {valid}") from None
+    return Kind(int(name))
+
+
+def _lines_cells(offsets, closed):
+    """VTK line cells ``[n, i0, i1, ...]`` for CSR polylines (closed repeat i0)."""
+    counts = np.diff(offsets)
+    ncell = counts + closed.astype(np.int64)
+    starts = np.repeat(offsets[:-1], ncell)
+    local = np.arange(ncell.sum()) - np.repeat(np.cumsum(ncell) - ncell, ncell)
+    ids = starts + np.where(local < np.repeat(counts, ncell), local, 0)
+    head = np.cumsum(ncell + 1) - ncell - 1
+    cells = np.empty(ncell.sum() + len(ncell), np.int64)
+    mask = np.ones(len(cells), bool)
+    mask[head] = False
+    cells[head] = ncell
+    cells[mask] = ids
+    return cells
+
+
+@dataclass(frozen=True, eq=False)
+class Edges:
+    """Mesh edges selected as lines.
+
+    Attributes
+    ----------
+    vertices : (n, 3) float64
+        The points that ``pairs`` index (the model's vertices).
+    pairs : (K, 2) int64
+        Vertex ids, ``pairs[:, 0] < pairs[:, 1]``.
+    kinds : (K,) int8
+        One ``Kind`` code per edge (see ``PRIORITY``).
+    flags : (K,) uint8
+        Bit ``1 << kind`` set for every kind the edge is.
+    edge_ids : (K,) int64
+        Index into ``Model.edges``.
+    faces : (K, 2) int64
+        The first two incident faces, -1 where there is none.
+    dihedral : (K,) float64
+        Angle between the two face normals in degrees (0 = flat); NaN where
+        it is undefined (boundary, non-manifold, next to a zero-area face).
+    convex : (K,) bool
+        True for a ridge, False for a valley (and where it is undefined).
+    """
+
+    vertices: np.ndarray
+    pairs: np.ndarray
+    kinds: np.ndarray
+    flags: np.ndarray
+    edge_ids: np.ndarray
+    faces: np.ndarray
+    dihedral: np.ndarray
+    convex: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.pairs)
+
+    def has(self, kind) -> np.ndarray:
+        """Boolean mask of the edges that are ``kind`` (by flag, not priority)."""
+        return (self.flags & kind_code(kind).flag) != 0
+
+    def select(self, mask) -> "Edges":
+        """The edges where ``mask`` (boolean or indices) holds."""
+        return Edges(
+            self.vertices, self.pairs[mask], self.kinds[mask], self.flags[mask],
+            self.edge_ids[mask], self.faces[mask], self.dihedral[mask], self.convex[mask],
+        )
+
+    def of_kind(self, kind) -> "Edges":
+        """The edges whose drawn kind is ``kind``."""
+        return self.select(self.kinds == kind_code(kind))
+
+    def lengths(self) -> np.ndarray:
+        p = self.vertices[self.pairs]
+        return np.linalg.norm(p[:, 1] - p[:, 0], axis=1)
+
+    def to_pyvista(self):
+        """A ``pyvista.PolyData`` of two-point lines with ``kind`` cell data."""
+        import pyvista as pv
+
+        cells = np.column_stack([np.full(len(self), 2), self.pairs]).ravel()
+        poly = pv.PolyData(self.vertices.copy(), lines=cells)
+        poly.cell_data["kind"] = self.kinds
+        return poly
+
+    def to_path3d(self):
+        """A ``trimesh.path.Path3D`` with one ``Line`` entity per edge."""
+        from trimesh.path import Path3D
+        from trimesh.path.entities import Line
+
+        entities = [Line(p) for p in self.pairs]
+        return Path3D(entities=entities, vertices=self.vertices.copy(), process=False)
+
+
+@dataclass(frozen=True, eq=False)
+class Polylines:
+    """Chained lines in CSR form.
+
+    Attributes
+    ----------
+    points : (P, 3) float64
+    offsets : (L + 1,) int64
+        Line ``i`` is ``points[offsets[i]:offsets[i + 1]]``.
+    kinds : (L,) int8
+    closed : (L,) bool
+        A closed line joins its last point back to its first, which is not
+        repeated.
+    point_ids : (P,) int64
+        Where each point came from: a model vertex id for mesh edges, or the
+        id of the mesh edge a smooth-contour point lies on; -1 if none.
+    edge_index : (S,) int64
+        For every segment, in ``segments()`` order, the row of the edge or
+        segment array it was chained from; -1 if none.
+    """
+
+    points: np.ndarray
+    offsets: np.ndarray
+    kinds: np.ndarray
+    closed: np.ndarray
+    point_ids: np.ndarray = field(default=None)
+    edge_index: np.ndarray = field(default=None)
+
+    def __post_init__(self):
+        if self.point_ids is None:
+            object.__setattr__(self, "point_ids", np.full(len(self.points), -1, np.int64))
+        if self.edge_index is None:
+            nseg = np.maximum(self.counts() - 1 + self.closed.astype(np.int64), 0).sum()
+            object.__setattr__(self, "edge_index", np.full(nseg, -1, np.int64))
+
+    def __len__(self) -> int:
+        return len(self.offsets) - 1
+
+    def __getitem__(self, i) -> np.ndarray:
+        return self.points[self.offsets[i]: self.offsets[i + 1]]
+
+    def __iter__(self):
+        for i in range(len(self)):
+            yield self[i]
+
+    def counts(self) -> np.ndarray:
+        """Points per line."""
+        return np.diff(self.offsets)
+
+    def segments(self) -> tuple[np.ndarray, np.ndarray]:
+        """All segments as point-index pairs ``(S, 2)`` and their line ids."""
+        counts = self.counts()
+        nseg = counts - 1 + self.closed.astype(np.int64)
+        nseg = np.maximum(nseg, 0)
+        line = np.repeat(np.arange(len(self)), nseg)
+        local = np.arange(nseg.sum()) - np.repeat(np.cumsum(nseg) - nseg, nseg)
+        a = self.offsets[line] + local
+        b = np.where(local + 1 < counts[line], a + 1, self.offsets[line])
+        return np.column_stack([a, b]), line
+
+    def lengths(self) -> np.ndarray:
+        """Length of every line (closing segment included)."""
+        seg, line = self.segments()
+        d = np.linalg.norm(self.points[seg[:, 1]] - self.points[seg[:, 0]], axis=1)
+        return np.bincount(line, weights=d, minlength=len(self))
+
+    def to_pyvista(self):
+        """A ``pyvista.PolyData`` with one polyline cell per line."""
+        import pyvista as pv
+
+        poly = pv.PolyData(self.points.copy(), lines=_lines_cells(self.offsets, self.closed))
+        poly.cell_data["kind"] = self.kinds
+        return poly
+
+    def to_path3d(self):
+        """A ``trimesh.path.Path3D`` with one ``Line`` entity per polyline."""
+        from trimesh.path import Path3D
+        from trimesh.path.entities import Line
+
+        entities = []
+        for i in range(len(self)):
+            ids = np.arange(self.offsets[i], self.offsets[i + 1])
+            if self.closed[i]:
+                ids = np.append(ids, ids[0])
+            entities.append(Line(ids))
+        return Path3D(entities=entities, vertices=self.points.copy(), process=False)
+
+    def arrays(self) -> dict:
+        """The arrays, named, for ``np.savez``."""
+        return {
+            "points": self.points, "offsets": self.offsets, "kinds": self.kinds,
+            "closed": self.closed, "point_ids": self.point_ids, "edge_index": self.edge_index,
+        }

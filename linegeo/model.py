@@ -1,0 +1,235 @@
+"""``load()`` and ``Model``: a welded, consistently wound triangle mesh with
+its labels and its edge topology, computed once and shared by every view."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+from pathlib import Path
+
+import numpy as np
+
+from . import _kernels
+from .errors import MeshError
+from .reading import read_source
+from .topology import Topology, build_topology
+
+
+@dataclass(frozen=True)
+class Report:
+    """What ``load`` found and changed.
+
+    Attributes
+    ----------
+    input_vertices, input_faces : int
+        Sizes of the input, after triangulation.
+    welded_vertices : int
+        Input vertices merged into another one.
+    dropped_faces : int
+        Faces removed because two of their corners are the same vertex
+        after welding (they have no area and no edges of their own).
+    zero_area_faces : int
+        Faces kept whose area is zero (collinear corners); their edges are
+        never creases because of them.
+    flipped_faces : int
+        Faces whose winding was reversed to agree with their neighbours, or
+        to turn a closed component outwards.
+    orientable : bool
+        False where some component cannot be wound consistently (a Moebius
+        strip, or faces glued through non-manifold edges); the remaining
+        inconsistent edges are counted in ``inconsistent_edges``.
+    inconsistent_edges : int
+    components : int
+        Connected components (through manifold edges).
+    """
+
+    input_vertices: int
+    input_faces: int
+    welded_vertices: int
+    dropped_faces: int
+    zero_area_faces: int
+    flipped_faces: int
+    orientable: bool
+    inconsistent_edges: int
+    components: int
+
+    def lines(self) -> list[str]:
+        """Human-readable notes, one per thing that was changed or found."""
+        out = []
+        if self.welded_vertices:
+            out.append(f"welded {self.welded_vertices} coincident vertices")
+        if self.dropped_faces:
+            out.append(f"dropped {self.dropped_faces} degenerate faces (repeated corners)")
+        if self.zero_area_faces:
+            out.append(f"{self.zero_area_faces} zero-area faces (their edges are never creases)")
+        if self.flipped_faces:
+            out.append(f"fixed the winding of {self.flipped_faces} faces")
+        if not self.orientable:
+            out.append(f"not orientable: {self.inconsistent_edges} edges stay inconsistently wound")
+        return out
+
+
+@dataclass(frozen=True, eq=False)
+class Model:
+    """A triangle mesh prepared for line extraction.
+
+    Attributes
+    ----------
+    vertices : (n, 3) float64
+    faces : (m, 3) int64
+        Consistently wound (outwards on closed components where possible).
+    labels : (m,) int64
+        Index into ``label_names`` for every face.
+    label_names : tuple of str
+    vertex_map : (n_input,) int64
+        The model vertex of every input vertex (welding).
+    face_map : (m,) int64
+        The input face of every model face (after triangulation of the input).
+    topology : Topology
+        Unique edges, edge-to-face CSR, normals, areas (see ``topology.py``).
+    report : Report
+    scale : float
+        Length of the bounding-box diagonal (the scale of tolerances).
+    name : str
+    """
+
+    vertices: np.ndarray
+    faces: np.ndarray
+    labels: np.ndarray
+    label_names: tuple
+    vertex_map: np.ndarray
+    face_map: np.ndarray
+    topology: Topology
+    report: Report
+    scale: float
+    name: str = "mesh"
+
+    # Short names for the arrays every stage reads.
+    @property
+    def edges(self) -> np.ndarray:
+        return self.topology.edges
+
+    @property
+    def face_normals(self) -> np.ndarray:
+        return self.topology.face_normals
+
+    @property
+    def face_areas(self) -> np.ndarray:
+        return self.topology.face_areas
+
+    @cached_property
+    def vertex_normals(self) -> np.ndarray:
+        """Area-weighted unit vertex normals (zero on isolated vertices)."""
+        weighted = self.topology.face_normals * self.topology.face_areas[:, None]
+        corners = self.faces.ravel()
+        n = np.stack([np.bincount(corners, weights=np.repeat(weighted[:, j], 3), minlength=len(self.vertices))
+                      for j in range(3)], axis=1)
+        norm = np.linalg.norm(n, axis=1, keepdims=True)
+        return np.divide(n, norm, out=np.zeros_like(n), where=norm > 0)
+
+    def to_trimesh(self):
+        """The mesh as a ``trimesh.Trimesh`` (no processing)."""
+        import trimesh
+
+        return trimesh.Trimesh(self.vertices, self.faces, process=False)
+
+    def summary(self) -> dict:
+        return {
+            "name": self.name,
+            "vertices": int(len(self.vertices)),
+            "faces": int(len(self.faces)),
+            "edges": int(len(self.topology.edges)),
+            "labels": list(self.label_names),
+            "notes": self.report.lines(),
+        }
+
+
+def weld_vertices(vertices: np.ndarray, tolerance: float | None = None, bounds=None):
+    """Merge vertices closer than about ``tolerance``.
+
+    Coordinates are snapped to a grid of cell ``tolerance`` (default
+    ``1e-9`` of the bounding-box diagonal) and equal cells merged: exactly
+    coincident vertices (STL soups, split-normal OBJ exports) always weld.
+
+    Returns
+    -------
+    inverse : (n,) int64
+        The new id of each vertex, ids in first-seen order.
+    first : (u,) int64
+        For each new id, the first vertex that has it (its position is kept).
+    """
+    V = np.asarray(vertices, dtype=np.float64)
+    if len(V) == 0:
+        return np.zeros(0, np.int64), np.zeros(0, np.int64)
+    lo, hi = _kernels.bounds(V)[:2] if bounds is None else bounds
+    if tolerance is None:
+        tolerance = 1e-9 * (float(np.linalg.norm(hi - lo)) or 1.0)
+    keys = np.floor((V - lo) / tolerance + 0.5).astype(np.int64)
+    return _kernels.weld_keys(keys)
+
+
+def load(source, labels=None, weld=True, name=None) -> Model:
+    """Load a triangle mesh and prepare it for line extraction.
+
+    Parameters
+    ----------
+    source : path, trimesh.Trimesh, trimesh.Scene or (vertices, faces)
+        Any format trimesh reads (OBJ, PLY, STL, OFF, GLB/glTF, ...).
+        Faces of more than three corners are fan-triangulated.
+    labels : (m,) array of int or str, optional
+        A label per input face; overrides labels found in the file.
+    weld : bool or float
+        Merge coincident vertices (default).  A float is the weld
+        tolerance in model units.
+    name : str, optional
+
+    Returns
+    -------
+    Model
+
+    Raises
+    ------
+    MeshError, LabelError
+        Missing or unreadable file, empty mesh, non-finite coordinates,
+        faces that index missing vertices, faces that cannot be triangulated.
+    """
+    raw = read_source(source, labels)
+    if name is None:
+        name = Path(source).name if isinstance(source, (str, Path)) else "mesh"
+    V, F, face_labels, label_names = raw.vertices, raw.faces, raw.labels, raw.label_names
+    n_in, m_in = len(V), len(F)
+
+    bounds = _kernels.bounds(V)[:2]
+    vertex_map = np.arange(n_in, dtype=np.int64)
+    if weld is not False:
+        tol = None if weld is True else float(weld)
+        inverse, first = weld_vertices(V, tol, bounds)
+        if len(first) < n_in:  # else nothing merged and ids are unchanged
+            vertex_map = inverse
+            V = V[first]
+            F = vertex_map[F]
+    # Faces with a repeated corner have no area and no edges of their own.
+    keep = (F[:, 0] != F[:, 1]) & (F[:, 1] != F[:, 2]) & (F[:, 2] != F[:, 0])
+    face_map = np.flatnonzero(keep)
+    F = F[keep]
+    face_labels = face_labels[keep]
+    if len(F) == 0:
+        raise MeshError("mesh has no non-degenerate faces")
+
+    scale = float(np.linalg.norm(bounds[1] - bounds[0])) or 1.0
+    topo, fix = build_topology(V, F, scale)
+    report = Report(
+        input_vertices=n_in,
+        input_faces=m_in,
+        welded_vertices=n_in - len(V),
+        dropped_faces=int(m_in - len(F)),
+        zero_area_faces=int(np.count_nonzero(topo.degenerate)),
+        flipped_faces=fix.flipped,
+        orientable=fix.orientable,
+        inconsistent_edges=fix.inconsistent,
+        components=fix.components,
+    )
+    return Model(
+        vertices=V, faces=topo.faces, labels=face_labels, label_names=tuple(label_names),
+        vertex_map=vertex_map, face_map=face_map, topology=topo, report=report, scale=scale, name=name,
+    )

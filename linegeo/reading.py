@@ -1,0 +1,209 @@
+"""Read any mesh source into checked arrays: vertices, triangles, labels.
+
+trimesh does the file formats; this module turns what it returns (a mesh or
+a scene of several) into one triangle list with a label per face, and
+rejects what cannot be used with an error that names the problem.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from . import _kernels
+from .errors import LabelError, MeshError
+
+#: PLY face properties read as labels, first match wins
+PLY_LABEL_PROPERTIES = ("label", "labels", "material", "material_index", "part", "segment", "group")
+
+
+@dataclass
+class RawMesh:
+    vertices: np.ndarray  # (n, 3) float64, finite
+    faces: np.ndarray  # (m, 3) int64, in range
+    labels: np.ndarray  # (m,) int64 into label_names
+    label_names: list
+
+
+def read_source(source, labels=None) -> RawMesh:
+    """Vertices, triangles and face labels of ``source`` (see ``load``)."""
+    import trimesh
+
+    if isinstance(source, (str, Path)):
+        V, F, lab, names = _read_path(Path(source))
+    elif isinstance(source, trimesh.Scene):
+        V, F, lab, names = _from_scene(source)
+    elif isinstance(source, trimesh.Trimesh):
+        V, F, lab, names = _from_trimesh(source)
+    elif isinstance(source, (tuple, list)) and len(source) == 2:
+        V, F = _check_vertices(source[0]), source[1]
+        F, per_input = _triangulate(F, len(V))
+        lab, names = np.zeros(len(F), np.int64), ["default"]
+        if labels is not None:
+            lab, names = _labels_from_array(labels, len(per_input), per_input)
+        return RawMesh(V, F, lab, names)
+    else:
+        raise MeshError(
+            f"cannot read a mesh from {type(source).__name__}; give a path, a trimesh.Trimesh, "
+            "a trimesh.Scene or a (vertices, faces) pair"
+        )
+    if labels is not None:
+        lab, names = _labels_from_array(labels, len(F), np.arange(len(F)))
+    return RawMesh(V, F, lab, names)
+
+
+def _read_path(path: Path):
+    import trimesh
+
+    if not path.exists():
+        raise MeshError(f"no such file: {path}")
+    if path.is_dir():
+        raise MeshError(f"{path} is a folder, not a mesh file")
+    try:
+        loaded = trimesh.load(str(path), process=False)
+    except Exception as exc:  # trimesh raises many types for bad files
+        raise MeshError(f"cannot read {path}: {exc}") from None
+    if isinstance(loaded, trimesh.Scene):
+        V, F, lab, names = _from_scene(loaded)
+    elif isinstance(loaded, trimesh.Trimesh):
+        V, F, lab, names = _from_trimesh(loaded)
+        ply = _ply_labels(loaded, len(F))
+        if ply is not None:
+            lab, names = ply
+    else:
+        raise MeshError(f"{path} holds no triangle mesh (trimesh read a {type(loaded).__name__})")
+    if len(F) == 0:
+        raise MeshError(f"{path} holds no faces")
+    return V, F, lab, names
+
+
+def _from_trimesh(mesh):
+    V = _check_vertices(mesh.vertices)
+    F, _ = _triangulate(mesh.faces, len(V))
+    name = _material_name(mesh) or "default"
+    return V, F, np.zeros(len(F), np.int64), [name]
+
+
+def _from_scene(scene):
+    import trimesh
+
+    parts = [g for g in scene.dump() if isinstance(g, trimesh.Trimesh) and len(g.faces)]
+    if not parts:
+        raise MeshError("the scene holds no triangle mesh")
+    names, codes, Vs, Fs, labs = [], {}, [], [], []
+    base = 0
+    for g in parts:  # one iteration per geometry, not per face
+        label = _material_name(g) or g.metadata.get("name") or f"part{len(codes)}"
+        code = codes.setdefault(label, len(codes))
+        V = _check_vertices(g.vertices)
+        F, _ = _triangulate(g.faces, len(V))
+        Vs.append(V)
+        Fs.append(F + base)
+        labs.append(np.full(len(F), code, np.int64))
+        base += len(V)
+    names = list(codes)
+    return np.concatenate(Vs), np.concatenate(Fs), np.concatenate(labs), names
+
+
+def _material_name(mesh):
+    mat = getattr(getattr(mesh, "visual", None), "material", None)
+    name = getattr(mat, "name", None)
+    return str(name) if name else None
+
+
+def _ply_labels(mesh, m):
+    raw = mesh.metadata.get("_ply_raw")
+    if not raw or "face" not in raw:
+        return None
+    data = raw["face"].get("data")
+    fields = getattr(getattr(data, "dtype", None), "names", None) or ()
+    for prop in PLY_LABEL_PROPERTIES:
+        if prop in fields:
+            values = np.asarray(data[prop]).reshape(-1)
+            if len(values) != m:
+                return None  # trimesh triangulated polygons; labels no longer line up
+            return _labels_from_array(values, m, np.arange(m))
+    return None
+
+
+def _check_vertices(vertices) -> np.ndarray:
+    try:
+        V = np.asarray(vertices, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise MeshError("vertices are not numeric") from None
+    if V.ndim != 2 or V.shape[1] != 3:
+        raise MeshError(f"vertices must have shape (n, 3), got {V.shape}")
+    if len(V) == 0:
+        raise MeshError("mesh has no vertices")
+    V = np.ascontiguousarray(V)
+    if _kernels.bounds(V)[2]:
+        bad = ~np.isfinite(V).all(axis=1)
+        raise MeshError(
+            f"{int(bad.sum())} vertices have NaN or infinite coordinates (first: vertex {int(np.flatnonzero(bad)[0])})"
+        )
+    return np.ascontiguousarray(V)
+
+
+def _triangulate(faces, n_vertices):
+    """Fan-triangulate faces; return ``(triangles, input face of each)``."""
+    if isinstance(faces, np.ndarray) and faces.dtype != object and faces.ndim == 2:
+        groups = [faces]
+        order = [np.arange(len(faces))]
+    else:
+        try:
+            polys = [np.asarray(f).reshape(-1) for f in faces]
+        except TypeError:
+            raise MeshError("faces must be an (m, k) array or a list of vertex-index lists") from None
+        sizes = np.array([len(p) for p in polys], dtype=np.int64)
+        groups, order = [], []
+        for k in np.unique(sizes):  # one group per polygon size
+            idx = np.flatnonzero(sizes == k)
+            groups.append(np.array([polys[i] for i in idx]).reshape(len(idx), k))
+            order.append(idx)
+    tris, src = [], []
+    for G, idx in zip(groups, order):
+        if G.size and not np.issubdtype(np.asarray(G).dtype, np.integer):
+            Gf = np.asarray(G, dtype=np.float64)
+            if not np.all(np.isfinite(Gf)) or np.any(Gf != np.round(Gf)):
+                raise MeshError("face indices must be integers")
+            G = Gf.astype(np.int64)
+        G = np.asarray(G, dtype=np.int64)
+        k = G.shape[1] if G.ndim == 2 else 0
+        if len(G) == 0:
+            continue
+        if k < 3:
+            raise MeshError(f"{len(G)} faces have fewer than 3 corners and cannot be triangulated")
+        if k == 3:
+            tris.append(G)
+            src.append(idx)
+            continue
+        fan = np.arange(1, k - 1)
+        T = np.stack([np.repeat(G[:, :1], k - 2, axis=1), G[:, fan], G[:, fan + 1]], axis=2)
+        tris.append(T.reshape(-1, 3))
+        src.append(np.repeat(idx, k - 2))
+    if not tris:
+        raise MeshError("mesh has no faces")
+    F = tris[0] if len(tris) == 1 else np.concatenate(tris)
+    per_input = src[0] if len(src) == 1 else np.concatenate(src)
+    if F.size and (F.min() < 0 or F.max() >= n_vertices):
+        bad = (F < 0) | (F >= n_vertices)
+        f = int(np.flatnonzero(bad.any(axis=1))[0])
+        raise MeshError(
+            f"{int(bad.any(axis=1).sum())} faces index missing vertices "
+            f"(face {int(per_input[f])} uses vertex {int(F[f][bad[f]][0])}; there are {n_vertices})"
+        )
+    return np.ascontiguousarray(F), per_input
+
+
+def _labels_from_array(labels, n_input, per_input):
+    """Label codes per triangle from one label per input face."""
+    arr = np.asarray(labels)
+    if arr.ndim != 1 or len(arr) != n_input:
+        raise LabelError(f"labels must have one entry per face: got {arr.shape}, expected ({n_input},)")
+    if arr.dtype.kind in "fc" and not np.all(np.isfinite(arr)):
+        raise LabelError("labels contain NaN or infinite values")
+    uniq, codes = np.unique(arr, return_inverse=True)
+    names = [str(u) for u in uniq]
+    return codes.astype(np.int64)[per_input], names

@@ -1,0 +1,164 @@
+"""Edge topology of a triangle mesh, and the winding fix: computed once per
+model, vectorized, with the half-edge grouping in C (``linegeo._core``)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+
+from . import _kernels
+
+#: a face is of zero area when twice its area is below this times scale^2
+ZERO_AREA = 1e-14
+
+
+@dataclass(frozen=True, eq=False)
+class Topology:
+    """Unique edges and their faces.
+
+    Attributes
+    ----------
+    vertices : (n, 3) float64
+    faces : (m, 3) int64
+    edges : (E, 2) int64
+        ``lo < hi``, sorted.
+    face_edges : (m, 3) int64
+        Edge of the side ``faces[f, i] -> faces[f, (i + 1) % 3]``.
+    edge_face_offsets : (E + 1,) int64
+    edge_halfedges : (3m,) int64
+        Half-edges ``3 f + i`` of each edge in CSR by ``edge_face_offsets``;
+        ``edge_halfedges // 3`` are the incident faces, in face order.
+    edge_face_count : (E,) int64
+        1 on a boundary, 2 on a manifold edge, more on a non-manifold one.
+    edge_faces : (E, 2) int64
+        The first two incident faces, -1 where there is none.
+    face_normals : (m, 3) float64
+        Unit normals; zero on zero-area faces.
+    face_areas : (m,) float64
+    degenerate : (m,) bool
+        Zero-area faces.
+    """
+
+    vertices: np.ndarray
+    faces: np.ndarray
+    edges: np.ndarray
+    face_edges: np.ndarray
+    edge_face_offsets: np.ndarray
+    edge_halfedges: np.ndarray
+    edge_face_count: np.ndarray
+    edge_faces: np.ndarray
+    face_normals: np.ndarray
+    face_areas: np.ndarray
+    degenerate: np.ndarray
+
+    @cached_property
+    def edge_cos(self) -> np.ndarray:
+        """Cosine of the angle between the two face normals of each edge; NaN
+        on boundary and non-manifold edges and next to a zero-area face."""
+        return _kernels.edge_cos(self.face_normals, self.edge_faces, self.edge_face_count, self.degenerate)
+
+    @cached_property
+    def dihedral(self) -> np.ndarray:
+        """Angle between the two face normals in degrees (0 = flat), NaN where
+        undefined (see ``edge_cos``)."""
+        return np.degrees(np.arccos(np.clip(self.edge_cos, -1.0, 1.0)))
+
+    def convex_of(self, e: np.ndarray) -> np.ndarray:
+        """For edges ``e``: True where the edge is a ridge (the second face
+        bends away from the first face's normal); False for valleys, flat
+        edges and where the angle is undefined."""
+        e = np.asarray(e, dtype=np.int64)
+        ok = np.isfinite(self.edge_cos[e])
+        e_ok = e[ok]
+        f0, f1 = self.edge_faces[e_ok, 0], self.edge_faces[e_ok, 1]
+        lo, hi = self.edges[e_ok, 0], self.edges[e_ok, 1]
+        opposite = self.faces[f1].sum(axis=1) - lo - hi
+        d = np.einsum("ij,ij->i", self.vertices[opposite] - self.vertices[lo], self.face_normals[f0])
+        out = np.zeros(len(e), bool)
+        out[ok] = d < 0
+        return out
+
+    @cached_property
+    def edge_face_ids(self) -> np.ndarray:
+        """Incident faces of all edges, CSR by ``edge_face_offsets``."""
+        return self.edge_halfedges // 3
+
+
+@dataclass(frozen=True)
+class WindingFix:
+    flipped: int
+    orientable: bool
+    inconsistent: int
+    components: int
+
+
+def build_topology(V: np.ndarray, F: np.ndarray, scale: float) -> tuple[Topology, WindingFix]:
+    """Edge topology of ``(V, F)``, after fixing the winding.
+
+    Inconsistent winding is fixed where the surface is orientable (libigl's
+    ``bfs_orient``), then every closed component is turned so that its
+    signed volume is positive (normals point out).  Where a component is not
+    orientable the remaining inconsistent edges are counted, not hidden.
+    ``scale`` (the bounding-box diagonal) sets the zero-area tolerance.
+    """
+    F = np.ascontiguousarray(F, dtype=np.int64)
+    n, m = len(V), len(F)
+    edges, face_edges, off, halfedges, edge_faces, bad = _kernels.edge_topology(F, n)
+    flipped = np.zeros(m, bool)
+    if bad.any():
+        import igl
+
+        F2 = np.ascontiguousarray(igl.bfs_orient(F)[0], dtype=np.int64)
+        flipped = (F2 != F).any(axis=1)
+        F = F2
+        edges, face_edges, off, halfedges, edge_faces, bad = _kernels.edge_topology(F, n)
+    count = np.diff(off)
+    cross, dbl, vol6 = _kernels.face_geometry(V, F)
+
+    # Components through manifold edges; turn closed ones outwards.
+    two = count == 2
+    f0, f1 = edge_faces[:, 0], edge_faces[:, 1]
+    labels, ncomp = _kernels.components(f0, np.where(two, f1, -1), m)
+    volume = np.bincount(labels, weights=vol6, minlength=ncomp)
+    open_comp = np.zeros(ncomp, bool)
+    open_comp[labels[f0[~two | bad]]] = True
+    turn = (~open_comp) & (volume < 0)
+    if turn.any():
+        # Reversing (a, b, c) to (c, b, a) swaps sides 0 and 1 and keeps side
+        # 2, so the grouping is remapped rather than recomputed.
+        tf = turn[labels]
+        F = F.copy()
+        F[tf] = F[tf][:, ::-1]
+        cross[tf] *= -1.0
+        flipped ^= tf
+        face_edges = face_edges.copy()
+        face_edges[tf] = face_edges[tf][:, [1, 0, 2]]
+        side = np.array([1, 0, 2])
+
+        def remap(h):
+            h = h.copy()
+            sel = (h >= 0) & tf[np.maximum(h, 0) // 3]
+            h[sel] = h[sel] - h[sel] % 3 + side[h[sel] % 3]
+            return h
+
+        halfedges = remap(halfedges)
+
+    degenerate = dbl <= ZERO_AREA * scale * scale
+    normals = np.divide(cross, dbl[:, None], out=np.zeros_like(cross), where=~degenerate[:, None])
+    topo = Topology(
+        vertices=V,
+        faces=F,
+        edges=edges,
+        face_edges=face_edges,
+        edge_face_offsets=off,
+        edge_halfedges=halfedges,
+        edge_face_count=count,
+        edge_faces=edge_faces,
+        face_normals=normals,
+        face_areas=0.5 * dbl,
+        degenerate=degenerate,
+    )
+    nbad = int(bad.sum())
+    return topo, WindingFix(int(flipped.sum()), nbad == 0, nbad, int(ncomp))
