@@ -6,12 +6,22 @@ The whole public API::
     edges = linegeo.feature_edges(model, crease_angle=30.0)   # Edges: B, C, M, non-manifold
     lines = linegeo.chain(edges)                              # Polylines (CSR)
 
+    camera = linegeo.Camera.look_at(eye, target, up=(0, 0, 1), fov=45.0, size=(800, 600))
+    camera = linegeo.Camera.ortho(eye, target, up, height=2.0, size=(800, 600))
+    sil = linegeo.silhouette_edges(model, camera)             # Edges: mesh contours (+ boundaries)
+    sc = linegeo.smooth_contours(model, camera)               # ContourSegments (Hertzmann-Zorin)
+    drawing = linegeo.draw(model, camera, lines=("silhouette", "boundary", "crease", "material"),
+                           crease_angle=30.0, smooth=False)   # Drawing: pieces with kind and QI
+
 Records are plain numpy arrays: ``Model``, ``Edges``, ``Polylines``; line
 kinds are ``Kind`` codes.  Every bad input raises a ``LinegeoError`` (a
 ``ValueError``) naming the problem.
 """
 
+from .camera import Camera
 from .chain import chain
+from .contours import ContourSegments, silhouette_edges, smooth_contours
+from .drawing import DRAW_KINDS, Drawing, draw
 from .errors import CameraError, LabelError, LinegeoError, MeshError
 from .features import STATIC_KINDS, feature_edges
 from .lines import PRIORITY, Edges, Kind, Polylines
@@ -22,6 +32,8 @@ __version__ = "0.1.0"
 __all__ = [
     "load", "Model", "Report", "weld_vertices",
     "feature_edges", "STATIC_KINDS", "chain",
+    "Camera", "silhouette_edges", "smooth_contours", "ContourSegments",
+    "draw", "Drawing", "DRAW_KINDS",
     "Edges", "Polylines", "Kind", "PRIORITY",
     "LinegeoError", "MeshError", "LabelError", "CameraError",
 ]

@@ -46,6 +46,15 @@ def chain(edges, points=None, kinds=None) -> Polylines:
         if len(kinds) != len(pairs):
             raise LinegeoError("kinds must have one entry per pair")
     points = np.asarray(points, dtype=np.float64)
+    pairs = np.asarray(pairs)
+    if len(pairs):
+        if not np.issubdtype(pairs.dtype, np.integer):
+            raise LinegeoError("pairs must be integer point ids")
+        if pairs.min() < 0 or pairs.max() >= len(points):
+            raise LinegeoError(f"pairs index points out of range (there are {len(points)} points)")
+        loops = pairs[:, 0] == pairs[:, 1]
+        if loops.any():
+            raise LinegeoError(f"{int(loops.sum())} segments join a point to itself (first: row {int(np.flatnonzero(loops)[0])})")
     pts, po, segs, so, closed = _kernels.chain_segments(pairs, kinds, len(points))
     line_kinds = np.asarray(kinds)[segs[so[:-1]]] if len(so) > 1 else np.zeros(0, np.int8)
     return Polylines(

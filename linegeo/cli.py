@@ -37,15 +37,23 @@ def _atomic_write(path: Path, write):
     path = Path(path)
     if path.parent and not path.parent.exists():
         path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent or ".")
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent or ".")
     os.close(fd)
     try:
         write(tmp)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600 files
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
+
+
+def _savez(path, arrays):
+    with open(path, "wb") as f:  # a file object: numpy adds no .npz suffix
+        np.savez_compressed(f, **arrays)
 
 
 def _mesh_arg(value):
@@ -96,7 +104,7 @@ def cmd_edges(args) -> int:
         arrays = {f"lines_{k}": v for k, v in lines.arrays().items()}
         arrays.update(edge_pairs=edges.pairs, edge_kinds=edges.kinds, edge_flags=edges.flags,
                       edge_dihedral=edges.dihedral, edge_convex=edges.convex, vertices=model.vertices)
-        _atomic_write(Path(args.npz), lambda p: np.savez_compressed(p, **arrays))
+        _atomic_write(Path(args.npz), lambda p: _savez(p, arrays))
         print(f"wrote {args.npz}")
     if args.json:
         _atomic_write(Path(args.json), lambda p: Path(p).write_text(json.dumps(summary, indent=2)))

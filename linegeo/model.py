@@ -3,7 +3,7 @@ its labels and its edge topology, computed once and shared by every view."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
 
@@ -91,6 +91,9 @@ class Model:
     scale : float
         Length of the bounding-box diagonal (the scale of tolerances).
     name : str
+    cache : dict
+        Per-model structures built on first use by later stages (the ray
+        intersector, plane offsets); not part of the model's value.
     """
 
     vertices: np.ndarray
@@ -103,6 +106,7 @@ class Model:
     report: Report
     scale: float
     name: str = "mesh"
+    cache: dict = field(default_factory=dict, repr=False)
 
     # Short names for the arrays every stage reads.
     @property
@@ -158,13 +162,18 @@ def weld_vertices(vertices: np.ndarray, tolerance: float | None = None, bounds=N
     first : (u,) int64
         For each new id, the first vertex that has it (its position is kept).
     """
-    V = np.asarray(vertices, dtype=np.float64)
+    V = np.ascontiguousarray(vertices, dtype=np.float64)
     if len(V) == 0:
         return np.zeros(0, np.int64), np.zeros(0, np.int64)
     lo, hi = _kernels.bounds(V)[:2] if bounds is None else bounds
     if tolerance is None:
         tolerance = 1e-9 * (float(np.linalg.norm(hi - lo)) or 1.0)
-    keys = np.floor((V - lo) / tolerance + 0.5).astype(np.int64)
+    if not (tolerance >= 0 and np.isfinite(tolerance)):
+        raise MeshError(f"weld tolerance must be a finite number >= 0, got {tolerance!r}")
+    if tolerance == 0:  # exact duplicates only: the bits are the key (-0.0 is 0.0)
+        keys = (V + 0.0).view(np.int64)
+    else:
+        keys = np.floor((V - lo) / tolerance + 0.5).astype(np.int64)
     return _kernels.weld_keys(keys)
 
 

@@ -42,7 +42,8 @@ def read_source(source, labels=None) -> RawMesh:
         F, per_input = _triangulate(F, len(V))
         lab, names = np.zeros(len(F), np.int64), ["default"]
         if labels is not None:
-            lab, names = _labels_from_array(labels, len(per_input), per_input)
+            n_input = len(source[1])
+            lab, names = _labels_from_array(labels, n_input, per_input)
         return RawMesh(V, F, lab, names)
     else:
         raise MeshError(
@@ -69,9 +70,9 @@ def _read_path(path: Path):
         V, F, lab, names = _from_scene(loaded)
     elif isinstance(loaded, trimesh.Trimesh):
         V, F, lab, names = _from_trimesh(loaded)
-        ply = _ply_labels(loaded, len(F))
+        ply = _ply_faces_labels(loaded)
         if ply is not None:
-            lab, names = ply
+            F, lab, names = ply
     else:
         raise MeshError(f"{path} holds no triangle mesh (trimesh read a {type(loaded).__name__})")
     if len(F) == 0:
@@ -113,19 +114,37 @@ def _material_name(mesh):
     return str(name) if name else None
 
 
-def _ply_labels(mesh, m):
+def _ply_faces_labels(mesh):
+    """Triangles and labels from a PLY's own face list, or None.
+
+    trimesh triangulates PLY polygons in its own order, so the per-face
+    label property is matched to the polygons as the file lists them and
+    the polygons are triangulated here.
+    """
     raw = mesh.metadata.get("_ply_raw")
     if not raw or "face" not in raw:
         return None
     data = raw["face"].get("data")
-    fields = getattr(getattr(data, "dtype", None), "names", None) or ()
-    for prop in PLY_LABEL_PROPERTIES:
-        if prop in fields:
-            values = np.asarray(data[prop]).reshape(-1)
-            if len(values) != m:
-                return None  # trimesh triangulated polygons; labels no longer line up
-            return _labels_from_array(values, m, np.arange(m))
-    return None
+    if isinstance(data, dict):
+        fields = tuple(data)
+    else:
+        fields = getattr(getattr(data, "dtype", None), "names", None) or ()
+    prop = next((p for p in PLY_LABEL_PROPERTIES if p in fields), None)
+    if prop is None:
+        return None
+    index_field = next((f for f in ("vertex_indices", "vertex_index") if f in fields), None)
+    if index_field is None:
+        raise LabelError(f"PLY face property {prop!r} found but no vertex_indices to match it to")
+    polys = data[index_field]
+    if getattr(getattr(polys, "dtype", None), "names", None):  # binary: (count, indices) records
+        polys = polys[polys.dtype.names[-1]]
+    if isinstance(polys, np.ndarray) and polys.dtype != object and polys.ndim == 2:
+        F, per_input = _triangulate(polys, len(mesh.vertices))
+    else:
+        F, per_input = _triangulate(list(polys), len(mesh.vertices))
+    values = np.asarray(data[prop]).reshape(-1)
+    lab, names = _labels_from_array(values, len(values), per_input)
+    return F, lab, names
 
 
 def _check_vertices(vertices) -> np.ndarray:

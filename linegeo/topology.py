@@ -122,8 +122,19 @@ def build_topology(V: np.ndarray, F: np.ndarray, scale: float) -> tuple[Topology
     f0, f1 = edge_faces[:, 0], edge_faces[:, 1]
     labels, ncomp = _kernels.components(f0, np.where(two, f1, -1), m)
     volume = np.bincount(labels, weights=vol6, minlength=ncomp)
+    # A component is open if one of its faces is on a boundary edge or a
+    # badly wound one, or if on a non-manifold edge it does not have exactly
+    # two of the faces (a cube with a fin glued to an edge is still closed).
     open_comp = np.zeros(ncomp, bool)
-    open_comp[labels[f0[~two | bad]]] = True
+    open_comp[labels[((count == 1) | bad)[face_edges].any(axis=1)]] = True
+    many = np.flatnonzero(count >= 3)
+    if len(many):
+        sizes = off[many + 1] - off[many]
+        rows = np.repeat(many, sizes)
+        cols = np.arange(sizes.sum()) + np.repeat(off[many] - (np.cumsum(sizes) - sizes), sizes)
+        comp = labels[halfedges[cols] // 3]
+        key, per = np.unique(comp * len(edges) + rows, return_counts=True)
+        open_comp[(key // len(edges))[per != 2]] = True
     turn = (~open_comp) & (volume < 0)
     if turn.any():
         # Reversing (a, b, c) to (c, b, a) swaps sides 0 and 1 and keeps side

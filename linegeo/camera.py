@@ -1,0 +1,243 @@
+"""``Camera``: a pinhole or orthographic camera with Blender's pixel convention.
+
+Camera coordinates: x to the right, y up, z forward from the eye.  Pixels:
+``px = W/2 + (x/z) f`` and ``py = H/2 - (y/z) f`` with
+``f = H / (2 tan(fov/2))``; origin at the top-left, y down.  For an
+orthographic camera of view height ``h``: ``px = W/2 + x H/h``,
+``py = H/2 - y H/h``.  Drawings in this frame lie over Blender's renders of
+the same camera pixel for pixel.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import CameraError
+
+
+def _vec3(value, name) -> np.ndarray:
+    try:
+        v = np.asarray(value, dtype=np.float64).reshape(-1)
+    except (TypeError, ValueError):
+        raise CameraError(f"{name} must be three numbers, got {value!r}") from None
+    if v.shape != (3,):
+        raise CameraError(f"{name} must be three numbers, got {value!r}")
+    if not np.all(np.isfinite(v)):
+        raise CameraError(f"{name} must be finite, got {value!r}")
+    return v
+
+
+def _size(size) -> tuple[int, int]:
+    try:
+        w, h = (int(round(float(s))) for s in size)
+    except (TypeError, ValueError):
+        raise CameraError(f"size must be (width, height) in pixels, got {size!r}") from None
+    if w <= 0 or h <= 0 or w > 1 << 16 or h > 1 << 16:
+        raise CameraError(f"size must be positive pixels (at most 65536), got {size!r}")
+    return w, h
+
+
+@dataclass(frozen=True, eq=False)
+class Camera:
+    """A look-at camera.
+
+    Attributes
+    ----------
+    eye : (3,) float64
+    rotation : (3, 3) float64
+        Rows are the camera's right, up and forward axes in world space.
+    fov : float or None
+        Vertical field of view in degrees (perspective), else None.
+    ortho_height : float or None
+        View height in world units (orthographic), else None.
+    width, height : int
+        Image size in pixels.
+    """
+
+    eye: np.ndarray
+    rotation: np.ndarray
+    fov: float | None
+    ortho_height: float | None
+    width: int
+    height: int
+
+    # -- construction -------------------------------------------------------
+    @staticmethod
+    def _frame(eye, target, up):
+        eye, target, up = _vec3(eye, "eye"), _vec3(target, "target"), _vec3(up, "up")
+        forward = target - eye
+        dist = float(np.linalg.norm(forward))
+        if dist <= 1e-12 * max(1.0, float(np.linalg.norm(eye))):
+            raise CameraError("eye and target are the same point: the view direction is undefined")
+        forward /= dist
+        if np.linalg.norm(up) == 0:
+            raise CameraError("up must not be the zero vector")
+        right = np.cross(forward, up)
+        rn = float(np.linalg.norm(right))
+        if rn <= 1e-9 * float(np.linalg.norm(up)):
+            raise CameraError("up is parallel to the view direction; pick another up vector")
+        right /= rn
+        true_up = np.cross(right, forward)
+        return eye, np.stack([right, true_up, forward])
+
+    @classmethod
+    def look_at(cls, eye, target, up=(0, 0, 1), fov=45.0, size=(800, 600)) -> "Camera":
+        """A perspective camera at ``eye`` looking at ``target``.
+
+        ``fov`` is the vertical field of view in degrees, ``size`` is
+        ``(width, height)`` in pixels.
+        """
+        eye, R = cls._frame(eye, target, up)
+        try:
+            fov = float(fov)
+        except (TypeError, ValueError):
+            raise CameraError(f"fov must be a number of degrees, got {fov!r}") from None
+        if not (math.isfinite(fov) and 0.0 < fov < 180.0):
+            raise CameraError(f"fov must be between 0 and 180 degrees (exclusive), got {fov!r}")
+        w, h = _size(size)
+        return cls(eye, R, fov, None, w, h)
+
+    @classmethod
+    def ortho(cls, eye, target, up=(0, 0, 1), height=2.0, size=(800, 600)) -> "Camera":
+        """An orthographic camera whose view is ``height`` world units tall."""
+        eye, R = cls._frame(eye, target, up)
+        try:
+            height = float(height)
+        except (TypeError, ValueError):
+            raise CameraError(f"ortho height must be a number, got {height!r}") from None
+        if not (math.isfinite(height) and height > 0):
+            raise CameraError(f"ortho height must be positive and finite, got {height!r}")
+        w, h = _size(size)
+        return cls(eye, R, None, height, w, h)
+
+    @classmethod
+    def from_matrices(cls, view, projection, size) -> "Camera":
+        """A camera from OpenGL 4x4 view and projection matrices.
+
+        The view matrix maps world to eye space (looking down -z, y up); the
+        projection is a symmetric perspective or orthographic frustum with
+        square pixels for ``size``.
+        """
+        try:
+            V = np.asarray(view, dtype=np.float64).reshape(4, 4)
+            P = np.asarray(projection, dtype=np.float64).reshape(4, 4)
+        except (TypeError, ValueError):
+            raise CameraError("view and projection must be 4x4 matrices") from None
+        if not (np.all(np.isfinite(V)) and np.all(np.isfinite(P))):
+            raise CameraError("view and projection matrices must be finite")
+        w, h = _size(size)
+        A = V[:3, :3]
+        if not np.allclose(A @ A.T, np.eye(3), atol=1e-6) or np.linalg.det(A) < 0:
+            raise CameraError("the view matrix must be a rigid motion (rotation and translation)")
+        R = A.copy()
+        R[2] = -R[2]  # OpenGL looks down -z; ours looks down +z
+        eye = -A.T @ V[:3, 3]
+        if abs(P[0, 2]) > 1e-9 or abs(P[1, 2]) > 1e-9:
+            raise CameraError("off-centre projections are not supported")
+        if P[1, 1] <= 0 or P[0, 0] <= 0:
+            raise CameraError("the projection matrix has a non-positive focal scale")
+        if not math.isclose(P[0, 0] * w, P[1, 1] * h, rel_tol=1e-6):
+            raise CameraError("the projection's aspect ratio does not match the image size (pixels must be square)")
+        if abs(P[3, 2] + 1) < 1e-9 and abs(P[3, 3]) < 1e-9:
+            fov = math.degrees(2 * math.atan(1.0 / P[1, 1]))
+            return cls(eye, R, fov, None, w, h)
+        if abs(P[3, 2]) < 1e-9 and abs(P[3, 3] - 1) < 1e-9:
+            return cls(eye, R, None, 2.0 / P[1, 1], w, h)
+        raise CameraError("the projection matrix is neither perspective nor orthographic")
+
+    # -- properties ---------------------------------------------------------
+    @property
+    def perspective(self) -> bool:
+        return self.fov is not None
+
+    @property
+    def forward(self) -> np.ndarray:
+        return self.rotation[2]
+
+    @property
+    def size(self) -> tuple[int, int]:
+        return self.width, self.height
+
+    @property
+    def focal(self) -> float:
+        """Pixels per unit of x/z (perspective) or per world unit (ortho)."""
+        if self.perspective:
+            return self.height / (2.0 * math.tan(math.radians(self.fov) / 2.0))
+        return self.height / self.ortho_height
+
+    # -- mapping ------------------------------------------------------------
+    def to_camera(self, points) -> np.ndarray:
+        """World points ``(N, 3)`` to camera coordinates (x right, y up, z forward)."""
+        P = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+        return (P - self.eye) @ self.rotation.T
+
+    def project(self, points) -> tuple[np.ndarray, np.ndarray]:
+        """Pixel positions ``(N, 2)`` and depths ``(N,)`` (camera z) of points.
+
+        Points at or behind the eye (z <= 0, perspective) get NaN pixels.
+        """
+        C = self.to_camera(points)
+        z = C[:, 2]
+        f = self.focal
+        if self.perspective:
+            with np.errstate(divide="ignore", invalid="ignore"):
+                inv = np.where(z > 0, 1.0 / z, np.nan)
+            x, y = C[:, 0] * inv, C[:, 1] * inv
+        else:
+            x, y = C[:, 0], C[:, 1]
+        px = np.column_stack([self.width / 2.0 + x * f, self.height / 2.0 - y * f])
+        return px, z
+
+    def view_vectors(self, points) -> np.ndarray:
+        """Unit directions from points ``(N, 3)`` to the eye (for an
+        orthographic camera, minus the view direction everywhere)."""
+        P = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+        if not self.perspective:
+            return np.broadcast_to(-self.forward, P.shape).copy()
+        d = self.eye - P
+        n = np.linalg.norm(d, axis=1, keepdims=True)
+        return np.divide(d, n, out=np.zeros_like(d), where=n > 0)
+
+    # -- OpenGL -------------------------------------------------------------
+    def view_matrix(self) -> np.ndarray:
+        """The OpenGL view matrix (world to eye space, looking down -z)."""
+        A = self.rotation.copy()
+        A[2] = -A[2]
+        M = np.eye(4)
+        M[:3, :3] = A
+        M[:3, 3] = -A @ self.eye
+        return M
+
+    def projection_matrix(self, near=None, far=None, scale=1.0) -> np.ndarray:
+        """The OpenGL projection matrix; ``near``/``far`` default to a range
+        that holds a scene of size ``scale`` around the target."""
+        w, h = self.width, self.height
+        near = 1e-3 * scale if near is None else float(near)
+        far = 1e3 * scale if far is None else float(far)
+        P = np.zeros((4, 4))
+        if self.perspective:
+            t = 1.0 / math.tan(math.radians(self.fov) / 2.0)
+            P[0, 0], P[1, 1] = t * h / w, t
+            P[2, 2] = (far + near) / (near - far)
+            P[2, 3] = 2 * far * near / (near - far)
+            P[3, 2] = -1.0
+        else:
+            P[0, 0], P[1, 1] = 2.0 / self.ortho_height * h / w, 2.0 / self.ortho_height
+            P[2, 2] = -2.0 / (far - near)
+            P[2, 3] = -(far + near) / (far - near)
+            P[3, 3] = 1.0
+        return P
+
+    def describe(self) -> dict:
+        """The camera as plain values (for JSON and SVG metadata)."""
+        return {
+            "eye": self.eye.tolist(),
+            "forward": self.forward.tolist(),
+            "up": self.rotation[1].tolist(),
+            "fov": self.fov,
+            "ortho_height": self.ortho_height,
+            "size": [self.width, self.height],
+        }

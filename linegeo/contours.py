@@ -1,0 +1,153 @@
+"""View-dependent lines: mesh contours (``silhouette_edges``) and
+interpolated contours (``smooth_contours``), a few array passes per view."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .camera import Camera
+from .features import edges_record
+from .lines import Edges, Kind
+from .model import Model
+
+#: faces with |cos| between normal and view below this are seen edge-on
+EDGE_ON = 1e-12
+
+
+def face_offsets(model: Model) -> np.ndarray:
+    """``n_f . v0_f`` per face (the plane offsets), cached on the model."""
+    d = model.cache.get("face_offsets")
+    if d is None:
+        t = model.topology
+        d = np.einsum("ij,ij->i", t.face_normals, model.vertices[model.faces[:, 0]])
+        model.cache["face_offsets"] = d
+    return d
+
+
+def front_facing(model: Model, camera: Camera) -> np.ndarray:
+    """Boolean per face: True where the face's front side faces the eye.
+
+    Tie-break: a face seen edge-on (``n . (eye - p) == 0``, up to rounding:
+    within ``EDGE_ON`` of the distance to the eye) and a zero-area face
+    count as back-facing.  Every rule is applied to whole faces, so the
+    contour (the border of the front-facing region) is made of closed loops
+    on a closed mesh, and no contour edge has an edge-on face as its front.
+    """
+    N = model.topology.face_normals
+    if camera.perspective:
+        s = N @ camera.eye - face_offsets(model)
+        tol = EDGE_ON * (float(np.linalg.norm(camera.eye - model.vertices[0])) + model.scale)
+    else:
+        s = -(N @ camera.forward)
+        tol = EDGE_ON
+    return s > tol
+
+
+def contour_mask(model: Model, front: np.ndarray) -> np.ndarray:
+    """Boolean per model edge: an interior edge with a front-facing and a
+    back-facing face (non-manifold edges: among all of their faces)."""
+    t = model.topology
+    count = t.edge_face_count
+    f0, f1 = t.edge_faces[:, 0], t.edge_faces[:, 1]
+    mask = (count == 2) & (front[f0] != front[np.maximum(f1, 0)])
+    many = np.flatnonzero(count >= 3)
+    if len(many):
+        off = t.edge_face_offsets
+        sizes = off[many + 1] - off[many]
+        rows = np.repeat(np.arange(len(many)), sizes)
+        cols = np.arange(sizes.sum()) + np.repeat(off[many] - (np.cumsum(sizes) - sizes), sizes)
+        nfront = np.bincount(rows, weights=front[t.edge_face_ids[cols]], minlength=len(many))
+        mask[many] = (nfront > 0) & (nfront < sizes)
+    return mask
+
+
+def silhouette_edges(model: Model, camera: Camera, boundary: bool = True) -> Edges:
+    """Mesh contour edges for a view.
+
+    An edge is a contour (``Kind.SILHOUETTE``) when one incident face is
+    front-facing and another back-facing with respect to the eye: the
+    per-face view vector for a perspective camera, the view direction for
+    an orthographic one (see ``front_facing`` for the tie-break).  Boundary
+    edges, the occluding boundaries, are reported apart as
+    ``Kind.BOUNDARY`` when ``boundary`` is True.
+
+    Returns
+    -------
+    Edges
+    """
+    front = front_facing(model, camera)
+    flags = contour_mask(model, front).astype(np.uint8) * np.uint8(Kind.SILHOUETTE.flag)
+    if boundary:
+        flags[model.topology.edge_face_count == 1] |= Kind.BOUNDARY.flag
+    ids = np.flatnonzero(flags)
+    return edges_record(model, ids, flags[ids])
+
+
+@dataclass(frozen=True, eq=False)
+class ContourSegments:
+    """Interpolated contour: straight segments across faces.
+
+    Attributes
+    ----------
+    points : (P, 3) float64
+        Zero crossings of g on mesh edges, one per crossed edge.
+    point_edges : (P,) int64
+        The model edge each point lies on.
+    pairs : (S, 2) int64
+        Point ids of each segment.
+    faces : (S,) int64
+        The face each segment crosses.
+    """
+
+    points: np.ndarray
+    point_edges: np.ndarray
+    pairs: np.ndarray
+    faces: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.pairs)
+
+    def lengths(self) -> np.ndarray:
+        p = self.points[self.pairs]
+        return np.linalg.norm(p[:, 1] - p[:, 0], axis=1)
+
+
+def contour_function(model: Model, camera: Camera) -> np.ndarray:
+    """``g(v) = n_v . (eye - v)`` at every vertex (``-n_v . forward`` for an
+    orthographic camera), with area-weighted vertex normals."""
+    n = model.vertex_normals
+    if camera.perspective:
+        return np.einsum("ij,ij->i", n, camera.eye - model.vertices)
+    return -(n @ camera.forward)
+
+
+def smooth_contours(model: Model, camera: Camera) -> ContourSegments:
+    """The interpolated contour (Hertzmann and Zorin 2000).
+
+    The zero set of ``g(p) = n(p) . (eye - p)``, with ``g`` linear over each
+    face from its values at the vertices: on every edge where ``g`` changes
+    sign the crossing is found by linear interpolation, and the two
+    crossings of a face are joined by a segment.  A vertex with ``g == 0``
+    counts as positive, so every crossed face has exactly two crossings.
+    """
+    g = contour_function(model, camera)
+    t = model.topology
+    pos = g >= 0
+    E = t.edges
+    crossed = pos[E[:, 0]] != pos[E[:, 1]]
+    eid = np.flatnonzero(crossed)
+    ga, gb = g[E[eid, 0]], g[E[eid, 1]]
+    w = ga / (ga - gb)
+    V = model.vertices
+    points = V[E[eid, 0]] + w[:, None] * (V[E[eid, 1]] - V[E[eid, 0]])
+    point_of_edge = np.full(len(E), -1, np.int64)
+    point_of_edge[eid] = np.arange(len(eid))
+    fe = point_of_edge[t.face_edges]  # (m, 3): crossing on each side, or -1
+    hit = fe >= 0
+    faces = np.flatnonzero(hit.sum(axis=1) == 2)
+    sides = fe[faces]
+    order = np.argsort(~hit[faces], axis=1, kind="stable")[:, :2]
+    pairs = np.take_along_axis(sides, order, axis=1)
+    return ContourSegments(points=points, point_edges=eid, pairs=pairs, faces=faces)

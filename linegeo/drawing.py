@@ -1,0 +1,247 @@
+"""``draw()``: the per-view pipeline, and the ``Drawing`` it returns.
+
+model -> lines (feature edges + contours for the camera) -> chains ->
+cut where visibility can change -> one ray per piece -> ``Drawing``.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .camera import Camera
+from .chain import chain
+from .contours import contour_mask, front_facing, smooth_contours
+from .errors import LinegeoError
+from .features import check_crease_angle, edge_flags, edges_record
+from .lines import Kind, Polylines, kind_code
+from .model import Model
+from .visibility import classify
+
+DRAW_KINDS = ("silhouette", "boundary", "crease", "material")
+
+
+@dataclass(frozen=True, eq=False)
+class Drawing:
+    """A line drawing of a model for one camera.
+
+    Pieces are polylines of one kind and one quantitative invisibility each.
+
+    Attributes
+    ----------
+    points : (P, 3) float64
+        3D position of every point.
+    pixels : (P, 2) float64
+        Its pixel position (Blender's convention, see ``Camera``).
+    depth : (P,) float64
+        Its camera z.
+    offsets : (L + 1,) int64
+        Piece ``i`` is points ``offsets[i]:offsets[i + 1]``.
+    kinds : (L,) int8
+        ``Kind`` code of each piece.
+    qi : (L,) int64
+        Quantitative invisibility: 0 visible, n behind n surfaces.
+    closed : (L,) bool
+        A whole closed loop of one visibility (first point not repeated).
+    chain : (L,) int64
+        Pieces of the same chain share this id; pieces of a chain follow one
+        another along it.
+    exclude : (P, 4) int64
+        For the segment from each point to the next: the faces a ray from
+        it does not count (the faces the line lies on), -1 padded...
+    min_dist : (P,) float64
+        ...and the distance within which hits do not count (smooth
+        contours).  ``rays.occluder_count`` with these recomputes the QI of
+        any point of a piece, which is how the tests check ``draw``.
+    camera : Camera
+    model_name : str
+    timings : dict
+        Seconds spent in each stage.
+    """
+
+    points: np.ndarray
+    pixels: np.ndarray
+    depth: np.ndarray
+    offsets: np.ndarray
+    kinds: np.ndarray
+    qi: np.ndarray
+    closed: np.ndarray
+    chain: np.ndarray
+    exclude: np.ndarray
+    min_dist: np.ndarray
+    camera: Camera
+    model_name: str = "mesh"
+    timings: dict = field(default_factory=dict)
+
+    def __len__(self) -> int:
+        return len(self.offsets) - 1
+
+    @property
+    def visible(self) -> np.ndarray:
+        """Boolean per piece: QI is 0."""
+        return self.qi == 0
+
+    def counts(self) -> np.ndarray:
+        return np.diff(self.offsets)
+
+    def polylines(self, pixels: bool = False) -> Polylines:
+        """The pieces as ``Polylines`` (3D points, or pixels with z = depth)."""
+        pts = np.column_stack([self.pixels, self.depth]) if pixels else self.points
+        return Polylines(pts, self.offsets, self.kinds, self.closed)
+
+    def select(self, mask) -> "Drawing":
+        """The pieces where ``mask`` (boolean per piece) holds."""
+        mask = np.asarray(mask, bool)
+        counts = self.counts()
+        keep = np.repeat(mask, counts)
+        offsets = np.concatenate([[0], np.cumsum(counts[mask])]).astype(np.int64)
+        return Drawing(self.points[keep], self.pixels[keep], self.depth[keep], offsets,
+                       self.kinds[mask], self.qi[mask], self.closed[mask], self.chain[mask],
+                       self.exclude[keep], self.min_dist[keep], self.camera, self.model_name, dict(self.timings))
+
+    def lengths(self, pixels: bool = True) -> np.ndarray:
+        """Length of each piece, in pixels (default) or model units."""
+        pts = self.pixels if pixels else self.points
+        return Polylines(pts, self.offsets, self.kinds, self.closed).lengths()
+
+    def summary(self) -> dict:
+        """Per kind: pieces, points, visible and hidden length in pixels."""
+        lengths = self.lengths()
+        out = {}
+        for k in Kind:
+            sel = self.kinds == k
+            if not sel.any():
+                continue
+            out[k.label] = {
+                "pieces": int(sel.sum()),
+                "chains": int(len(np.unique(self.chain[sel]))),
+                "segments": int((self.counts()[sel] - 1 + self.closed[sel]).sum()),
+                "visible_px": float(lengths[sel & self.visible].sum()),
+                "hidden_px": float(lengths[sel & ~self.visible].sum()),
+            }
+        return out
+
+    def arrays(self) -> dict:
+        """The arrays, named, for ``np.savez``."""
+        return {"points": self.points, "pixels": self.pixels, "depth": self.depth, "offsets": self.offsets,
+                "kinds": self.kinds, "qi": self.qi, "closed": self.closed, "chain": self.chain}
+
+
+def _wanted(lines) -> set:
+    if isinstance(lines, str):
+        lines = [s for s in lines.split(",") if s.strip()]
+    wanted = {kind_code(k) for k in lines}
+    if not wanted:
+        raise LinegeoError("no line kinds selected: ask for at least one of silhouette, boundary, crease, material")
+    return wanted
+
+
+def _concat(parts, camera, name, timings) -> Drawing:
+    """One ``Drawing`` from ``(pieces, exclude, min_dist)`` of each line set."""
+    parts = [p for p in parts if len(p[0].qi)]
+    if not parts:
+        z = np.zeros(0, np.int64)
+        return Drawing(np.zeros((0, 3)), np.zeros((0, 2)), np.zeros(0), np.zeros(1, np.int64), np.zeros(0, np.int8),
+                       z, np.zeros(0, bool), z, np.zeros((0, 4), np.int64), np.zeros(0), camera, name, timings)
+    offsets, base, chain_base, chains, excl, near = [np.zeros(1, np.int64)], 0, 0, [], [], []
+    for p, exclude, min_dist in parts:
+        offsets.append(p.offsets[1:] + base)
+        base += p.offsets[-1]
+        chains.append(p.chain + chain_base)
+        chain_base += int(p.chain.max()) + 1
+        ex = np.full((len(p.segment), 4), -1, np.int64)
+        ex[:, : exclude.shape[1]] = exclude[p.segment]
+        excl.append(ex)
+        near.append(np.zeros(len(p.segment)) if min_dist is None else min_dist[p.segment])
+    cat = np.concatenate
+    ps = [p for p, _, _ in parts]
+    return Drawing(cat([p.points for p in ps]), cat([p.pixels for p in ps]), cat([p.depth for p in ps]),
+                   cat(offsets), cat([p.kinds for p in ps]), cat([p.qi for p in ps]),
+                   cat([p.closed for p in ps]), cat(chains), cat(excl), cat(near), camera, name, timings)
+
+
+def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 30.0,
+         smooth: bool = False) -> Drawing:
+    """The line drawing of ``model`` seen by ``camera``.
+
+    Parameters
+    ----------
+    model : Model
+    camera : Camera
+    lines : iterable of str
+        Kinds to draw: ``"silhouette"``, ``"boundary"``, ``"crease"``,
+        ``"material"`` (and ``"nonmanifold"``).
+    crease_angle : float
+        Degrees between face normals that make a crease (0 = flat).
+    smooth : bool
+        Draw interpolated contours (``smooth_contours``) instead of mesh
+        contour edges.  Visibility is still decided against the mesh.
+
+    Returns
+    -------
+    Drawing
+        Chained pieces with their kind and quantitative invisibility; pieces
+        break where visibility changes (at image crossings with occluding
+        contours and boundaries, and at their vertices).
+    """
+    if not isinstance(model, Model):
+        raise LinegeoError(f"draw needs a linegeo.Model (from linegeo.load), got {type(model).__name__}")
+    if not isinstance(camera, Camera):
+        raise LinegeoError(f"draw needs a linegeo.Camera, got {type(camera).__name__}")
+    wanted = _wanted(lines)
+    angle = check_crease_angle(crease_angle)
+    timings = {}
+    t0 = time.perf_counter()
+    t = model.topology
+    front = front_facing(model, camera)
+    contour = contour_mask(model, front)
+    boundary = t.edge_face_count == 1
+    flags = edge_flags(model, angle, wanted - {Kind.SILHOUETTE})
+    if Kind.SILHOUETTE in wanted and not smooth:
+        flags[contour] |= Kind.SILHOUETTE.flag
+    ids = np.flatnonzero(flags)
+    edges = edges_record(model, ids, flags[ids])
+    mesh_lines = chain(edges)
+    timings["lines"] = time.perf_counter() - t0
+
+    # Occluding lines: mesh contours and boundaries, whatever is drawn.
+    t1 = time.perf_counter()
+    occ = np.flatnonzero(contour | boundary)
+    occ_v = t.edges[occ]
+    px_v, _ = camera.project(model.vertices[occ_v.reshape(-1)])
+    occluders = px_v.reshape(-1, 2, 2)
+    on_occluder = np.zeros(len(model.vertices), bool)
+    on_occluder[occ_v.reshape(-1)] = True
+
+    parts = []
+    if len(mesh_lines):
+        cut = on_occluder[mesh_lines.point_ids]
+        exclude = edges.faces[mesh_lines.edge_index]
+        parts.append((classify(model, camera, mesh_lines, occluders, cut, exclude), exclude, None))
+    if smooth and Kind.SILHOUETTE in wanted:
+        sc = smooth_contours(model, camera)
+        if len(sc):
+            sl = chain(sc.pairs, sc.points, np.full(len(sc.pairs), int(Kind.SILHOUETTE), np.int8))
+            spx, _ = camera.project(sc.points)
+            sp = sc.pairs[sl.edge_index]
+            exclude = t.edge_faces[sc.point_edges[sp]].reshape(len(sp), 4)
+            # The interpolated contour runs through faces that may face away;
+            # hits within two edge lengths of it are the mesh near the contour.
+            near = 2.0 * face_size(model)[sc.faces[sl.edge_index]]
+            occ_all = np.concatenate([occluders, spx[sc.pairs]]) if len(occluders) else spx[sc.pairs]
+            parts.append((classify(model, camera, sl, occ_all, np.zeros(len(sl.points), bool), exclude, near),
+                          exclude, near))
+    timings["visibility"] = time.perf_counter() - t1
+    return _concat(parts, camera, model.name, timings)
+
+
+def face_size(model: Model) -> np.ndarray:
+    """Longest edge of every face, cached on the model."""
+    size = model.cache.get("face_size")
+    if size is None:
+        V, F = model.vertices, model.faces
+        size = np.max([np.linalg.norm(V[F[:, i]] - V[F[:, (i + 1) % 3]], axis=1) for i in range(3)], axis=0)
+        model.cache["face_size"] = size
+    return size

@@ -1,0 +1,309 @@
+"""Visibility of chained lines: cut them where their QI can change, then one
+ray per piece.
+
+Quantitative invisibility (the number of surfaces in front of a point)
+changes along a line only where, in the image, the line crosses an
+occluding contour or boundary, or passes through a vertex of one (contour
+ends, T-junctions and cusps all sit on such vertices).  So the lines are cut
+at exactly those places, each piece gets one ray (``rays.occluder_count``)
+at the middle of its longest sub-segment, and consecutive pieces of a chain
+with the same QI are merged again.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .camera import Camera
+from .lines import Polylines
+from .model import Model
+from .rays import occluder_count
+
+#: cut positions closer than this (in segments) are one cut
+CUT_TOL = 1e-9
+
+
+def _cross2(a, b):
+    return a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+
+
+def _cover(S, cell, base):
+    """``(cell key, segment id)`` for every grid cell a segment's box touches."""
+    lo = np.floor(np.minimum(S[:, 0], S[:, 1]) / cell).astype(np.int64) - base
+    hi = np.floor(np.maximum(S[:, 0], S[:, 1]) / cell).astype(np.int64) - base
+    nx = hi[:, 0] - lo[:, 0] + 1
+    ny = hi[:, 1] - lo[:, 1] + 1
+    count = nx * ny
+    seg = np.repeat(np.arange(len(S)), count)
+    local = np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)
+    cx = lo[seg, 0] + local % nx[seg]
+    cy = lo[seg, 1] + local // nx[seg]
+    return cx * (1 << 31) + cy, seg
+
+
+def crossings(A: np.ndarray, B: np.ndarray):
+    """Where segments ``B`` cross segments ``A`` in the image.
+
+    Parameters
+    ----------
+    A : (N, 2, 2) float
+        Segments to cut (pixel end points).
+    B : (M, 2, 2) float
+        Cutting segments.
+
+    Returns
+    -------
+    ia : (K,) int64
+        Segment of ``A`` crossed.
+    t : (K,) float64
+        Parameter of the crossing along it, in [0, 1].
+    ib : (K,) int64
+        The crossing segment of ``B``.
+
+    A uniform grid (cells about twice the median segment length) gives the
+    candidate pairs, so the cost follows the number of nearby pairs rather
+    than N x M.  Parallel (and collinear) pairs do not cross.
+    """
+    A = np.asarray(A, np.float64).reshape(-1, 2, 2)
+    B = np.asarray(B, np.float64).reshape(-1, 2, 2)
+    empty = (np.zeros(0, np.int64), np.zeros(0), np.zeros(0, np.int64))
+    okA = np.flatnonzero(np.isfinite(A).all(axis=(1, 2)))
+    okB = np.flatnonzero(np.isfinite(B).all(axis=(1, 2)))
+    if len(okA) == 0 or len(okB) == 0:
+        return empty
+    a, b = A[okA], B[okB]
+    lens = np.concatenate([np.linalg.norm(a[:, 1] - a[:, 0], axis=1), np.linalg.norm(b[:, 1] - b[:, 0], axis=1)])
+    cell = max(2.0 * float(np.median(lens)), 1e-6)
+    base = int(np.floor(min(a.min(), b.min()) / cell)) - 1
+    span = max(a.max(), b.max()) - min(a.min(), b.min())
+    cell = max(cell, span / 4096.0)  # keep cell keys small
+    while True:  # coarsen until the cover is a small multiple of the input
+        base = int(np.floor(min(a.min(), b.min()) / cell)) - 1
+        nA = np.prod(np.floor(np.abs(a[:, 1] - a[:, 0]) / cell) + 2, axis=1).sum()
+        nB = np.prod(np.floor(np.abs(b[:, 1] - b[:, 0]) / cell) + 2, axis=1).sum()
+        if nA + nB <= 16 * (len(a) + len(b)) + 1024:
+            break
+        cell *= 2.0
+    kA, sA = _cover(a, cell, base)
+    kB, sB = _cover(b, cell, base)
+    order = np.argsort(kB, kind="stable")
+    kBs = kB[order]
+    left = np.searchsorted(kBs, kA, "left")
+    cnt = np.searchsorted(kBs, kA, "right") - left
+    ia = np.repeat(sA, cnt)
+    local = np.arange(cnt.sum()) - np.repeat(np.cumsum(cnt) - cnt, cnt)
+    jb = sB[order[np.repeat(left, cnt) + local]]
+    if len(ia) == 0:
+        return empty
+    key = np.unique(ia * len(b) + jb)
+    ia, jb = key // len(b), key % len(b)
+    p, r = a[ia, 0], a[ia, 1] - a[ia, 0]
+    q, s = b[jb, 0], b[jb, 1] - b[jb, 0]
+    den = _cross2(r, s)
+    qp = q - p
+    scale = np.linalg.norm(r, axis=1) * np.linalg.norm(s, axis=1)
+    ok = np.abs(den) > 1e-12 * scale
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = _cross2(qp, s) / den
+        u = _cross2(qp, r) / den
+    ok &= (t >= 0) & (t <= 1) & (u >= 0) & (u <= 1)
+    return okA[ia[ok]], t[ok], okB[jb[ok]]
+
+
+@dataclass(frozen=True, eq=False)
+class Pieces:
+    """Lines cut into pieces of constant visibility.
+
+    Attributes
+    ----------
+    points : (P, 3) float64
+    pixels : (P, 2) float64
+    depth : (P,) float64
+        Camera z of every point.
+    offsets : (L + 1,) int64
+        CSR over points, one entry per piece.
+    qi : (L,) int64
+        Quantitative invisibility of each piece (0 = visible).
+    kinds : (L,) int8
+    closed : (L,) bool
+        A whole closed chain of one QI; its first point is not repeated.
+    chain : (L,) int64
+        The chain (row of the input ``Polylines``) each piece comes from.
+    segment : (P,) int64
+        For every point, the chain segment (``lines.segments()`` row) that
+        runs from it to the next point of its piece.
+    """
+
+    points: np.ndarray
+    pixels: np.ndarray
+    depth: np.ndarray
+    offsets: np.ndarray
+    qi: np.ndarray
+    kinds: np.ndarray
+    closed: np.ndarray
+    chain: np.ndarray
+    segment: np.ndarray
+
+
+def classify(
+    model: Model,
+    camera: Camera,
+    lines: Polylines,
+    occluders: np.ndarray,
+    cut_points: np.ndarray,
+    exclude: np.ndarray,
+    min_dist=None,
+) -> Pieces:
+    """Cut ``lines`` where visibility can change and give each piece its QI.
+
+    Parameters
+    ----------
+    lines : Polylines
+        Chains; their segments, in ``lines.segments()`` order, are cut.
+    occluders : (M, 2, 2) float
+        Pixel segments of every occluding contour and boundary.
+    cut_points : (P,) bool
+        Points of ``lines`` to cut at (vertices of occluding lines).
+    exclude : (S, k) int64
+        Faces a ray from each segment must not count (its own faces).
+    min_dist : (S,) float, optional
+        Hits nearer than this to a ray's start do not count (smooth contours).
+    """
+    seg, line_of_seg = lines.segments()
+    S = len(seg)
+    counts = lines.counts()
+    nseg = np.maximum(counts - 1 + lines.closed.astype(np.int64), 0)
+    seg_start = np.concatenate([[0], np.cumsum(nseg)])
+    L = len(lines)
+    if S == 0:
+        z = np.zeros(0, np.int64)
+        return Pieces(np.zeros((0, 3)), np.zeros((0, 2)), np.zeros(0), np.zeros(1, np.int64), z,
+                      np.zeros(0, np.int8), np.zeros(0, bool), z, z)
+
+    px, _ = camera.project(lines.points)
+    A = px[seg]
+    ia, t, _ = crossings(A, occluders)
+    # A crossing at a segment's end is a cut at that vertex.
+    t = np.where(t < 1e-7, 0.0, np.where(t > 1 - 1e-7, 1.0, t))
+
+    # Cut positions: segment index + parameter along it, global over chains.
+    pos = [ia + t, seg_start[:-1].astype(np.float64), seg_start[1:].astype(np.float64)]
+    pline = [line_of_seg[ia], np.arange(L), np.arange(L)]
+    pid = np.flatnonzero(cut_points)
+    if len(pid):
+        pl = np.searchsorted(lines.offsets, pid, side="right") - 1
+        pos.append((seg_start[pl] + (pid - lines.offsets[pl])).astype(np.float64))
+        pline.append(pl)
+    pos = np.concatenate(pos)
+    pline = np.concatenate(pline)
+    keep = nseg[pline] > 0
+    pos, pline = pos[keep], pline[keep]
+    order = np.lexsort((pos, pline))
+    pos, pline = pos[order], pline[order]
+    new = np.ones(len(pos), bool)
+    new[1:] = (pline[1:] != pline[:-1]) | (pos[1:] - pos[:-1] > CUT_TOL)
+    pos, pline = pos[new], pline[new]
+
+    # Pieces between consecutive cuts of a chain.
+    same = pline[1:] == pline[:-1]
+    s0, s1, pc = pos[:-1][same], pos[1:][same], pline[:-1][same]
+
+    # Points of each piece: its two ends and the chain vertices between.
+    first_int = np.floor(s0).astype(np.int64) + 1
+    last_int = np.ceil(s1).astype(np.int64) - 1
+    n_int = np.maximum(last_int - first_int + 1, 0)
+    npts = n_int + 2
+    piece_of_pt = np.repeat(np.arange(len(s0)), npts)
+    k = np.arange(npts.sum()) - np.repeat(np.cumsum(npts) - npts, npts)
+    ppos = np.where(k == 0, s0[piece_of_pt], (first_int[piece_of_pt] + k - 1).astype(np.float64))
+    ends = k == npts[piece_of_pt] - 1
+    ppos[ends] = s1[piece_of_pt[ends]]
+
+    pl = pc[piece_of_pt]
+    P3, si = _at(lines.points, seg, seg_start, pl, ppos)
+    # The segment that follows a point: at the end of a closed chain, the
+    # chain's first one (the last point of a wrapped run leads into it).
+    wraps = lines.closed[pl] & (ppos >= seg_start[pl + 1])
+    si[wraps] = seg_start[pl[wraps]]
+    pix, depth = camera.project(P3)
+
+    # One ray per piece, from the middle of its longest sub-segment (pixels).
+    sub = np.flatnonzero(~ends)  # sub-segment from point i to i + 1
+    sub_piece = piece_of_pt[sub]
+    sub_len = np.linalg.norm(np.nan_to_num(pix[sub + 1] - pix[sub], nan=0.0), axis=1)
+    sub_len += 1e-9 * np.linalg.norm(P3[sub + 1] - P3[sub], axis=1)
+    best = np.lexsort((-sub_len, sub_piece))
+    first_of_piece = np.ones(len(best), bool)
+    first_of_piece[1:] = sub_piece[best][1:] != sub_piece[best][:-1]
+    pick = sub[best[first_of_piece]]
+    mid = 0.5 * (ppos[pick] + ppos[pick + 1])
+    X, mseg = _at(lines.points, seg, seg_start, pc, mid)
+    qi = occluder_count(model, camera, X, exclude[mseg], None if min_dist is None else min_dist[mseg])
+
+    return _merge(lines, pc, qi, npts, P3, pix, depth, si)
+
+
+def _at(points, seg, seg_start, line, s):
+    """3D points at positions ``s`` of chains ``line``, and their segments."""
+    i = np.clip(np.floor(s).astype(np.int64), seg_start[line], seg_start[line + 1] - 1)
+    t = (s - i)[:, None]
+    a, b = points[seg[i, 0]], points[seg[i, 1]]
+    return a + t * (b - a), i
+
+
+def _merge(lines, pc, qi, npts, P3, pix, depth, si):
+    """Join consecutive pieces of a chain that have the same QI; a closed
+    chain's last run joins its first, and a closed chain of one QI stays
+    closed."""
+    n = len(pc)
+    L = len(lines)
+    starts = np.searchsorted(pc, np.arange(L), "left")
+    ends = np.searchsorted(pc, np.arange(L), "right")
+    k = np.arange(n) - starts[pc]
+    per = (ends - starts)[pc]
+    # For closed chains whose last piece has the QI of the first, rotate so
+    # the last run leads.
+    diff = np.ones(n, bool)
+    diff[1:] = (pc[1:] != pc[:-1]) | (qi[1:] != qi[:-1])
+    run_start_k = np.maximum.accumulate(np.where(diff, np.arange(n), 0)) - starts[pc]
+    last = ends - 1
+    has = ends > starts
+    closed = lines.closed & has
+    wrap = np.zeros(L, bool)
+    wrap[has] = closed[has] & (qi[starts[has]] == qi[np.maximum(last[has], 0)])
+    shift = np.zeros(L, np.int64)
+    shift[has] = np.where(wrap[has], run_start_k[np.maximum(last[has], 0)], 0)
+    rot = (k - shift[pc]) % per
+    order = np.lexsort((rot, pc))
+    pc, qi_o, npts_o = pc[order], qi[order], npts[order]
+
+    # Runs of equal QI in the rotated order.
+    brk = np.ones(n, bool)
+    brk[1:] = (pc[1:] != pc[:-1]) | (qi_o[1:] != qi_o[:-1])
+    run = np.cumsum(brk) - 1
+    nrun = int(run[-1]) + 1 if n else 0
+    run_chain = pc[brk]
+    run_qi = qi_o[brk]
+    runs_per_chain = np.bincount(run_chain, minlength=L)
+    run_closed = lines.closed[run_chain] & (runs_per_chain[run_chain] == 1)
+
+    # Points: piece point lists in the rotated order; a piece continuing a
+    # run drops its first point, a closed run drops its last.
+    off_piece = np.concatenate([[0], np.cumsum(npts)])
+    pt_piece = np.repeat(np.arange(n), npts_o)
+    pt_k = np.arange(npts_o.sum()) - np.repeat(np.cumsum(npts_o) - npts_o, npts_o)
+    src = off_piece[order][pt_piece] + pt_k
+    keep = ~((pt_k == 0) & ~brk[pt_piece])
+    last_pt = pt_k == npts_o[pt_piece] - 1
+    is_last_piece_of_run = np.ones(n, bool)
+    is_last_piece_of_run[:-1] = brk[1:]
+    keep &= ~(last_pt & is_last_piece_of_run[pt_piece] & run_closed[run[pt_piece]])
+    src = src[keep]
+    pt_run = run[pt_piece[keep]]
+    offsets = np.concatenate([[0], np.cumsum(np.bincount(pt_run, minlength=nrun))])
+    return Pieces(
+        points=P3[src], pixels=pix[src], depth=depth[src], offsets=offsets.astype(np.int64),
+        qi=run_qi, kinds=lines.kinds[run_chain], closed=run_closed, chain=run_chain, segment=si[src],
+    )

@@ -1,0 +1,243 @@
+"""Generated test meshes with known geometry (nothing is read from disk).
+
+Every builder returns ``(vertices, faces)`` as float64 / int64 arrays, wound
+counter-clockwise seen from outside where the surface has an outside, unless
+its docstring says otherwise.
+"""
+
+from __future__ import annotations
+
+import itertools
+from functools import lru_cache
+
+import numpy as np
+import trimesh
+
+
+def arrays(mesh):
+    """``(vertices, faces)`` of a trimesh or a ``to_mesh()`` of manifold3d."""
+    if isinstance(mesh, trimesh.Trimesh):
+        return np.array(mesh.vertices, np.float64), np.array(mesh.faces, np.int64)
+    V = np.asarray(mesh.vert_properties, np.float64)[:, :3]
+    return np.ascontiguousarray(V), np.asarray(mesh.tri_verts, np.int64)
+
+
+def unit_cube():
+    """The unit cube centred at the origin, 8 vertices and 12 triangles."""
+    return arrays(trimesh.creation.box(extents=(1.0, 1.0, 1.0)))
+
+
+def quad_cube():
+    """The unit cube [0, 1]^3 as 6 outward quads (for fan triangulation)."""
+    V = np.array(list(itertools.product([0, 1], [0, 1], [0, 1])), np.float64)
+    Q = np.array([[0, 1, 3, 2], [4, 6, 7, 5], [0, 4, 5, 1], [2, 3, 7, 6], [0, 2, 6, 4], [1, 5, 7, 3]])
+    return V, Q
+
+
+def cylinder(radius=1.0, height=2.0, sections=16):
+    """trimesh's closed cylinder: fan caps, side facets ``360 / sections`` apart."""
+    return arrays(trimesh.creation.cylinder(radius=radius, height=height, sections=sections))
+
+
+@lru_cache(maxsize=None)
+def _icosphere(subdivisions):
+    s = trimesh.creation.icosphere(subdivisions=subdivisions)
+    V, F = arrays(s)
+    V.setflags(write=False)
+    F.setflags(write=False)
+    return V, F
+
+
+def icosphere(subdivisions=2):
+    V, F = _icosphere(subdivisions)
+    return V.copy(), F.copy()
+
+
+def open_cylinder(radius=1.0, height=1.0, n=12):
+    """A tube without caps: two rings of ``n`` vertices at z = 0 and z = height,
+    joined by ``2 n`` triangles (wound outwards)."""
+    t = 2 * np.pi * np.arange(n) / n
+    ring = np.column_stack([radius * np.cos(t), radius * np.sin(t)])
+    V = np.vstack([np.column_stack([ring, np.zeros(n)]), np.column_stack([ring, np.full(n, height)])])
+    i = np.arange(n)
+    j = (i + 1) % n
+    F = np.vstack([np.column_stack([i, j, j + n]), np.column_stack([i, j + n, i + n])])
+    return V, F.astype(np.int64)
+
+
+def uv_sphere(radius=1.0, n_lon=16, n_lat=8):
+    """A latitude-longitude sphere with ``n_lat`` (even) bands, so that one
+    ring of ``n_lon`` vertices lies exactly on the equator z = 0."""
+    assert n_lat % 2 == 0
+    theta = np.pi * np.arange(1, n_lat) / n_lat  # polar angle of the rings
+    phi = 2 * np.pi * np.arange(n_lon) / n_lon
+    z = np.cos(theta)
+    z[n_lat // 2 - 1] = 0.0  # the equator ring, exactly
+    s = np.sin(theta)
+    rings = np.stack([np.outer(s, np.cos(phi)), np.outer(s, np.sin(phi)), np.repeat(z[:, None], n_lon, 1)], -1)
+    V = np.vstack([[[0, 0, 1]], rings.reshape(-1, 3), [[0, 0, -1]]]) * radius
+    north, south = 0, len(V) - 1
+    ring = lambda k: 1 + k * n_lon + np.arange(n_lon)  # noqa: E731
+    F = []
+    a = ring(0)
+    F.append(np.column_stack([np.full(n_lon, north), a, np.roll(a, -1)]))
+    for k in range(n_lat - 2):
+        a, b = ring(k), ring(k + 1)
+        a1, b1 = np.roll(a, -1), np.roll(b, -1)
+        F.append(np.column_stack([a, b, b1]))
+        F.append(np.column_stack([a, b1, a1]))
+    a = ring(n_lat - 2)
+    F.append(np.column_stack([a, np.full(n_lon, south), np.roll(a, -1)]))
+    return V.astype(np.float64), np.vstack(F).astype(np.int64)
+
+
+def signed_volume(V, F):
+    """Signed volume enclosed by a closed triangle mesh (positive: outward)."""
+    a, b, c = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
+    return float(np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6.0)
+
+
+def face_normals(V, F):
+    """Unit normals by the right-hand rule (zero for zero-area faces)."""
+    n = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
+    norm = np.linalg.norm(n, axis=1, keepdims=True)
+    return np.divide(n, norm, out=np.zeros_like(n), where=norm > 0)
+
+
+def two_spheres(d=1.0, segments=48):
+    """Union of two unit spheres with centres (0,0,0) and (d,0,0), by
+    manifold3d.  They meet on the circle x = d/2, radius sqrt(1 - d^2/4)."""
+    from manifold3d import Manifold
+
+    u = Manifold.sphere(1.0, segments) + Manifold.sphere(1.0, segments).translate((d, 0.0, 0.0))
+    return arrays(u.to_mesh())
+
+
+def l_prism():
+    """The cube [0, 2]^3 minus the quarter x > 1, y > 1 (manifold3d
+    difference): an L-shaped prism whose only reflex edge is the vertical
+    segment x = y = 1, 0 <= z <= 2."""
+    from manifold3d import Manifold
+
+    solid = Manifold.cube((2.0, 2.0, 2.0)) - Manifold.cube((2.0, 2.0, 4.0)).translate((1.0, 1.0, -1.0))
+    return arrays(solid.to_mesh())
+
+
+def inside_l_prism(p):
+    """Whether points ``p`` are strictly inside the solid of ``l_prism``."""
+    p = np.asarray(p)
+    inside_cube = np.all((p > 0) & (p < 2), axis=-1)
+    return inside_cube & ~((p[..., 0] >= 1) & (p[..., 1] >= 1))
+
+
+def fin():
+    """Three triangles sharing the edge (0, 1): two make a flat square, the
+    third stands up from the edge.  Exactly one non-manifold edge."""
+    V = np.array([[0, 0, 0], [1, 0, 0], [0.5, 1, 0], [0.5, -1, 0], [0.5, 0, 1]], np.float64)
+    F = np.array([[0, 1, 2], [1, 0, 3], [0, 1, 4]], np.int64)
+    return V, F
+
+
+def moebius(n=24, radius=2.0, width=0.5):
+    """A Moebius strip of ``n`` quads (2 n triangles) around a circle: the
+    width vector turns half a revolution, the last column joins the first
+    one upside down.  Not orientable; its boundary is one loop of 2 n edges."""
+    u = 2 * np.pi * np.arange(n) / n
+    centre = np.column_stack([radius * np.cos(u), radius * np.sin(u), np.zeros(n)])
+    radial = np.column_stack([np.cos(u), np.sin(u), np.zeros(n)])
+    w = width * (np.cos(u / 2)[:, None] * radial + np.sin(u / 2)[:, None] * np.array([0, 0, 1.0]))
+    top, bot = np.arange(n), n + np.arange(n)
+    V = np.vstack([centre + w, centre - w])
+    F = []
+    for i in range(n):
+        if i + 1 < n:
+            t1, b1 = top[i + 1], bot[i + 1]
+        else:  # half twist: the top of column n is the bottom of column 0
+            t1, b1 = bot[0], top[0]
+        F.append([top[i], bot[i], b1])
+        F.append([top[i], b1, t1])
+    return V, np.array(F, np.int64)
+
+
+def noisy_icosphere(subdivisions=4, sigma=0.02, seed=0):
+    """A unit icosphere with random radial noise of ``sigma``."""
+    V, F = icosphere(subdivisions)
+    rng = np.random.default_rng(seed)
+    return V * (1.0 + sigma * rng.standard_normal(len(V)))[:, None], F
+
+
+def with_holes(V, F, n_holes=5, seed=0):
+    """``(V, F)`` with each of ``n_holes`` random faces removed together
+    with the faces that share a vertex with it (so the holes have boundaries)."""
+    rng = np.random.default_rng(seed)
+    seeds = rng.choice(len(F), size=n_holes, replace=False)
+    gone = np.isin(F, F[seeds].ravel()).any(axis=1)
+    return V, F[~gone]
+
+
+def flipped(F, idx):
+    """``F`` with the winding of faces ``idx`` reversed."""
+    F = F.copy()
+    F[idx] = F[idx][:, ::-1]
+    return F
+
+
+def soup(V, F):
+    """Triangle soup: every face gets its own three vertex copies."""
+    return V[F].reshape(-1, 3).copy(), np.arange(3 * len(F), dtype=np.int64).reshape(-1, 3)
+
+
+def sliver_strip():
+    """A flat 2 x 1 rectangle in z = 0 folded down at y = 0 by 90 degrees,
+    with a zero-area triangle (A, M, B), M the midpoint of AB, glued in along
+    the fold: the fold edge A-B borders the sliver and the lower flap, the
+    halves A-M and M-B border the sliver and the upper triangles.
+
+    Returns ``(V, F, sliver)``: the sliver's face index.
+    """
+    A, M, B = [0, 0, 0], [1, 0, 0], [2, 0, 0]
+    C, D = [2, 1, 0], [0, 1, 0]  # upper flap, z = 0
+    E = [1, 0, -1]  # lower flap, plane y = 0
+    V = np.array([A, M, B, C, D, E], np.float64)
+    a, m, b, c, d, e = range(6)
+    F = np.array([[a, m, d], [m, c, d], [m, b, c],  # upper: normals +z
+                  [m, a, b],  # the sliver, wound to agree with both sides
+                  [b, a, e]], np.int64)  # lower flap, plane y = 0: normal -y
+    return V, F, 3
+
+
+def point_key(p, decimals=None):
+    """A hashable key for a point (exact coordinates, or rounded)."""
+    p = np.asarray(p, np.float64)
+    if decimals is not None:
+        p = np.round(p, decimals) + 0.0
+    return tuple(float(x) for x in p)
+
+
+def position_pairs(vertices, pairs, decimals=None):
+    """Edges as a set of unordered pairs of vertex positions."""
+    out = set()
+    for a, b in np.asarray(pairs):
+        out.add(frozenset((point_key(vertices[a], decimals), point_key(vertices[b], decimals))))
+    return out
+
+
+def random_patch(seed, subdivisions=1, keep=0.7, sigma=0.05):
+    """Part of a noisy icosphere: radial noise ``sigma``, each face kept
+    with probability ``keep`` (at least one).  Consistently wound, no
+    coincident vertices; may have boundaries and unused vertices."""
+    V, F = noisy_icosphere(subdivisions, sigma, seed)
+    rng = np.random.default_rng(seed + 1)
+    mask = rng.random(len(F)) < keep
+    mask[rng.integers(len(F))] = True
+    return V, F[mask]
+
+
+def edge_face_lists(F):
+    """Independent edge table: ``{(lo, hi): [faces...]}`` in face order."""
+    edges = {}
+    for f, tri in enumerate(np.asarray(F)):
+        for i in range(3):
+            a, b = int(tri[i]), int(tri[(i + 1) % 3])
+            edges.setdefault((min(a, b), max(a, b)), []).append(f)
+    return edges
