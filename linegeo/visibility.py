@@ -97,8 +97,12 @@ def crossings(A: np.ndarray, B: np.ndarray):
     jb = sB[order[np.repeat(left, cnt) + local]]
     if len(ia) == 0:
         return empty
-    key = np.unique(ia * len(b) + jb)
-    ia, jb = key // len(b), key % len(b)
+    # A pair meets in every cell both boxes touch; keep it only in the cell
+    # of the lower corner of the boxes' overlap, so no pair is tested twice.
+    corner = np.maximum(np.minimum(a[ia, 0], a[ia, 1]), np.minimum(b[jb, 0], b[jb, 1]))
+    ck = np.floor(corner / cell).astype(np.int64) - base
+    own = (ck[:, 0] * (1 << 31) + ck[:, 1]) == np.repeat(kA, cnt)
+    ia, jb = ia[own], jb[own]
     p, r = a[ia, 0], a[ia, 1] - a[ia, 0]
     q, s = b[jb, 0], b[jb, 1] - b[jb, 0]
     den = _cross2(r, s)
