@@ -10,13 +10,13 @@ STAMP  := $(VENV)/.installed
 $(STAMP): pyproject.toml setup.py linegeo/_ext/core.c
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test,viewer,vtk]'
+	$(BIN)/python -m pip install --quiet -e '.[test,viewer,vtk,plot]'
 	touch $(STAMP)
 
 venv: $(STAMP)
 
 draw: $(STAMP)
-	$(BIN)/linegeo edges --npz out/character_lines.npz --json out/character_summary.json
+	$(BIN)/linegeo draw -o out/character.svg --png out/character.png --json out/character.json
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -n 2 -q

@@ -1,10 +1,14 @@
-"""Build the bundled toon character, data/character.obj (+ .mtl).
+"""Build the bundled toon character: data/character.obj (+ .mtl) and
+data/character.glb, the same mesh and materials in both.
 
-A small bear in a top hat, z up, made of primitives united exactly with
-manifold3d, so the mesh is closed and two-manifold.  Each part keeps its
-material through the booleans (manifold3d's original ids), which gives the
-material edges (M) where the parts meet: body, head, ears, muzzle, eyes,
-nose, arms, feet and hat.  The hat's brim and crown give creases (C).
+A small bear in a shirt and a top hat, z up, facing -y (Blender's front),
+made of primitives united exactly with manifold3d, so the mesh is closed
+and two-manifold and the creases where parts meet are exact.  Each part
+keeps its material through the booleans (manifold3d's original ids), which
+gives the material edges (M): skin (head, ears, arms, feet, muzzle),
+clothes (the body's shirt), eyes, nose, hat and band.  The hat's brim and
+crown give creases (C).  Running the script again rewrites the files
+exactly.
 
     python data/make_character.py
 """
@@ -17,8 +21,8 @@ import numpy as np
 SEG = 40
 
 COLOURS = {
-    "fur": (0.80, 0.55, 0.35),
-    "muzzle": (0.95, 0.85, 0.70),
+    "skin": (0.80, 0.55, 0.35),
+    "clothes": (0.20, 0.45, 0.75),
     "eyes": (0.05, 0.05, 0.08),
     "nose": (0.15, 0.08, 0.06),
     "hat": (0.15, 0.15, 0.25),
@@ -35,14 +39,14 @@ def capsule(a, b, r):
 
 
 def parts():
-    yield "fur", sphere(0.55, (0, 0, 0.6), (1.0, 0.9, 1.1))  # body
-    yield "fur", sphere(0.42, (0, 0, 1.45))  # head
+    yield "clothes", sphere(0.55, (0, 0, 0.6), (1.0, 0.9, 1.1))  # body in a shirt
+    yield "skin", sphere(0.42, (0, 0, 1.45))  # head
     for s in (-1, 1):
-        yield "fur", sphere(0.14, (s * 0.30, 0.0, 1.80))  # ears
-        yield "fur", capsule((s * 0.45, 0.0, 0.85), (s * 0.75, -0.15, 0.45), 0.13)  # arms
-        yield "fur", sphere(0.2, (s * 0.28, -0.1, 0.12), (1.0, 1.4, 0.6))  # feet
+        yield "skin", sphere(0.14, (s * 0.30, 0.0, 1.80))  # ears
+        yield "skin", capsule((s * 0.45, 0.0, 0.85), (s * 0.75, -0.15, 0.45), 0.13)  # arms
+        yield "skin", sphere(0.2, (s * 0.28, -0.1, 0.12), (1.0, 1.4, 0.6))  # feet
         yield "eyes", sphere(0.055, (s * 0.15, -0.36, 1.55))
-    yield "muzzle", sphere(0.18, (0, -0.33, 1.38), (1.0, 0.8, 0.75))
+    yield "skin", sphere(0.18, (0, -0.33, 1.38), (1.0, 0.8, 0.75))  # muzzle
     yield "nose", sphere(0.06, (0, -0.47, 1.44))
     brim = m3.Manifold.cylinder(0.03, 0.36, 0.36, SEG).translate((0, 0, 1.78))
     crown = m3.Manifold.cylinder(0.32, 0.22, 0.2, SEG).translate((0, 0, 1.80))
@@ -86,8 +90,28 @@ def write_obj(path: Path, V, F, labels):
                 np.savetxt(f, F[sel] + 1, fmt="f %d %d %d")
 
 
+def write_glb(path: Path, V, F, labels):
+    """One glTF mesh per material (trimesh writes the materials by name)."""
+    import trimesh
+    from trimesh.visual.material import PBRMaterial
+
+    scene = trimesh.Scene()
+    for name, (r, g, b) in COLOURS.items():
+        sel = labels == name
+        if not sel.any():
+            continue
+        used, faces = np.unique(F[sel], return_inverse=True)
+        mat = PBRMaterial(name=name, baseColorFactor=[int(255 * c) for c in (r, g, b)] + [255])
+        part = trimesh.Trimesh(V[used], faces.reshape(-1, 3), process=False,
+                               visual=trimesh.visual.TextureVisuals(material=mat))
+        scene.add_geometry(part, node_name=name, geom_name=name)
+    path.write_bytes(scene.export(file_type="glb"))
+
+
 if __name__ == "__main__":
     V, F, labels = build()
-    out = Path(__file__).resolve().parent / "character.obj"
-    write_obj(out, V, F, labels)
-    print(f"wrote {out}: {len(V)} vertices, {len(F)} faces, parts {sorted(set(labels))}")
+    here = Path(__file__).resolve().parent
+    write_obj(here / "character.obj", V, F, labels)
+    write_glb(here / "character.glb", V, F, labels)
+    print(f"wrote {here / 'character.obj'} and .glb: {len(V)} vertices, {len(F)} faces, "
+          f"materials {sorted(set(labels))}")

@@ -148,6 +148,29 @@ class Camera:
             return cls(eye, R, None, 2.0 / P[1, 1], w, h)
         raise CameraError("the projection matrix is neither perspective nor orthographic")
 
+    @classmethod
+    def frame(cls, points, direction=(0.8, -1.6, 0.6), up=(0, 0, 1), fov=35.0, size=(800, 600),
+              ortho=False, margin=1.08) -> "Camera":
+        """A camera that frames the bounding sphere of ``points``, looking at
+        its centre from ``direction`` (default: a three-quarter view from the
+        front right, above; the front is -y, as in Blender)."""
+        P = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+        if len(P) == 0 or not np.all(np.isfinite(P)):
+            raise CameraError("cannot frame an empty or non-finite set of points")
+        centre = 0.5 * (P.min(axis=0) + P.max(axis=0))
+        radius = float(np.linalg.norm(P - centre, axis=1).max()) or 1.0
+        d = _vec3(direction, "direction")
+        if np.linalg.norm(d) == 0:
+            raise CameraError("direction must not be the zero vector")
+        d = d / np.linalg.norm(d)
+        w, h = _size(size)
+        if ortho:
+            return cls.ortho(centre + 4 * radius * d, centre, up, 2 * radius * margin * max(1.0, h / w), (w, h))
+        half = math.radians(float(fov)) / 2
+        half_min = min(half, math.atan(math.tan(half) * w / h))  # the narrower of the two fields
+        dist = radius * margin / math.sin(half_min)
+        return cls.look_at(centre + dist * d, centre, up, fov, (w, h))
+
     # -- properties ---------------------------------------------------------
     @property
     def perspective(self) -> bool:

@@ -112,6 +112,157 @@ def cmd_edges(args) -> int:
     return 0
 
 
+class _Progress:
+    """Stage progress on one terminal line (``[2/5] visibility``); silent
+    when stderr is not a terminal."""
+
+    def __init__(self, total):
+        self.total, self.done, self.tty = total, 0, sys.stderr.isatty()
+
+    def step(self, name):
+        self.done += 1
+        if self.tty:
+            bar = "#" * self.done + "." * (self.total - self.done)
+            sys.stderr.write(f"\r[{bar}] {name:<24s}")
+            sys.stderr.flush()
+
+    def close(self):
+        if self.tty:
+            sys.stderr.write("\r" + " " * (self.total + 30) + "\r")
+            sys.stderr.flush()
+
+
+def _vector(value):
+    try:
+        v = [float(x) for x in value.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected three numbers like 1,-2,0.5, got {value!r}") from None
+    if len(v) != 3:
+        raise argparse.ArgumentTypeError(f"expected three numbers like 1,-2,0.5, got {value!r}")
+    return v
+
+
+def _size_arg(value):
+    try:
+        w, h = (int(x) for x in value.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT like 800x600, got {value!r}") from None
+    return w, h
+
+
+VECTOR_OPTIONS = ("--eye", "--target", "--up")
+
+
+def _glue_negative_vectors(argv):
+    """``--eye -2,3,1`` reads as an unknown option to argparse; glue such
+    values to their option (``--eye=-2,3,1``) before parsing."""
+    out, i = [], 0
+    while i < len(argv):
+        a = argv[i]
+        if a in VECTOR_OPTIONS and i + 1 < len(argv) and argv[i + 1].startswith("-") and "," in argv[i + 1]:
+            out.append(f"{a}={argv[i + 1]}")
+            i += 2
+            continue
+        out.append(a)
+        i += 1
+    return out
+
+
+def _camera(args, model):
+    from .camera import Camera
+
+    w, h = args.size
+    if args.eye is None:
+        if args.target is not None:
+            raise CommandError("--target needs --eye (without --eye the view frames the whole mesh)")
+        cam = Camera.frame(model.vertices, size=(w, h), fov=args.fov or 35.0,
+                           ortho=args.ortho is not None, up=args.up or (0, 0, 1))
+        if args.ortho is not None:
+            cam = Camera.ortho(cam.eye, cam.eye + cam.forward, cam.rotation[1], args.ortho, (w, h))
+        return cam
+    target = args.target if args.target is not None else 0.5 * (model.vertices.min(0) + model.vertices.max(0))
+    up = args.up or (0, 0, 1)
+    if args.ortho is not None:
+        return Camera.ortho(args.eye, target, up, args.ortho, (w, h))
+    return Camera.look_at(args.eye, target, up, args.fov or 35.0, (w, h))
+
+
+def cmd_draw(args) -> int:
+    from . import draw, load
+    from .svg import svg_document, svg_to_png
+
+    if args.fov is not None and args.ortho is not None:
+        raise CommandError("--fov and --ortho exclude each other")
+    progress = _Progress(5 if args.png else 4)
+    timings = {}
+    t = time.perf_counter()
+    progress.step("loading mesh")
+    model = load(_mesh_arg(args.mesh))
+    timings["load"] = time.perf_counter() - t
+    camera = _camera(args, model)
+    progress.step("lines and visibility")
+    t = time.perf_counter()
+    drawing = draw(model, camera, lines=args.lines, crease_angle=args.crease_angle, smooth=args.smooth)
+    timings.update({f"draw_{k}": v for k, v in drawing.timings.items()})
+    progress.step("svg")
+    t = time.perf_counter()
+    text, report = svg_document(drawing, hidden=args.hidden, join=args.join,
+                                metadata={"crease_angle": args.crease_angle, "smooth": args.smooth})
+    timings["svg"] = time.perf_counter() - t
+    outputs = [(Path(args.output), lambda p: Path(p).write_text(text, encoding="utf-8"))]
+    if args.png:
+        outputs.append((Path(args.png), lambda p: svg_to_png(text, p)))
+    summary = {
+        "mesh": str(_mesh_arg(args.mesh)),
+        "model": model.summary(),
+        "camera": camera.describe(),
+        "lines": drawing.summary(),
+        "svg": {"paths": report.paths, "layers": report.layers, "duplicates_removed": report.duplicates_removed,
+                "joined": report.joined, "penup_px_before": report.penup_before,
+                "penup_px_after": report.penup_after},
+        "seconds": timings,
+    }
+    if args.json:
+        outputs.append((Path(args.json), lambda p: Path(p).write_text(json.dumps(summary, indent=2))))
+    progress.step("writing files")
+    _write_all(outputs)
+    progress.close()
+    m = model.summary()
+    print(f"{m['name']}: {m['faces']} faces; camera {'ortho' if not camera.perspective else 'perspective'} "
+          f"{camera.width}x{camera.height}")
+    for note in m["notes"]:
+        print(f"  note: {note}")
+    print(f"{'kind':12s} {'pieces':>7s} {'visible px':>11s} {'hidden px':>10s}")
+    for kind, row in summary["lines"].items():
+        print(f"{kind:12s} {row['pieces']:7d} {row['visible_px']:11.1f} {row['hidden_px']:10.1f}")
+    print(f"wrote {', '.join(str(p) for p, _ in outputs)} ({report.paths} paths; pen-up travel "
+          f"{report.penup_before:.0f} -> {report.penup_after:.0f} px)")
+    return 0
+
+
+def _write_all(outputs):
+    """Write every file or none: each goes to a temporary name first, and
+    all are renamed only after all of them were written."""
+    done = []
+    try:
+        for path, write in outputs:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+            os.close(fd)
+            done.append((tmp, path))
+            write(tmp)
+        umask = os.umask(0)
+        os.umask(umask)
+        for tmp, path in done:
+            os.chmod(tmp, 0o666 & ~umask)
+            os.replace(tmp, path)
+        done = []
+    finally:
+        for tmp, _ in done:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+
+
 def _angle(value):
     try:
         return float(value)
@@ -129,12 +280,33 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--json", metavar="FILE", help="write the summary as JSON")
     e.add_argument("--npz", metavar="FILE", help="write the edges and chained lines as .npz")
     e.set_defaults(func=cmd_edges)
+
+    d = sub.add_parser("draw", help="an SVG line drawing of a mesh (default: the bundled character)")
+    d.add_argument("mesh", nargs="?", help="mesh file (default: the bundled character)")
+    d.add_argument("-o", "--output", default="drawing.svg", help="SVG file to write (default drawing.svg)")
+    d.add_argument("--png", metavar="FILE", help="also write a PNG of the drawing")
+    d.add_argument("--eye", type=_vector, metavar="X,Y,Z", help="camera position (default: frame the mesh)")
+    d.add_argument("--target", type=_vector, metavar="X,Y,Z", help="point looked at (default: the mesh centre)")
+    d.add_argument("--up", type=_vector, metavar="X,Y,Z", help="up direction (default 0,0,1)")
+    d.add_argument("--fov", type=_angle, metavar="DEG", help="vertical field of view (default 35)")
+    d.add_argument("--ortho", type=_angle, metavar="HEIGHT", help="orthographic, view HEIGHT world units tall")
+    d.add_argument("--size", type=_size_arg, default=(800, 600), metavar="WxH", help="image size (default 800x600)")
+    d.add_argument("--lines", default="silhouette,boundary,crease,material",
+                   help="kinds to draw, comma-separated (default silhouette,boundary,crease,material)")
+    d.add_argument("--crease-angle", type=_angle, default=30.0, metavar="DEG",
+                   help="angle between face normals that makes a crease (default 30)")
+    d.add_argument("--smooth", action="store_true", help="interpolated (smooth) contours instead of mesh contours")
+    d.add_argument("--hidden", choices=("omit", "dashed", "thin"), default="omit",
+                   help="hidden lines: leave out (default), or draw dashed or thin in layers of their own")
+    d.add_argument("--join", type=float, metavar="PX", help="join paths that meet end to end within PX pixels")
+    d.add_argument("--json", metavar="FILE", help="write a summary (sizes, lengths, timings) as JSON")
+    d.set_defaults(func=cmd_draw)
     return p
 
 
 def main(argv=None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(_glue_negative_vectors(list(sys.argv[1:] if argv is None else argv)))
     if not getattr(args, "func", None):
         parser.print_help()
         return 2

@@ -33,8 +33,9 @@ class Kind(IntEnum):
         return self.name.lower()
 
 
-#: the kind an edge is drawn as when it is several kinds at once
-PRIORITY = (Kind.SILHOUETTE, Kind.BOUNDARY, Kind.NONMANIFOLD, Kind.CREASE, Kind.MATERIAL)
+#: the kind an edge is drawn as when it is several kinds at once: a seam
+#: between two materials is drawn as material even where it is also a crease
+PRIORITY = (Kind.SILHOUETTE, Kind.BOUNDARY, Kind.NONMANIFOLD, Kind.MATERIAL, Kind.CREASE)
 
 
 def kind_code(name) -> Kind:

@@ -241,3 +241,41 @@ def edge_face_lists(F):
             a, b = int(tri[i]), int(tri[(i + 1) % 3])
             edges.setdefault((min(a, b), max(a, b)), []).append(f)
     return edges
+
+
+def torus(R=1.0, r=0.35, n_major=48, n_minor=24):
+    """A torus around the z axis: tube centre circle of radius ``R`` in z = 0,
+    tube radius ``r``.  Vertex ``(i, j)`` sits at major angle ``2 pi i /
+    n_major`` and minor angle ``2 pi j / n_minor`` (j = 0 on the outer
+    equator, at distance ``R + r`` from the axis; with ``n_minor`` even,
+    ``j = n_minor / 2`` on the inner equator, at ``R - r``).  Wound
+    outwards, ``2 n_major n_minor`` triangles."""
+    u = 2 * np.pi * np.arange(n_major) / n_major
+    v = 2 * np.pi * np.arange(n_minor) / n_minor
+    cu, su = np.cos(u)[:, None], np.sin(u)[:, None]
+    cv, sv = np.cos(v)[None, :], np.sin(v)[None, :]
+    rad = R + r * cv
+    if n_minor % 2 == 0:  # the equators exactly at z = 0
+        sv = sv.copy()
+        sv[0, [0, n_minor // 2]] = 0.0
+    shape = (n_major, n_minor)
+    V = np.stack([rad * cu, rad * su, np.broadcast_to(r * sv, shape)], -1).reshape(-1, 3)
+    i, j = np.meshgrid(np.arange(n_major), np.arange(n_minor), indexing="ij")
+    a = i * n_minor + j
+    b = ((i + 1) % n_major) * n_minor + j
+    c = ((i + 1) % n_major) * n_minor + (j + 1) % n_minor
+    d = i * n_minor + (j + 1) % n_minor
+    F = np.vstack([np.column_stack([a.ravel(), b.ravel(), c.ravel()]),
+                   np.column_stack([a.ravel(), c.ravel(), d.ravel()])])
+    return V.astype(np.float64), F.astype(np.int64)
+
+
+def holed_cube(size=2.0, radius=0.5, segments=32):
+    """The cube [-s/2, s/2]^3 (s = ``size``) with a cylindrical hole of
+    ``radius`` along the z axis, by manifold3d (a genus-one solid with
+    sharp rims)."""
+    from manifold3d import Manifold
+
+    cube = Manifold.cube((size, size, size), center=True)
+    hole = Manifold.cylinder(2 * size, radius, radius, segments, center=True)
+    return arrays((cube - hole).to_mesh())

@@ -1,0 +1,303 @@
+"""``write_svg()``: a ``Drawing`` as a plotter-ready SVG, and as a PNG.
+
+The SVG is in the camera's pixel frame: ``viewBox="0 0 W H"`` with the page
+size in millimetres, so its coordinates are the camera's pixels (and
+Blender's).  Lines go in Inkscape layers numbered by kind, which AxiDraw and
+vpype select by number:
+
+    1 silhouette   2 boundary   3 crease   4 material   5 nonmanifold
+    11..15         the same kinds, hidden (when ``hidden`` is not "omit")
+
+No segment is drawn twice, closed loops are closed paths (``Z``), and
+optionally chains that meet end to end are joined and the paths ordered to
+cut pen-up travel (greedy nearest neighbour, with reversal).
+"""
+
+from __future__ import annotations
+
+import html
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from .drawing import Drawing
+from .errors import LinegeoError
+from .lines import Kind
+
+#: default stroke colour and width (px) per kind
+DEFAULT_STYLE = {
+    "silhouette": {"stroke": "#000000", "width": 2.0},
+    "boundary": {"stroke": "#000000", "width": 2.0},
+    "crease": {"stroke": "#1f3a93", "width": 1.2},
+    "material": {"stroke": "#b03a2e", "width": 1.2},
+    "nonmanifold": {"stroke": "#7d3c98", "width": 1.2},
+    "hidden": {"dash": "4 3", "width_scale": 0.5, "opacity": 0.6},
+}
+
+HIDDEN_MODES = ("omit", "dashed", "thin")
+
+
+@dataclass
+class SvgReport:
+    """What ``write_svg`` wrote: path counts per layer and pen-up travel
+    (pixels) before and after ordering."""
+
+    layers: dict = field(default_factory=dict)
+    paths: int = 0
+    segments: int = 0
+    duplicates_removed: int = 0
+    joined: int = 0
+    penup_before: float = 0.0
+    penup_after: float = 0.0
+
+
+def _style(style):
+    out = {k: dict(v) for k, v in DEFAULT_STYLE.items()}
+    for k, v in (style or {}).items():
+        if k not in out:
+            raise LinegeoError(f"unknown style key {k!r}; expected one of {', '.join(out)}")
+        out[k].update(v)
+    return out
+
+
+def _dedupe(pixels, offsets, closed, rank):
+    """Drop segments drawn before (same end points to 1e-3 px, either way),
+    earlier ``rank`` first; lines split where a segment is dropped.
+
+    Returns the new ``(point index lists as CSR, closed, source line)``.
+    """
+    L = len(offsets) - 1
+    counts = np.diff(offsets)
+    nseg = np.maximum(counts - 1 + closed.astype(np.int64), 0)
+    line = np.repeat(np.arange(L), nseg)
+    local = np.arange(nseg.sum()) - np.repeat(np.cumsum(nseg) - nseg, nseg)
+    a = offsets[line] + local
+    b = np.where(local + 1 < counts[line], a + 1, offsets[line])
+    q = np.round(pixels * 1000).astype(np.int64)
+    qa, qb = q[a], q[b]
+    swap = (qa[:, 0] > qb[:, 0]) | ((qa[:, 0] == qb[:, 0]) & (qa[:, 1] > qb[:, 1]))
+    lo = np.where(swap[:, None], qb, qa)
+    hi = np.where(swap[:, None], qa, qb)
+    key = np.column_stack([lo, hi])
+    order = np.lexsort((np.arange(len(line)), rank[line]))
+    _, first = np.unique(key[order], axis=0, return_index=True)
+    keep = np.zeros(len(line), bool)
+    keep[order[first]] = True
+    keep &= ~np.all(lo == hi, axis=1)  # zero-length in the image
+    removed = int((~keep).sum())
+    # Runs of kept segments become lines; a closed line with every segment
+    # kept stays closed.
+    brk = np.ones(len(line), bool)
+    brk[1:] = (line[1:] != line[:-1]) | ~keep[:-1]
+    run = np.cumsum(brk) - 1
+    seg_of = np.flatnonzero(keep)
+    if len(seg_of) == 0:
+        return [], np.zeros(0, bool), np.zeros(0, np.int64), removed
+    run_k, run_line = run[keep], line[keep]
+    starts = np.concatenate([[0], np.flatnonzero(np.diff(run_k)) + 1])
+    ends = np.concatenate([starts[1:], [len(seg_of)]])
+    src_line = run_line[starts]
+    whole = ((ends - starts) == nseg[src_line]) & closed[src_line]
+    paths = []
+    for s0, s1, w in zip(starts, ends, whole):  # one iteration per path
+        segs = seg_of[s0:s1]
+        pts = np.concatenate([a[segs], b[segs[-1:]]]) if not w else a[segs]
+        paths.append(pts)
+    return paths, whole, src_line, removed
+
+
+def _join(paths, closed, pixels, tol):
+    """Join open paths of one layer whose ends meet within ``tol`` px."""
+    joined = 0
+    while True:
+        open_ids = [i for i, c in enumerate(closed) if not c and len(paths[i]) >= 2]
+        if len(open_ids) < 2:
+            return paths, closed, joined
+        ends = np.array([[pixels[paths[i][0]], pixels[paths[i][-1]]] for i in open_ids]).reshape(-1, 2)
+        tree = cKDTree(ends)
+        pairs = tree.query_pairs(tol, output_type="ndarray")
+        pairs = pairs[(pairs[:, 0] // 2) != (pairs[:, 1] // 2)]
+        if len(pairs) == 0:
+            return paths, closed, joined
+        used, merged = set(), 0
+        for p, q in pairs:  # one iteration per candidate join
+            i, j = p // 2, q // 2
+            if i in used or j in used:
+                continue
+            A, B = paths[open_ids[i]], paths[open_ids[j]]
+            A = A if p % 2 == 1 else A[::-1]  # A ends at the meeting point
+            B = B if q % 2 == 0 else B[::-1]  # B starts there
+            paths[open_ids[i]] = np.concatenate([A, B[1:]])
+            paths[open_ids[j]] = np.zeros(0, np.int64)
+            used.update((i, j))
+            merged += 1
+        keep = [k for k in range(len(paths)) if len(paths[k])]
+        paths = [paths[k] for k in keep]
+        closed = [closed[k] for k in keep]
+        joined += merged
+        if merged == 0:
+            return paths, closed, joined
+
+
+def _order(paths, closed, pixels, start=(0.0, 0.0)):
+    """Greedy nearest-neighbour order with reversal; returns the new order,
+    the reversal flags and the pen-up travel before and after."""
+    n = len(paths)
+    if n == 0:
+        return [], [], 0.0, 0.0
+    heads = np.array([pixels[p[0]] for p in paths])
+    tails = np.array([pixels[p[-1]] if not c else pixels[p[0]] for p, c in zip(paths, closed)])
+    before = float(np.linalg.norm(heads[0] - np.asarray(start)) + np.linalg.norm(heads[1:] - tails[:-1], axis=1).sum())
+    tree = cKDTree(np.concatenate([heads, tails]))
+    done = np.zeros(n, bool)
+    pos = np.asarray(start, float)
+    order, rev, after = [], [], 0.0
+    k = 1
+    while len(order) < n:  # one iteration per path
+        while True:
+            dist, idx = tree.query(pos, k=min(k, 2 * n))
+            dist, idx = np.atleast_1d(dist), np.atleast_1d(idx)
+            free = ~done[idx % n]
+            if free.any():
+                j = int(np.argmax(free))
+                break
+            k *= 2
+        i, at_tail = int(idx[j] % n), bool(idx[j] >= n)
+        after += float(dist[j])
+        done[i] = True
+        order.append(i)
+        r = at_tail and not closed[i]
+        rev.append(r)
+        pos = heads[i] if (r or closed[i]) else tails[i]
+        k = max(1, k // 2)
+    return order, rev, before, after
+
+
+def _path_d(pts, closed):
+    xy = " L".join(f"{x:.3f} {y:.3f}" for x, y in pts)
+    return f"M{xy}{' Z' if closed else ''}"
+
+
+def svg_document(drawing: Drawing, style=None, hidden="omit", mm_per_px=0.25, join=None, order=True,
+                 metadata=None) -> tuple[str, SvgReport]:
+    """The SVG text of ``drawing`` and a report (see ``write_svg``)."""
+    if hidden not in HIDDEN_MODES:
+        raise LinegeoError(f"hidden must be one of {', '.join(HIDDEN_MODES)}, got {hidden!r}")
+    if not (np.isfinite(mm_per_px) and mm_per_px > 0):
+        raise LinegeoError(f"mm_per_px must be positive, got {mm_per_px!r}")
+    st = _style(style)
+    cam = drawing.camera
+    W, H = cam.width, cam.height
+    report = SvgReport()
+
+    sel = np.ones(len(drawing), bool) if hidden != "omit" else drawing.visible
+    finite = np.isfinite(drawing.pixels).all(axis=1)
+    ok_piece = np.add.reduceat(~finite, drawing.offsets[:-1]) == 0 if len(drawing) else np.zeros(0, bool)
+    sel &= ok_piece
+    d = drawing.select(sel)
+    # Visible lines claim a segment before hidden ones, then by kind number.
+    rank = np.where(d.visible, 0, 100) + d.kinds.astype(np.int64)
+    paths, closed, src, removed = _dedupe(d.pixels, d.offsets, d.closed, rank) if len(d) else ([], [], [], 0)
+    report.duplicates_removed = removed
+
+    layers = {}
+    for p, c, s in zip(paths, closed, src):  # one iteration per path
+        kind = Kind(int(d.kinds[s]))
+        vis = bool(d.visible[s])
+        layers.setdefault((vis, kind), []).append((p, bool(c), int(d.qi[s])))
+
+    body = []
+    pen = np.zeros(2)
+    for (vis, kind) in sorted(layers, key=lambda k: (not k[0], int(k[1]))):
+        items = layers[(vis, kind)]
+        ps, cs, qs = [i[0] for i in items], [i[1] for i in items], [i[2] for i in items]
+        if join is not None:
+            ps, cs, nj = _join(ps, cs, d.pixels, float(join))
+            qs = [min(qs)] * len(ps) if nj else qs
+            report.joined += nj
+        if order:
+            idx, rev, before, after = _order(ps, cs, d.pixels, pen)
+            report.penup_before += before
+            report.penup_after += after
+            ps = [ps[i][::-1] if r else ps[i] for i, r in zip(idx, rev)]
+            cs = [cs[i] for i in idx]
+            qs = [qs[i] for i in idx]
+            if ps:
+                last = ps[-1]
+                pen = d.pixels[last[0]] if cs[-1] else d.pixels[last[-1]]
+        s = st[kind.label]
+        width = float(s["width"])
+        number = int(kind) + (0 if vis else 10)
+        label = f"{number} {'' if vis else 'hidden '}{kind.label}"
+        attrs = f'stroke="{s["stroke"]}" stroke-width="{width:g}"'
+        if not vis:
+            h = st["hidden"]
+            if hidden == "dashed":
+                attrs += f' stroke-dasharray="{h["dash"]}" stroke-opacity="{h["opacity"]:g}"'
+            else:
+                attrs = f'stroke="{s["stroke"]}" stroke-width="{width * float(h["width_scale"]):g}" ' \
+                        f'stroke-opacity="{h["opacity"]:g}"'
+        body.append(f'  <g inkscape:groupmode="layer" inkscape:label="{label}" id="layer{number}" '
+                    f'fill="none" {attrs} stroke-linecap="round" stroke-linejoin="round">')
+        for p, c, q in zip(ps, cs, qs):
+            body.append(f'    <path data-kind="{kind.label}" data-qi="{q}" d="{_path_d(d.pixels[p], c)}"/>')
+            report.segments += len(p) - 1 + int(c)
+        body.append("  </g>")
+        report.layers[label] = len(ps)
+        report.paths += len(ps)
+
+    meta = {"generator": "linegeo", "mesh": drawing.model_name, "camera": cam.describe(),
+            "counts": report.layers, **(metadata or {})}
+    head = [
+        '<?xml version="1.0" encoding="UTF-8"?>',
+        f'<svg xmlns="http://www.w3.org/2000/svg" '
+        f'xmlns:inkscape="http://www.inkscape.org/namespaces/inkscape" '
+        f'version="1.1" width="{W * mm_per_px:g}mm" height="{H * mm_per_px:g}mm" viewBox="0 0 {W} {H}">',
+        f'  <metadata><linegeo:drawing xmlns:linegeo="https://linegeo.invalid/ns">'
+        f'{html.escape(json.dumps(meta))}</linegeo:drawing></metadata>',
+    ]
+    return "\n".join(head + body + ["</svg>", ""]), report
+
+
+def write_svg(drawing: Drawing, path, style=None, hidden="omit", mm_per_px=0.25, join=None, order=True,
+              metadata=None) -> SvgReport:
+    """Write ``drawing`` as an SVG file.
+
+    Parameters
+    ----------
+    drawing : Drawing
+    path : str or Path
+    style : dict, optional
+        Per kind ``{"stroke": colour, "width": px}``, and for ``"hidden"``
+        ``{"dash": "4 3", "width_scale": 0.5, "opacity": 0.6}``; merged
+        over ``DEFAULT_STYLE``.
+    hidden : {"omit", "dashed", "thin"}
+        Leave hidden lines out (default), or draw them dashed or thin in
+        layers of their own (11 to 15).
+    mm_per_px : float
+        Page scale: the page is ``W * mm_per_px`` by ``H * mm_per_px`` mm.
+    join : float, optional
+        Join paths of a layer that meet end to end within this many px.
+    order : bool
+        Order each layer's paths greedily to cut pen-up travel.
+
+    Returns
+    -------
+    SvgReport
+    """
+    text, report = svg_document(drawing, style, hidden, mm_per_px, join, order, metadata)
+    Path(path).write_text(text, encoding="utf-8")
+    return report
+
+
+def svg_to_png(svg_text: str, path, width=None, height=None, background="white"):
+    """Rasterise SVG text with cairosvg (a real SVG renderer) to a PNG file."""
+    try:
+        import cairosvg
+    except (ImportError, OSError) as exc:  # OSError: the cairo library is missing
+        raise LinegeoError(f"PNG output needs cairosvg and the cairo library: {exc}") from None
+    cairosvg.svg2png(bytestring=svg_text.encode("utf-8"), write_to=str(path), output_width=width,
+                     output_height=height, background_color=background)
