@@ -124,3 +124,20 @@ def bounds(vertices):
     out = np.empty(6, np.float64)
     bad = _core.bounds(V.reshape(-1), out)
     return out[:3], out[3:], bad
+
+
+_HIT = np.dtype([("ia", np.int64), ("t", np.float64), ("ib", np.int64), ("u", np.float64)])
+
+
+def crossings(A, B, origin, cell, shape):
+    """Crossings of pixel segments ``A (N, 2, 2)`` with ``B (M, 2, 2)`` on a
+    grid of ``shape = (gx, gy)`` cells of size ``cell`` from ``origin``.
+
+    Returns ``(ia, t, ib, u)`` sorted by ``ia``: the segment of A, the
+    parameter along it, the segment of B and the parameter along that.
+    """
+    A = np.ascontiguousarray(A, dtype=np.float64).reshape(-1)
+    B = np.ascontiguousarray(B, dtype=np.float64).reshape(-1)
+    raw = _core.crossings(A, B, float(origin[0]), float(origin[1]), float(cell), int(shape[0]), int(shape[1]))
+    hits = np.frombuffer(raw, dtype=_HIT)
+    return hits["ia"].copy(), hits["t"].copy(), hits["ib"].copy(), hits["u"].copy()

@@ -210,8 +210,7 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
     t1 = time.perf_counter()
     occ = np.flatnonzero(contour | boundary)
     occ_v = t.edges[occ]
-    px_v, _ = camera.project(model.vertices[occ_v.reshape(-1)])
-    occluders = px_v.reshape(-1, 2, 2)
+    occluders = model.vertices[occ_v]
     on_occluder = np.zeros(len(model.vertices), bool)
     on_occluder[occ_v.reshape(-1)] = True
 
@@ -224,13 +223,12 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
         sc = smooth_contours(model, camera)
         if len(sc):
             sl = chain(sc.pairs, sc.points, np.full(len(sc.pairs), int(Kind.SILHOUETTE), np.int8))
-            spx, _ = camera.project(sc.points)
             sp = sc.pairs[sl.edge_index]
             exclude = t.edge_faces[sc.point_edges[sp]].reshape(len(sp), 4)
             # The interpolated contour runs through faces that may face away;
             # hits within two edge lengths of it are the mesh near the contour.
             near = 2.0 * face_size(model)[sc.faces[sl.edge_index]]
-            occ_all = np.concatenate([occluders, spx[sc.pairs]]) if len(occluders) else spx[sc.pairs]
+            occ_all = np.concatenate([occluders, sc.points[sc.pairs]])
             parts.append((classify(model, camera, sl, occ_all, np.zeros(len(sl.points), bool), exclude, near),
                           exclude, near))
     timings["visibility"] = time.perf_counter() - t1

@@ -13,6 +13,8 @@ from enum import IntEnum
 
 import numpy as np
 
+from .errors import LinegeoError
+
 
 class Kind(IntEnum):
     """Line kind codes.  Where an edge is several kinds at once, its single
@@ -45,8 +47,11 @@ def kind_code(name) -> Kind:
             return Kind[name.strip().upper()]
         except KeyError:
             valid = ", ".join(k.label for k in Kind)
-            raise ValueError(f"unknown line kind {name!r}; expected one of {valid}") from None
-    return Kind(int(name))
+            raise LinegeoError(f"unknown line kind {name!r}; expected one of {valid}") from None
+    try:
+        return Kind(int(name))
+    except (TypeError, ValueError):
+        raise LinegeoError(f"unknown line kind {name!r}") from None
 
 
 def _lines_cells(offsets, closed):

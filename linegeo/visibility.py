@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import _kernels
 from .camera import Camera
 from .lines import Polylines
 from .model import Model
@@ -23,24 +24,6 @@ from .rays import occluder_count
 
 #: cut positions closer than this (in segments) are one cut
 CUT_TOL = 1e-9
-
-
-def _cross2(a, b):
-    return a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
-
-
-def _cover(S, cell, base):
-    """``(cell key, segment id)`` for every grid cell a segment's box touches."""
-    lo = np.floor(np.minimum(S[:, 0], S[:, 1]) / cell).astype(np.int64) - base
-    hi = np.floor(np.maximum(S[:, 0], S[:, 1]) / cell).astype(np.int64) - base
-    nx = hi[:, 0] - lo[:, 0] + 1
-    ny = hi[:, 1] - lo[:, 1] + 1
-    count = nx * ny
-    seg = np.repeat(np.arange(len(S)), count)
-    local = np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)
-    cx = lo[seg, 0] + local % nx[seg]
-    cy = lo[seg, 1] + local // nx[seg]
-    return cx * (1 << 31) + cy, seg
 
 
 def crossings(A: np.ndarray, B: np.ndarray):
@@ -56,64 +39,36 @@ def crossings(A: np.ndarray, B: np.ndarray):
     Returns
     -------
     ia : (K,) int64
-        Segment of ``A`` crossed.
+        Segment of ``A`` crossed (ascending).
     t : (K,) float64
         Parameter of the crossing along it, in [0, 1].
     ib : (K,) int64
         The crossing segment of ``B``.
+    u : (K,) float64
+        The parameter along it.
 
-    A uniform grid (cells about twice the median segment length) gives the
-    candidate pairs, so the cost follows the number of nearby pairs rather
-    than N x M.  Parallel (and collinear) pairs do not cross.
+    A uniform grid (cells about twice the median segment length, about as
+    many cells as segments) gives the candidate pairs, so the cost follows
+    the number of nearby pairs rather than N x M; the pair tests run in C
+    (``linegeo._core.crossings``), as numpy spent seconds on the candidate
+    arrays of a 1.3M-face mesh.  Parallel (and collinear) pairs do not cross.
     """
     A = np.asarray(A, np.float64).reshape(-1, 2, 2)
     B = np.asarray(B, np.float64).reshape(-1, 2, 2)
-    empty = (np.zeros(0, np.int64), np.zeros(0), np.zeros(0, np.int64))
-    okA = np.flatnonzero(np.isfinite(A).all(axis=(1, 2)))
-    okB = np.flatnonzero(np.isfinite(B).all(axis=(1, 2)))
-    if len(okA) == 0 or len(okB) == 0:
+    empty = (np.zeros(0, np.int64), np.zeros(0), np.zeros(0, np.int64), np.zeros(0))
+    fa, fb = np.isfinite(A).all(axis=(1, 2)), np.isfinite(B).all(axis=(1, 2))
+    if not fa.any() or not fb.any():
         return empty
-    a, b = A[okA], B[okB]
-    lens = np.concatenate([np.linalg.norm(a[:, 1] - a[:, 0], axis=1), np.linalg.norm(b[:, 1] - b[:, 0], axis=1)])
-    cell = max(2.0 * float(np.median(lens)), 1e-6)
-    base = int(np.floor(min(a.min(), b.min()) / cell)) - 1
-    span = max(a.max(), b.max()) - min(a.min(), b.min())
-    cell = max(cell, span / 4096.0)  # keep cell keys small
-    while True:  # coarsen until the cover is a small multiple of the input
-        base = int(np.floor(min(a.min(), b.min()) / cell)) - 1
-        nA = np.prod(np.floor(np.abs(a[:, 1] - a[:, 0]) / cell) + 2, axis=1).sum()
-        nB = np.prod(np.floor(np.abs(b[:, 1] - b[:, 0]) / cell) + 2, axis=1).sum()
-        if nA + nB <= 16 * (len(a) + len(b)) + 1024:
-            break
-        cell *= 2.0
-    kA, sA = _cover(a, cell, base)
-    kB, sB = _cover(b, cell, base)
-    order = np.argsort(kB, kind="stable")
-    kBs = kB[order]
-    left = np.searchsorted(kBs, kA, "left")
-    cnt = np.searchsorted(kBs, kA, "right") - left
-    ia = np.repeat(sA, cnt)
-    local = np.arange(cnt.sum()) - np.repeat(np.cumsum(cnt) - cnt, cnt)
-    jb = sB[order[np.repeat(left, cnt) + local]]
-    if len(ia) == 0:
-        return empty
-    # A pair meets in every cell both boxes touch; keep it only in the cell
-    # of the lower corner of the boxes' overlap, so no pair is tested twice.
-    corner = np.maximum(np.minimum(a[ia, 0], a[ia, 1]), np.minimum(b[jb, 0], b[jb, 1]))
-    ck = np.floor(corner / cell).astype(np.int64) - base
-    own = (ck[:, 0] * (1 << 31) + ck[:, 1]) == np.repeat(kA, cnt)
-    ia, jb = ia[own], jb[own]
-    p, r = a[ia, 0], a[ia, 1] - a[ia, 0]
-    q, s = b[jb, 0], b[jb, 1] - b[jb, 0]
-    den = _cross2(r, s)
-    qp = q - p
-    scale = np.linalg.norm(r, axis=1) * np.linalg.norm(s, axis=1)
-    ok = np.abs(den) > 1e-12 * scale
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = _cross2(qp, s) / den
-        u = _cross2(qp, r) / den
-    ok &= (t >= 0) & (t <= 1) & (u >= 0) & (u <= 1)
-    return okA[ia[ok]], t[ok], okB[jb[ok]]
+    pts = np.concatenate([A[fa].reshape(-1, 2), B[fb].reshape(-1, 2)])
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    lens = np.linalg.norm(B[fb, 1] - B[fb, 0], axis=1)
+    span = float(max(hi[0] - lo[0], hi[1] - lo[1], 1e-9))
+    cell = max(2.0 * float(np.median(lens)), span / 4096.0, 1e-9)
+    # about as many cells as segments, so the grid stays small
+    cell = max(cell, float(np.sqrt((hi[0] - lo[0] + 1e-9) * (hi[1] - lo[1] + 1e-9) / (len(A) + len(B)))))
+    gx = int(np.floor((hi[0] - lo[0]) / cell)) + 1
+    gy = int(np.floor((hi[1] - lo[1]) / cell)) + 1
+    return _kernels.crossings(A, B, lo, cell, (gx, gy))
 
 
 @dataclass(frozen=True, eq=False)
@@ -166,8 +121,8 @@ def classify(
     ----------
     lines : Polylines
         Chains; their segments, in ``lines.segments()`` order, are cut.
-    occluders : (M, 2, 2) float
-        Pixel segments of every occluding contour and boundary.
+    occluders : (M, 2, 3) float
+        3D segments of every occluding contour and boundary.
     cut_points : (P,) bool
         Points of ``lines`` to cut at (vertices of occluding lines).
     exclude : (S, k) int64
@@ -186,10 +141,23 @@ def classify(
         return Pieces(np.zeros((0, 3)), np.zeros((0, 2)), np.zeros(0), np.zeros(1, np.int64), z,
                       np.zeros(0, np.int8), np.zeros(0, bool), z, z)
 
-    px, _ = camera.project(lines.points)
-    A = px[seg]
-    ia, t, _ = crossings(A, occluders)
-    # A crossing at a segment's end is a cut at that vertex.
+    px, z = camera.project(lines.points)
+    occ_px, occ_z = camera.project(occluders.reshape(-1, 3))
+    occ_px, occ_z = occ_px.reshape(-1, 2, 2), occ_z.reshape(-1, 2)
+    ia, t, ib, u = crossings(px[seg], occ_px)
+    # Image parameters to 3D ones (perspective divides by depth), and the
+    # depth of both lines where they cross.
+    z0, z1 = z[seg[ia, 0]], z[seg[ia, 1]]
+    w0, w1 = occ_z[ib, 0], occ_z[ib, 1]
+    if camera.perspective:
+        t = t * z0 / ((1 - t) * z1 + t * z0)
+        u = u * w0 / ((1 - u) * w1 + u * w0)
+    za = (1 - t) * z0 + t * z1
+    zb = (1 - u) * w0 + u * w1
+    # QI changes only where the occluding line passes in front; a crossing
+    # at a segment's end is a cut at that vertex.
+    front = zb < za
+    ia, t = ia[front], t[front]
     t = np.where(t < 1e-7, 0.0, np.where(t > 1 - 1e-7, 1.0, t))
 
     # Cut positions: segment index + parameter along it, global over chains.

@@ -546,10 +546,124 @@ static PyObject *bounds(PyObject *self, PyObject *args)
     return PyLong_FromLongLong(bad);
 }
 
+
+/* crossings(A, B, x0, y0, cell, gx, gy) -> bytes of (i64 ia, f64 t, i64 ib, f64 u)
+ *
+ * Image-space crossings of segments A (N x 4: ax ay bx by) with segments B
+ * (M x 4).  B goes into a uniform grid of gx x gy cells of size `cell` from
+ * (x0, y0); each A visits the cells of its box, and a pair is tested only in
+ * the cell holding the lower corner of the overlap of the two boxes, so each
+ * pair is tested once.  Parallel pairs never cross; t and u must lie in
+ * [0, 1].  Non-finite segments are skipped.
+ */
+typedef struct { i64 ia; double t; i64 ib; double u; } hit_t;
+
+static inline i64 cell_of(double v, double v0, double cell, i64 n)
+{
+    double c = floor((v - v0) / cell);
+    if (c < 0) return 0;
+    if (c >= (double)n) return n - 1;
+    return (i64)c;
+}
+
+static PyObject *crossings(PyObject *self, PyObject *args)
+{
+    PyObject *oa, *ob;
+    double x0, y0, cell;
+    Py_ssize_t gx, gy;
+    if (!PyArg_ParseTuple(args, "OOdddnn", &oa, &ob, &x0, &y0, &cell, &gx, &gy)) return NULL;
+    Py_buffer ba, bb;
+    if (get_f64(oa, &ba, 0, "A") < 0) return NULL;
+    if (get_f64(ob, &bb, 0, "B") < 0) { PyBuffer_Release(&ba); return NULL; }
+    const double *A = (const double *)ba.buf, *B = (const double *)bb.buf;
+    i64 N = (i64)(ba.len / 32), M = (i64)(bb.len / 32);
+    i64 ncell = (i64)gx * (i64)gy;
+    i64 *start = NULL, *items = NULL;
+    hit_t *out = NULL;
+    i64 nout = 0, cap = 0;
+    PyObject *result = NULL;
+    int nomem = 0;
+    if (gx <= 0 || gy <= 0 || !(cell > 0)) { PyErr_SetString(PyExc_ValueError, "crossings: bad grid"); goto done; }
+    start = (i64 *)calloc((size_t)ncell + 1, sizeof(i64));
+    if (!start) { PyErr_NoMemory(); goto done; }
+
+    Py_BEGIN_ALLOW_THREADS
+    /* grid of B: count, prefix, fill (cells of each box) */
+    i64 total = 0;
+    for (int pass = 0; pass < 2 && !nomem; pass++) {
+        for (i64 j = 0; j < M; j++) {
+            const double *s = B + 4 * j;
+            if (!(isfinite(s[0]) && isfinite(s[1]) && isfinite(s[2]) && isfinite(s[3]))) continue;
+            i64 cx0 = cell_of(s[0] < s[2] ? s[0] : s[2], x0, cell, gx), cx1 = cell_of(s[0] < s[2] ? s[2] : s[0], x0, cell, gx);
+            i64 cy0 = cell_of(s[1] < s[3] ? s[1] : s[3], y0, cell, gy), cy1 = cell_of(s[1] < s[3] ? s[3] : s[1], y0, cell, gy);
+            for (i64 cy = cy0; cy <= cy1; cy++)
+                for (i64 cx = cx0; cx <= cx1; cx++) {
+                    i64 c = cy * gx + cx;
+                    if (pass == 0) start[c + 1]++;
+                    else items[start[c]++] = j;
+                }
+        }
+        if (pass == 0) {
+            for (i64 c = 0; c < ncell; c++) start[c + 1] += start[c];
+            total = start[ncell];
+            items = (i64 *)malloc((size_t)(total + 1) * sizeof(i64));
+            if (!items) nomem = 1;
+        }
+    }
+    /* after the fill, start[c] is the end of cell c; its begin is start[c-1] */
+    for (i64 i = 0; i < N && !nomem; i++) {
+        const double *a = A + 4 * i;
+        if (!(isfinite(a[0]) && isfinite(a[1]) && isfinite(a[2]) && isfinite(a[3]))) continue;
+        double axl = a[0] < a[2] ? a[0] : a[2], axh = a[0] < a[2] ? a[2] : a[0];
+        double ayl = a[1] < a[3] ? a[1] : a[3], ayh = a[1] < a[3] ? a[3] : a[1];
+        i64 cx0 = cell_of(axl, x0, cell, gx), cx1 = cell_of(axh, x0, cell, gx);
+        i64 cy0 = cell_of(ayl, y0, cell, gy), cy1 = cell_of(ayh, y0, cell, gy);
+        double rx = a[2] - a[0], ry = a[3] - a[1];
+        for (i64 cy = cy0; cy <= cy1; cy++)
+            for (i64 cx = cx0; cx <= cx1; cx++) {
+                i64 c = cy * gx + cx;
+                for (i64 k = c ? start[c - 1] : 0; k < start[c]; k++) {
+                    i64 j = items[k];
+                    const double *b = B + 4 * j;
+                    double bxl = b[0] < b[2] ? b[0] : b[2], bxh = b[0] < b[2] ? b[2] : b[0];
+                    double byl = b[1] < b[3] ? b[1] : b[3], byh = b[1] < b[3] ? b[3] : b[1];
+                    if (bxl > axh || bxh < axl || byl > ayh || byh < ayl) continue;
+                    /* test the pair only in the cell of the overlap's lower corner */
+                    if (cell_of(axl > bxl ? axl : bxl, x0, cell, gx) != cx) continue;
+                    if (cell_of(ayl > byl ? ayl : byl, y0, cell, gy) != cy) continue;
+                    double sx = b[2] - b[0], sy = b[3] - b[1];
+                    double den = rx * sy - ry * sx;
+                    double scale = sqrt((rx * rx + ry * ry) * (sx * sx + sy * sy));
+                    if (!(fabs(den) > 1e-12 * scale)) continue;
+                    double qx = b[0] - a[0], qy = b[1] - a[1];
+                    double t = (qx * sy - qy * sx) / den, u = (qx * ry - qy * rx) / den;
+                    if (t < 0 || t > 1 || u < 0 || u > 1) continue;
+                    if (nout == cap) {
+                        i64 ncap = cap ? 2 * cap : 1024;
+                        hit_t *grown = (hit_t *)realloc(out, (size_t)ncap * sizeof(hit_t));
+                        if (!grown) { nomem = 1; break; }
+                        out = grown; cap = ncap;
+                    }
+                    out[nout].ia = i; out[nout].t = t; out[nout].ib = j; out[nout].u = u;
+                    nout++;
+                }
+            }
+    }
+    Py_END_ALLOW_THREADS
+    if (nomem) { PyErr_NoMemory(); goto done; }
+    result = PyBytes_FromStringAndSize((const char *)out, (Py_ssize_t)(nout * (i64)sizeof(hit_t)));
+
+done:
+    free(start); free(items); free(out);
+    PyBuffer_Release(&ba); PyBuffer_Release(&bb);
+    return result;
+}
+
 static PyMethodDef methods[] = {
     {"edge_topology", edge_topology, METH_VARARGS, "Group half-edges into unique edges (counting sort)."},
     {"weld", weld, METH_VARARGS, "Merge equal integer keys (hash), first-seen order."},
     {"face_geometry", face_geometry, METH_VARARGS, "Face cross products, double areas, signed volumes."},
+    {"crossings", crossings, METH_VARARGS, "Image-space segment crossings on a uniform grid."},
     {"bounds", bounds, METH_VARARGS, "Bounding box and count of non-finite vertices."},
     {"edge_cos", edge_cos, METH_VARARGS, "Cosine between the two face normals of each edge."},
     {"components", components, METH_VARARGS, "Union-find connected components."},
