@@ -12,6 +12,8 @@ The whole public API::
     sc = linegeo.smooth_contours(model, camera)               # ContourSegments (Hertzmann-Zorin)
     drawing = linegeo.draw(model, camera, lines=("silhouette", "boundary", "crease", "material"),
                            crease_angle=30.0, smooth=False)   # Drawing: pieces with kind and QI
+    linegeo.write_svg(drawing, "drawing.svg", hidden="omit")  # plotter-ready SVG (svg_to_png for PNG)
+    hull = linegeo.inverted_hull(model, thickness=0.02)       # trimesh.Trimesh outline shell
 
 Records are plain numpy arrays: ``Model``, ``Edges``, ``Polylines``; line
 kinds are ``Kind`` codes.  Every bad input raises a ``LinegeoError`` (a
@@ -22,6 +24,8 @@ from .camera import Camera
 from .chain import chain
 from .contours import ContourSegments, silhouette_edges, smooth_contours
 from .drawing import DRAW_KINDS, Drawing, draw
+from .hull import inverted_hull
+from .svg import svg_to_png, write_svg
 from .errors import CameraError, LabelError, LinegeoError, MeshError
 from .features import STATIC_KINDS, feature_edges
 from .lines import PRIORITY, Edges, Kind, Polylines
@@ -33,7 +37,7 @@ __all__ = [
     "load", "Model", "Report", "weld_vertices",
     "feature_edges", "STATIC_KINDS", "chain",
     "Camera", "silhouette_edges", "smooth_contours", "ContourSegments",
-    "draw", "Drawing", "DRAW_KINDS",
+    "draw", "Drawing", "DRAW_KINDS", "write_svg", "svg_to_png", "inverted_hull",
     "Edges", "Polylines", "Kind", "PRIORITY",
     "LinegeoError", "MeshError", "LabelError", "CameraError",
 ]

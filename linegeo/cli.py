@@ -263,6 +263,40 @@ def _write_all(outputs):
                 os.unlink(tmp)
 
 
+def cmd_hull(args) -> int:
+    import warnings
+
+    from . import inverted_hull, load
+
+    out = Path(args.output)
+    kind = out.suffix.lower().lstrip(".")
+    if kind not in ("ply", "obj", "glb", "stl", "off"):
+        raise CommandError(f"cannot write a hull as {out.suffix or 'a file without extension'}: "
+                           "use .ply, .obj, .glb, .stl or .off")
+    model = load(_mesh_arg(args.mesh))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        hull = inverted_hull(model, args.thickness, crease_angle=args.crease_angle)
+    for w in caught:
+        print(f"linegeo: warning: {w.message}", file=sys.stderr)
+    hull.metadata["screen_width_px"] = args.screen_width
+    # The offset direction travels as the vertex normals, for shaders that
+    # extrude by a constant width on screen.
+    hull.vertex_normals = hull.vertex_attributes["smooth_normal"]
+    data = hull.export(file_type=kind)
+    _write_all([(out, lambda p: Path(p).write_bytes(data if isinstance(data, bytes) else data.encode()))])
+    print(f"{model.name}: hull of {len(hull.faces)} faces, thickness {args.thickness:g}"
+          f"{f', screen width {args.screen_width:g} px' if args.screen_width else ''}; wrote {out}")
+    return 0
+
+
+def _positive(value):
+    v = _angle(value)
+    if not (v >= 0 and v < float("inf")):
+        raise argparse.ArgumentTypeError(f"must be a finite number >= 0, got {value!r}")
+    return v
+
+
 def _angle(value):
     try:
         return float(value)
@@ -301,6 +335,16 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--join", type=float, metavar="PX", help="join paths that meet end to end within PX pixels")
     d.add_argument("--json", metavar="FILE", help="write a summary (sizes, lengths, timings) as JSON")
     d.set_defaults(func=cmd_draw)
+
+    h = sub.add_parser("hull", help="the inverted hull (outline shell) of a mesh")
+    h.add_argument("mesh", nargs="?", help="mesh file (default: the bundled character)")
+    h.add_argument("-o", "--output", default="hull.ply", help="hull file: .ply, .obj, .glb, .stl or .off")
+    h.add_argument("--thickness", type=_positive, required=True, metavar="T", help="offset in model units")
+    h.add_argument("--crease-angle", type=_angle, default=30.0, metavar="DEG",
+                   help="vertices on creases of at least this angle get a miter (default 30)")
+    h.add_argument("--screen-width", type=_positive, metavar="PX",
+                   help="record a constant on-screen width for the viewer's shader")
+    h.set_defaults(func=cmd_hull)
     return p
 
 

@@ -102,9 +102,12 @@ class Drawing:
                        self.exclude[keep], self.min_dist[keep], self.camera, self.model_name, dict(self.timings))
 
     def lengths(self, pixels: bool = True) -> np.ndarray:
-        """Length of each piece, in pixels (default) or model units."""
+        """Length of each piece, in pixels (default) or model units.  Parts
+        behind the eye have no pixels and add nothing."""
         pts = self.pixels if pixels else self.points
-        return Polylines(pts, self.offsets, self.kinds, self.closed).lengths()
+        seg, line = Polylines(pts, self.offsets, self.kinds, self.closed).segments()
+        d = np.linalg.norm(pts[seg[:, 1]] - pts[seg[:, 0]], axis=1)
+        return np.bincount(line, weights=np.nan_to_num(d, nan=0.0, posinf=0.0), minlength=len(self))
 
     def summary(self) -> dict:
         """Per kind: pieces, points, visible and hidden length in pixels."""

@@ -90,6 +90,8 @@ class Model:
     report : Report
     scale : float
         Length of the bounding-box diagonal (the scale of tolerances).
+    vertex_colors : (n, 4) uint8 or None
+        Vertex colours of the source, where it has them.
     name : str
     cache : dict
         Per-model structures built on first use by later stages (the ray
@@ -105,6 +107,7 @@ class Model:
     topology: Topology
     report: Report
     scale: float
+    vertex_colors: np.ndarray | None = None
     name: str = "mesh"
     cache: dict = field(default_factory=dict, repr=False)
 
@@ -206,6 +209,7 @@ def load(source, labels=None, weld=True, name=None) -> Model:
     if name is None:
         name = Path(source).name if isinstance(source, (str, Path)) else "mesh"
     V, F, face_labels, label_names = raw.vertices, raw.faces, raw.labels, raw.label_names
+    colors = raw.vertex_colors
     n_in, m_in = len(V), len(F)
 
     bounds = _kernels.bounds(V)[:2]
@@ -216,6 +220,7 @@ def load(source, labels=None, weld=True, name=None) -> Model:
         if len(first) < n_in:  # else nothing merged and ids are unchanged
             vertex_map = inverse
             V = V[first]
+            colors = None if colors is None else colors[first]
             F = vertex_map[F]
     # Faces with a repeated corner have no area and no edges of their own.
     keep = (F[:, 0] != F[:, 1]) & (F[:, 1] != F[:, 2]) & (F[:, 2] != F[:, 0])
@@ -240,5 +245,6 @@ def load(source, labels=None, weld=True, name=None) -> Model:
     )
     return Model(
         vertices=V, faces=topo.faces, labels=face_labels, label_names=tuple(label_names),
-        vertex_map=vertex_map, face_map=face_map, topology=topo, report=report, scale=scale, name=name,
+        vertex_map=vertex_map, face_map=face_map, topology=topo, report=report, scale=scale,
+        vertex_colors=colors, name=name,
     )

@@ -15,6 +15,9 @@ from .model import Model
 
 #: step past a hit before casting again, as a fraction of the model scale
 STEP = 1e-6
+#: points nearer the eye than this (times the model scale) count as behind
+#: it: the near plane, as ``visibility.NEAR``
+NEAR = 1e-3
 #: a ray gives up after this many hits (QI saturates here)
 MAX_HITS = 64
 #: hits on faces whose normal is this close to perpendicular to the ray
@@ -88,7 +91,8 @@ def occluder_count(model: Model, camera: Camera, points: np.ndarray, exclude: np
     -------
     (R,) int64
         Faces crossed between each point and the eye, ``MAX_HITS`` at most.
-        Points behind a perspective eye get ``MAX_HITS``.
+        Points behind the eye (or its plane, for an orthographic camera) get
+        ``MAX_HITS``: they are not seen at all.
     """
     scene = scene_of(model)
     normals = model.face_normals
@@ -97,7 +101,8 @@ def occluder_count(model: Model, camera: Camera, points: np.ndarray, exclude: np
     exclude = np.asarray(exclude, dtype=np.int64).reshape(R, -1)
     qi = np.zeros(R, np.int64)
     direction, remaining = rays_to_eye(camera, points)
-    behind = ~(remaining > 0) | ~np.all(np.isfinite(direction), axis=1)
+    depth = (points - camera.eye) @ camera.forward
+    behind = ~(depth > NEAR * model.scale) | ~(remaining > 0) | ~np.all(np.isfinite(direction), axis=1)
     qi[behind] = MAX_HITS
     step = STEP * model.scale
     live = np.flatnonzero(~behind)

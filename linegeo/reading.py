@@ -25,6 +25,7 @@ class RawMesh:
     faces: np.ndarray  # (m, 3) int64, in range
     labels: np.ndarray  # (m,) int64 into label_names
     label_names: list
+    vertex_colors: np.ndarray | None = None  # (n, 4) uint8, when the source has them
 
 
 def read_source(source, labels=None) -> RawMesh:
@@ -32,11 +33,11 @@ def read_source(source, labels=None) -> RawMesh:
     import trimesh
 
     if isinstance(source, (str, Path)):
-        V, F, lab, names = _read_path(Path(source))
+        V, F, lab, names, colors = _read_path(Path(source))
     elif isinstance(source, trimesh.Scene):
-        V, F, lab, names = _from_scene(source)
+        V, F, lab, names, colors = _from_scene(source)
     elif isinstance(source, trimesh.Trimesh):
-        V, F, lab, names = _from_trimesh(source)
+        V, F, lab, names, colors = _from_trimesh(source)
     elif isinstance(source, (tuple, list)) and len(source) == 2:
         V, F = _check_vertices(source[0]), source[1]
         F, per_input = _triangulate(F, len(V))
@@ -52,7 +53,23 @@ def read_source(source, labels=None) -> RawMesh:
         )
     if labels is not None:
         lab, names = _labels_from_array(labels, len(F), np.arange(len(F)))
-    return RawMesh(V, F, lab, names)
+    return RawMesh(V, F, lab, names, colors)
+
+
+def _stack_colors(meshes, n):
+    """Vertex colours ``(n, 4)`` uint8 of trimesh meshes, else None."""
+    cols = []
+    for g in meshes:
+        if getattr(g.visual, "kind", None) != "vertex":
+            return None
+        cols.append(np.asarray(g.visual.vertex_colors, dtype=np.uint8).reshape(-1, 4))
+    if not cols:
+        return None
+    c = np.concatenate(cols)
+    return c if len(c) == n else None
+
+
+
 
 
 def _read_path(path: Path):
@@ -67,9 +84,9 @@ def _read_path(path: Path):
     except Exception as exc:  # trimesh raises many types for bad files
         raise MeshError(f"cannot read {path}: {exc}") from None
     if isinstance(loaded, trimesh.Scene):
-        V, F, lab, names = _from_scene(loaded)
+        V, F, lab, names, colors = _from_scene(loaded)
     elif isinstance(loaded, trimesh.Trimesh):
-        V, F, lab, names = _from_trimesh(loaded)
+        V, F, lab, names, colors = _from_trimesh(loaded)
         ply = _ply_faces_labels(loaded)
         if ply is not None:
             F, lab, names = ply
@@ -77,14 +94,14 @@ def _read_path(path: Path):
         raise MeshError(f"{path} holds no triangle mesh (trimesh read a {type(loaded).__name__})")
     if len(F) == 0:
         raise MeshError(f"{path} holds no faces")
-    return V, F, lab, names
+    return V, F, lab, names, colors
 
 
 def _from_trimesh(mesh):
     V = _check_vertices(mesh.vertices)
     F, _ = _triangulate(mesh.faces, len(V))
     name = _material_name(mesh) or "default"
-    return V, F, np.zeros(len(F), np.int64), [name]
+    return V, F, np.zeros(len(F), np.int64), [name], _stack_colors([mesh], len(V))
 
 
 def _from_scene(scene):
@@ -105,7 +122,7 @@ def _from_scene(scene):
         labs.append(np.full(len(F), code, np.int64))
         base += len(V)
     names = list(codes)
-    return np.concatenate(Vs), np.concatenate(Fs), np.concatenate(labs), names
+    return np.concatenate(Vs), np.concatenate(Fs), np.concatenate(labs), names, _stack_colors(parts, base)
 
 
 def _material_name(mesh):

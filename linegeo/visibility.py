@@ -24,6 +24,9 @@ from .rays import occluder_count
 
 #: cut positions closer than this (in segments) are one cut
 CUT_TOL = 1e-9
+#: lines are cut where they pass this depth (times the model scale) in front
+#: of the eye; what lies nearer or behind is not drawn visible
+NEAR = 1e-3
 
 
 def crossings(A: np.ndarray, B: np.ndarray):
@@ -163,6 +166,14 @@ def classify(
     # Cut positions: segment index + parameter along it, global over chains.
     pos = [ia + t, seg_start[:-1].astype(np.float64), seg_start[1:].astype(np.float64)]
     pline = [line_of_seg[ia], np.arange(L), np.arange(L)]
+    # Lines that pass the plane of the eye are cut there: the part behind
+    # is not seen at all (QI ``rays.MAX_HITS``).
+    zn = NEAR * model.scale
+    za_, zb_ = z[seg[:, 0]], z[seg[:, 1]]
+    through = np.flatnonzero((za_ - zn) * (zb_ - zn) < 0)
+    if len(through):
+        pos.append(through + (zn - za_[through]) / (zb_[through] - za_[through]))
+        pline.append(line_of_seg[through])
     pid = np.flatnonzero(cut_points)
     if len(pid):
         pl = np.searchsorted(lines.offsets, pid, side="right") - 1

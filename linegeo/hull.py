@@ -1,0 +1,210 @@
+"""``inverted_hull()``: the outline shell of the games' "inverted hull"
+technique, as a mesh that does not crack.
+
+A copy of the mesh is pushed outwards along its normals and its faces are
+turned inside out; drawn behind the model with front faces culled, only a
+rim shows: the outline.  Hard edges crack a naive hull (each copy of a
+split vertex moves along its own face normal), so the offset direction here
+is one per position: the model is welded at load, and the direction is the
+angle-weighted normal of all faces around the position.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+
+from .errors import LinegeoError
+from .model import Model
+
+#: the longest offset at a crease, in thicknesses (the miter clamp)
+MAX_MITER = 3.0
+
+
+def angle_weighted_normals(model: Model) -> np.ndarray:
+    """Unit vertex normals weighted by the corner angles of the faces.
+
+    Angle weights make the normal of a cube corner point along the diagonal
+    however the cube's faces are triangulated (area weights would not).
+    """
+    V, F = model.vertices, model.faces
+    N = model.face_normals
+    e = [V[F[:, (i + 1) % 3]] - V[F[:, i]] for i in range(3)]  # side i: corner i -> i+1
+    corner_angle = []
+    for i in range(3):
+        a, b = e[i], -e[(i + 2) % 3]  # the two sides leaving corner i
+        na, nb = np.linalg.norm(a, axis=1), np.linalg.norm(b, axis=1)
+        c = np.einsum("ij,ij->i", a, b) / np.maximum(na * nb, 1e-300)
+        corner_angle.append(np.arccos(np.clip(c, -1.0, 1.0)))
+    w = np.stack(corner_angle, axis=1)  # (m, 3)
+    idx = F.ravel()
+    out = np.stack([np.bincount(idx, weights=(w * N[:, j:j + 1]).ravel(), minlength=len(V)) for j in range(3)],
+                   axis=1)
+    norm = np.linalg.norm(out, axis=1, keepdims=True)
+    return np.divide(out, norm, out=np.zeros_like(out), where=norm > 0)
+
+
+def _vertex_factor(model, per_vertex):
+    n = len(model.vertices)
+    if per_vertex is None:
+        return np.ones(n)
+    if callable(per_vertex):
+        f = np.asarray(per_vertex(model.vertices.copy()), dtype=np.float64).reshape(-1)
+        if f.shape != (n,):
+            raise LinegeoError(f"per_vertex function must return one value per vertex ({n}), got {f.shape}")
+    elif isinstance(per_vertex, str):
+        channel = {"red": 0, "green": 1, "blue": 2, "alpha": 3}.get(per_vertex)
+        if channel is None:
+            raise LinegeoError(f"per_vertex colour channel must be red, green, blue or alpha, got {per_vertex!r}")
+        colours = model.vertex_colors
+        if colours is None:
+            raise LinegeoError("per_vertex asks for vertex colours but the mesh has none")
+        f = colours[:, channel].astype(np.float64) / 255.0
+    else:
+        f = np.asarray(per_vertex, dtype=np.float64).reshape(-1)
+        if f.shape == (len(model.vertex_map),) and len(model.vertex_map) != n:
+            # one value per input vertex: a welded position takes the smallest
+            g = np.full(n, np.inf)
+            np.minimum.at(g, model.vertex_map, f)
+            f = g
+        if f.shape != (n,):
+            raise LinegeoError(f"per_vertex must have one value per vertex ({n} or {len(model.vertex_map)} "
+                               f"input vertices), got {f.shape}")
+    if not np.all(np.isfinite(f)) or (f < 0).any():
+        raise LinegeoError("per_vertex thickness factors must be finite and >= 0")
+    return f
+
+
+def _label_factor(model, per_label):
+    """Per-vertex factor from per-label factors: a vertex takes the smallest
+    factor of the faces around it (so a part with 0 has no outline)."""
+    n = len(model.vertices)
+    if not per_label:
+        return np.ones(n), None
+    factors = np.ones(len(model.label_names))
+    colours = np.full((len(model.label_names), 4), np.nan)
+    for name, value in per_label.items():
+        if name not in model.label_names:
+            raise LinegeoError(f"per_label names unknown label {name!r}; the mesh has {', '.join(model.label_names)}")
+        i = model.label_names.index(name)
+        if isinstance(value, dict):
+            factors[i] = float(value.get("thickness", 1.0))
+            if "color" in value:
+                c = np.asarray(value["color"], dtype=np.float64).reshape(-1)
+                colours[i, : len(c)] = c
+                if len(c) == 3:
+                    colours[i, 3] = 1.0
+        else:
+            factors[i] = float(value)
+    if not np.all(np.isfinite(factors)) or (factors < 0).any():
+        raise LinegeoError("per_label thickness factors must be finite and >= 0")
+    g = np.full(n, np.inf)
+    np.minimum.at(g, model.faces.ravel(), np.repeat(factors[model.labels], 3))
+    g[~np.isfinite(g)] = 1.0
+    return g, colours
+
+
+def inverted_hull(model: Model, thickness: float, normals="smooth", per_vertex=None, per_label=None,
+                  crease_angle: float = 30.0, max_miter: float = MAX_MITER):
+    """The inverted hull of a model.
+
+    Parameters
+    ----------
+    model : Model
+    thickness : float
+        Offset in model units (>= 0).
+    normals : "smooth" or (n, 3) array
+        Offset directions: angle-weighted vertex normals, shared by every
+        face around a position (so hard edges do not crack the hull), or
+        given ones (for example exact sphere normals).
+    per_vertex : (n,) array, callable, or "red" / "green" / "blue" / "alpha"
+        Thickness factor per vertex: an array (per model vertex, or per
+        input vertex), a function of the ``(n, 3)`` positions, or a channel
+        of the vertex colours (0..255 -> 0..1).
+    per_label : dict, optional
+        Label name -> factor, or -> ``{"thickness": f, "color": (r, g, b)}``.
+        A vertex takes the smallest factor of its faces: 0 turns a part's
+        outline off (its hull lies on the surface; no face degenerates).
+    crease_angle : float
+        Vertices on an edge whose face normals differ by at least this many
+        degrees get a miter: their offset is lengthened to ``thickness / min
+        (n_v . n_f)`` over their faces, so each neighbouring face of the hull
+        keeps the distance ``thickness`` from its original face...
+    max_miter : float
+        ...but never beyond ``max_miter * thickness`` (default 3), so sharp
+        corners do not spike.  Elsewhere the offset is ``thickness`` along
+        the normal.
+
+    Returns
+    -------
+    trimesh.Trimesh
+        Faces with reversed winding (signed volume negative on a closed
+        model), vertices ``model.vertices + offset``.  Kept alongside:
+        ``metadata["labels"]`` and ``["label_names"]`` (per face),
+        ``metadata["vertex_map"]`` (hull vertex -> model vertex: the
+        identity), ``metadata["face_colors"]`` (per face RGBA from
+        ``per_label``, NaN where unset), and vertex attributes
+        ``"smooth_normal"`` (the unit offset direction) and ``"thickness"``
+        (the offset length).  For a constant width on screen a vertex shader
+        ignores the baked offset, starts from the model position and moves
+        it in clip space by ``normalize(n_clip.xy) / viewport * width_px *
+        clip.w`` with ``n_clip`` the projected ``smooth_normal``.
+    """
+    import trimesh
+
+    if not isinstance(model, Model):
+        raise LinegeoError(f"inverted_hull needs a linegeo.Model, got {type(model).__name__}")
+    try:
+        t = float(thickness)
+    except (TypeError, ValueError):
+        raise LinegeoError(f"thickness must be a number, got {thickness!r}") from None
+    if not (math.isfinite(t) and t >= 0):
+        raise LinegeoError(f"thickness must be finite and >= 0, got {thickness!r}")
+    if not (math.isfinite(max_miter) and max_miter >= 1):
+        raise LinegeoError(f"max_miter must be >= 1, got {max_miter!r}")
+    V, F = model.vertices, model.faces
+    n = len(V)
+    if isinstance(normals, str):
+        if normals != "smooth":
+            raise LinegeoError(f"normals must be 'smooth' or an (n, 3) array, got {normals!r}")
+        nv = angle_weighted_normals(model)
+    else:
+        nv = np.asarray(normals, dtype=np.float64)
+        if nv.shape != (n, 3) or not np.all(np.isfinite(nv)):
+            raise LinegeoError(f"normals must be a finite ({n}, 3) array, got shape {nv.shape}")
+        norm = np.linalg.norm(nv, axis=1, keepdims=True)
+        nv = np.divide(nv, norm, out=np.zeros_like(nv), where=norm > 0)
+
+    # Miter at crease vertices: the least n_v . n_f over a vertex's faces.
+    topo = model.topology
+    with np.errstate(invalid="ignore"):
+        crease = topo.edge_cos <= math.cos(math.radians(crease_angle))
+    on_crease = np.zeros(n, bool)
+    on_crease[topo.edges[crease].ravel()] = True
+    miter = np.ones(n)
+    if on_crease.any():
+        corner_dot = np.einsum("ij,ij->i", nv[F.ravel()], np.repeat(model.face_normals, 3, axis=0))
+        least = np.full(n, np.inf)
+        np.minimum.at(least, F.ravel(), corner_dot)
+        with np.errstate(divide="ignore"):
+            m_v = np.where(least > 0, 1.0 / least, max_miter)
+        miter[on_crease] = np.clip(m_v[on_crease], 1.0, max_miter)
+
+    lf, colours = _label_factor(model, per_label)
+    length = t * miter * _vertex_factor(model, per_vertex) * lf
+    hull_V = V + nv * length[:, None]
+    hull = trimesh.Trimesh(hull_V, F[:, ::-1].copy(), process=False)
+    hull.vertex_attributes["smooth_normal"] = nv
+    hull.vertex_attributes["thickness"] = length
+    hull.metadata.update(
+        labels=model.labels.copy(),
+        label_names=list(model.label_names),
+        vertex_map=np.arange(n),
+        face_colors=colours[model.labels] if colours is not None else np.full((len(F), 4), np.nan),
+        thickness=t,
+    )
+    if (topo.edge_face_count == 1).any():
+        warnings.warn("the mesh is open (it has boundary edges): its inverted hull is open too", stacklevel=2)
+    return hull
