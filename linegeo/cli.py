@@ -290,6 +290,51 @@ def cmd_hull(args) -> int:
     return 0
 
 
+def cmd_compare(args) -> int:
+    from PIL import Image
+
+    from . import draw, load
+    from .compare import compare_detector, markdown_table, overlay, rasterize, report_json
+    from .screen import DETECTORS, create_context, gbuffer
+
+    if args.fov is not None and args.ortho is not None:
+        raise CommandError("--fov and --ortho exclude each other")
+    model = load(_mesh_arg(args.mesh))
+    camera = _camera(args, model)
+    drawing = draw(model, camera, crease_angle=args.crease_angle)
+    lines = rasterize(drawing)
+    ctx = create_context()
+    try:
+        gb = gbuffer(model, camera, ctx)
+    finally:
+        ctx.release()
+    results, panels = {}, [("object-space", lines > 0)]
+    for name, detector in DETECTORS.items():
+        edges, _ = detector(gb)
+        results[name] = compare_detector(edges, lines, args.tolerance)
+        panels.append((name, edges))
+    over = overlay(DETECTORS["combined"](gb)[0], lines, args.tolerance)
+    tiles = [np.where(img[..., None], 0, 255).astype(np.uint8).repeat(3, axis=2) for _, img in panels] + [over]
+    sheet = np.concatenate(tiles, axis=1)
+    meta = {"mesh": str(_mesh_arg(args.mesh)), "camera": camera.describe(), "crease_angle": args.crease_angle,
+            "tolerance_px": args.tolerance, "panels": [n for n, _ in panels] + ["overlay (combined)"]}
+    out = Path(args.output)
+    table = markdown_table(results)
+    md = (f"# linegeo compare: {model.name}\n\nTolerance {args.tolerance} px. Panels, left to right: "
+          f"{', '.join(meta['panels'])}; overlay: green matched, red missed object-space line, "
+          f"blue screen-space pixel with no object-space line.\n\n{table}")
+
+    def write_png(p):
+        Image.fromarray(sheet).save(p, format="PNG")
+
+    _write_all([(out / "compare.png", write_png),
+                (out / "metrics.json", lambda p: Path(p).write_text(report_json(results, meta))),
+                (out / "metrics.md", lambda p: Path(p).write_text(md))])
+    print(table, end="")
+    print(f"wrote {out / 'compare.png'}, {out / 'metrics.json'}, {out / 'metrics.md'}")
+    return 0
+
+
 def _positive(value):
     v = _angle(value)
     if not (v >= 0 and v < float("inf")):
@@ -345,6 +390,19 @@ def build_parser() -> argparse.ArgumentParser:
     h.add_argument("--screen-width", type=_positive, metavar="PX",
                    help="record a constant on-screen width for the viewer's shader")
     h.set_defaults(func=cmd_hull)
+
+    c = sub.add_parser("compare", help="screen-space edge detectors measured against the object-space lines")
+    c.add_argument("mesh", nargs="?", help="mesh file (default: the bundled character)")
+    c.add_argument("-o", "--output", default="report", help="folder for compare.png, metrics.json, metrics.md")
+    c.add_argument("--eye", type=_vector, metavar="X,Y,Z")
+    c.add_argument("--target", type=_vector, metavar="X,Y,Z")
+    c.add_argument("--up", type=_vector, metavar="X,Y,Z")
+    c.add_argument("--fov", type=_angle, metavar="DEG")
+    c.add_argument("--ortho", type=_angle, metavar="HEIGHT")
+    c.add_argument("--size", type=_size_arg, default=(640, 480), metavar="WxH")
+    c.add_argument("--crease-angle", type=_angle, default=30.0, metavar="DEG")
+    c.add_argument("--tolerance", type=_positive, default=1.5, metavar="PX", help="match tolerance (default 1.5)")
+    c.set_defaults(func=cmd_compare)
     return p
 
 
