@@ -104,17 +104,18 @@ def components(a, b, n):
     return labels, C
 
 
-def face_geometry(vertices, faces):
-    """Per face: ``(v1 - v0) x (v2 - v0)`` ``(m, 3)``, its length ``(m,)``
-    (twice the area) and ``v0 . (v1 x v2)`` ``(m,)`` (six signed volumes)."""
+def face_geometry(vertices, faces, zero_area=0.0):
+    """Per face: unit normals ``(m, 3)`` (zero where twice the area is at
+    most ``zero_area``), twice the area ``(m,)`` and ``v0 . (v1 x v2)``
+    ``(m,)`` (six signed volumes)."""
     V = np.ascontiguousarray(vertices, dtype=np.float64)
     F = _i64(faces)
     m = len(F)
-    cross = np.empty((m, 3), np.float64)
+    normals = np.empty((m, 3), np.float64)
     dbl = np.empty(m, np.float64)
     vol6 = np.empty(m, np.float64)
-    _core.face_geometry(V.reshape(-1), F.reshape(-1), cross.reshape(-1), dbl, vol6)
-    return cross, dbl, vol6
+    _core.face_geometry(V.reshape(-1), F.reshape(-1), float(zero_area), normals.reshape(-1), dbl, vol6)
+    return normals, dbl, vol6
 
 
 def bounds(vertices):

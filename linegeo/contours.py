@@ -116,7 +116,7 @@ class ContourSegments:
 
 def contour_function(model: Model, camera: Camera) -> np.ndarray:
     """``g(v) = n_v . (eye - v)`` at every vertex (``-n_v . forward`` for an
-    orthographic camera), with area-weighted vertex normals."""
+    orthographic camera), with the vertex normals of ``Model.vertex_normals``."""
     n = model.vertex_normals
     if camera.perspective:
         return np.einsum("ij,ij->i", n, camera.eye - model.vertices)

@@ -126,13 +126,22 @@ class Model:
 
     @cached_property
     def vertex_normals(self) -> np.ndarray:
-        """Area-weighted unit vertex normals (zero on isolated vertices)."""
-        weighted = self.topology.face_normals * self.topology.face_areas[:, None]
-        corners = self.faces.ravel()
-        n = np.stack([np.bincount(corners, weights=np.repeat(weighted[:, j], 3), minlength=len(self.vertices))
-                      for j in range(3)], axis=1)
-        norm = np.linalg.norm(n, axis=1, keepdims=True)
-        return np.divide(n, norm, out=np.zeros_like(n), where=norm > 0)
+        """Unit vertex normals with Max's (1999) weights: each corner adds
+        ``(a x b) / (|a|^2 |b|^2)`` for its two sides ``a``, ``b``.  They are
+        exact on meshes inscribed in a sphere, which makes interpolated
+        contours converge quadratically (area weights: only linearly).
+        Zero on isolated vertices."""
+        V, F = self.vertices, self.faces
+        acc = np.zeros_like(V)
+        for i in range(3):  # the three corners of every face
+            a = V[F[:, (i + 1) % 3]] - V[F[:, i]]
+            b = V[F[:, (i + 2) % 3]] - V[F[:, i]]
+            w = np.einsum("ij,ij->i", a, a) * np.einsum("ij,ij->i", b, b)
+            c = np.cross(a, b) / np.where(w > 0, w, np.inf)[:, None]
+            for j in range(3):
+                acc[:, j] += np.bincount(F[:, i], weights=c[:, j], minlength=len(V))
+        norm = np.linalg.norm(acc, axis=1, keepdims=True)
+        return np.divide(acc, norm, out=np.zeros_like(acc), where=norm > 0)
 
     def to_trimesh(self):
         """The mesh as a ``trimesh.Trimesh`` (no processing)."""

@@ -115,7 +115,7 @@ def build_topology(V: np.ndarray, F: np.ndarray, scale: float) -> tuple[Topology
         F = F2
         edges, face_edges, off, halfedges, edge_faces, bad = _kernels.edge_topology(F, n)
     count = np.diff(off)
-    cross, dbl, vol6 = _kernels.face_geometry(V, F)
+    normals, dbl, vol6 = _kernels.face_geometry(V, F, ZERO_AREA * scale * scale)
 
     # Components through manifold edges; turn closed ones outwards.
     two = count == 2
@@ -142,7 +142,7 @@ def build_topology(V: np.ndarray, F: np.ndarray, scale: float) -> tuple[Topology
         tf = turn[labels]
         F = F.copy()
         F[tf] = F[tf][:, ::-1]
-        cross[tf] *= -1.0
+        normals[tf] *= -1.0
         flipped ^= tf
         face_edges = face_edges.copy()
         face_edges[tf] = face_edges[tf][:, [1, 0, 2]]
@@ -157,7 +157,6 @@ def build_topology(V: np.ndarray, F: np.ndarray, scale: float) -> tuple[Topology
         halfedges = remap(halfedges)
 
     degenerate = dbl <= ZERO_AREA * scale * scale
-    normals = np.divide(cross, dbl[:, None], out=np.zeros_like(cross), where=~degenerate[:, None])
     topo = Topology(
         vertices=V,
         faces=F,

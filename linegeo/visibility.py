@@ -160,6 +160,10 @@ def classify(
     # QI changes only where the occluding line passes in front; a crossing
     # at a segment's end is a cut at that vertex.
     front = zb < za
+    if min_dist is not None:
+        # A smooth contour lies off the surface that hides it: within its
+        # near distance an occluder counts as in front.
+        front |= zb < za + min_dist[ia]
     ia, t = ia[front], t[front]
     t = np.where(t < 1e-7, 0.0, np.where(t > 1 - 1e-7, 1.0, t))
 

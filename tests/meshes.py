@@ -279,3 +279,49 @@ def holed_cube(size=2.0, radius=0.5, segments=32):
     cube = Manifold.cube((size, size, size), center=True)
     hole = Manifold.cylinder(2 * size, radius, radius, segments, center=True)
     return arrays((cube - hole).to_mesh())
+
+
+def capped_cylinder(radius=1.0, height=2.0, sections=32, stacks=8):
+    """A closed cylinder around the z axis from z = -height/2 to height/2:
+    ``stacks`` bands of ``sections`` quads (two triangles each, so every
+    side facet is planar and the vertical edges are whole straight lines
+    of ``stacks`` edges), fan caps around a centre vertex.  Wound outwards."""
+    t = 2 * np.pi * np.arange(sections) / sections
+    z = np.linspace(-height / 2, height / 2, stacks + 1)
+    ring = np.column_stack([radius * np.cos(t), radius * np.sin(t)])
+    V = np.vstack([np.column_stack([ring, np.full(sections, zk)]) for zk in z]
+                  + [[[0.0, 0.0, -height / 2], [0.0, 0.0, height / 2]]])
+    i = np.arange(sections)
+    j = (i + 1) % sections
+    F = []
+    for k in range(stacks):
+        a, b = k * sections, (k + 1) * sections
+        F.append(np.column_stack([a + i, a + j, b + j]))
+        F.append(np.column_stack([a + i, b + j, b + i]))
+    bottom, top = len(V) - 2, len(V) - 1
+    F.append(np.column_stack([np.full(sections, bottom), j, i]))
+    F.append(np.column_stack([np.full(sections, top), stacks * sections + i, stacks * sections + j]))
+    return V.astype(np.float64), np.vstack(F).astype(np.int64)
+
+
+def doubled(V, F):
+    """Two coincident copies of ``(V, F)`` in one mesh: the second copy's
+    vertices are new ids at the same positions, so (loaded with
+    ``weld=False``) every line of the mesh is there twice, on top of itself."""
+    V = np.asarray(V, np.float64)
+    F = np.asarray(F, np.int64)
+    return np.vstack([V, V]), np.vstack([F, F + len(V)])
+
+
+def floor_grid(half=5.0, n=10):
+    """A flat square ``[-half, half]^2`` in z = 0 cut into ``n x n`` quads
+    (2 n^2 triangles, normals +z): an open mesh whose boundary is one loop
+    of ``4 n`` edges."""
+    xs = np.linspace(-half, half, n + 1)
+    X, Y = np.meshgrid(xs, xs, indexing="ij")  # vertex (i, j) is i * (n + 1) + j
+    V = np.column_stack([X.ravel(), Y.ravel(), np.zeros(X.size)])
+    i, j = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
+    a = (i * (n + 1) + j).ravel()
+    b, c, d = a + (n + 1), a + (n + 2), a + 1
+    F = np.vstack([np.column_stack([a, b, c]), np.column_stack([a, c, d])])
+    return V, F.astype(np.int64)

@@ -429,17 +429,19 @@ static int get_f64(PyObject *obj, Py_buffer *view, int writable, const char *nam
     return 0;
 }
 
-/* face_geometry(V, F, cross, dbl, vol6)
+/* face_geometry(V, F, tol, normals, dbl, vol6)
  *
  * One pass over the faces (np.cross alone costs 0.2 s on 1.3M faces):
- * cross: out (3m,) (v1 - v0) x (v2 - v0); dbl: out (m,) its length (twice
- * the area); vol6: out (m,) v0 . (v1 x v2), six times the signed volume of
- * the tetrahedron with the origin.
+ * normals: out (3m,) unit (v1 - v0) x (v2 - v0), zero where its length is
+ * at most tol; dbl: out (m,) that length (twice the area); vol6: out (m,)
+ * v0 . (v1 x v2), six times the signed volume of the tetrahedron with the
+ * origin.
  */
 static PyObject *face_geometry(PyObject *self, PyObject *args)
 {
     PyObject *ov, *of, *oc, *od, *ovol;
-    if (!PyArg_ParseTuple(args, "OOOOO", &ov, &of, &oc, &od, &ovol)) return NULL;
+    double tol;
+    if (!PyArg_ParseTuple(args, "OOdOOO", &ov, &of, &tol, &oc, &od, &ovol)) return NULL;
     Py_buffer bv, bf, bc, bd, bvol;
     if (get_f64(ov, &bv, 0, "V") < 0) return NULL;
     if (get_i64(of, &bf, 0, "F") < 0) { PyBuffer_Release(&bv); return NULL; }
@@ -465,8 +467,10 @@ static PyObject *face_geometry(PyObject *self, PyObject *args)
             double ux = b[0] - a[0], uy = b[1] - a[1], uz = b[2] - a[2];
             double vx = c[0] - a[0], vy = c[1] - a[1], vz = c[2] - a[2];
             double cx = uy * vz - uz * vy, cy = uz * vx - ux * vz, cz = ux * vy - uy * vx;
-            C[3 * f] = cx; C[3 * f + 1] = cy; C[3 * f + 2] = cz;
-            D[f] = sqrt(cx * cx + cy * cy + cz * cz);
+            double len = sqrt(cx * cx + cy * cy + cz * cz);
+            double inv = len > tol ? 1.0 / len : 0.0;  /* zero-area faces get a zero normal */
+            C[3 * f] = cx * inv; C[3 * f + 1] = cy * inv; C[3 * f + 2] = cz * inv;
+            D[f] = len;
             W[f] = a[0] * (b[1] * c[2] - b[2] * c[1]) + a[1] * (b[2] * c[0] - b[0] * c[2]) + a[2] * (b[0] * c[1] - b[1] * c[0]);
         }
         Py_END_ALLOW_THREADS
