@@ -166,6 +166,7 @@ class Camera:
         w, h = _size(size)
         if ortho:
             return cls.ortho(centre + 4 * radius * d, centre, up, 2 * radius * margin * max(1.0, h / w), (w, h))
+        cls.look_at(centre + d, centre, up, fov, (w, h))  # checks fov and up before they are used
         half = math.radians(float(fov)) / 2
         half_min = min(half, math.atan(math.tan(half) * w / h))  # the narrower of the two fields
         dist = radius * margin / math.sin(half_min)

@@ -175,7 +175,7 @@ def _camera(args, model):
     if args.eye is None:
         if args.target is not None:
             raise CommandError("--target needs --eye (without --eye the view frames the whole mesh)")
-        cam = Camera.frame(model.vertices, size=(w, h), fov=args.fov or 35.0,
+        cam = Camera.frame(model.vertices, size=(w, h), fov=35.0 if args.fov is None else args.fov,
                            ortho=args.ortho is not None, up=args.up or (0, 0, 1))
         if args.ortho is not None:
             cam = Camera.ortho(cam.eye, cam.eye + cam.forward, cam.rotation[1], args.ortho, (w, h))
@@ -184,7 +184,7 @@ def _camera(args, model):
     up = args.up or (0, 0, 1)
     if args.ortho is not None:
         return Camera.ortho(args.eye, target, up, args.ortho, (w, h))
-    return Camera.look_at(args.eye, target, up, args.fov or 35.0, (w, h))
+    return Camera.look_at(args.eye, target, up, 35.0 if args.fov is None else args.fov, (w, h))
 
 
 def cmd_draw(args) -> int:
@@ -211,7 +211,7 @@ def cmd_draw(args) -> int:
     timings["svg"] = time.perf_counter() - t
     outputs = [(Path(args.output), lambda p: Path(p).write_text(text, encoding="utf-8"))]
     if args.png:
-        outputs.append((Path(args.png), lambda p: svg_to_png(text, p)))
+        outputs.append((Path(args.png), lambda p: svg_to_png(text, p, camera.width, camera.height)))
     summary = {
         "mesh": str(_mesh_arg(args.mesh)),
         "model": model.summary(),
@@ -279,9 +279,11 @@ def cmd_hull(args) -> int:
         hull = inverted_hull(model, args.thickness, crease_angle=args.crease_angle)
     for w in caught:
         print(f"linegeo: warning: {w.message}", file=sys.stderr)
-    hull.metadata["screen_width_px"] = args.screen_width
-    # The offset direction travels as the vertex normals, for shaders that
+    # Files carry small, JSON-safe metadata (glTF extras must be strict JSON);
+    # the offset direction travels as the vertex normals, for shaders that
     # extrude by a constant width on screen.
+    hull.metadata = {"generator": "linegeo hull", "thickness": args.thickness,
+                     "screen_width_px": args.screen_width, "label_names": list(model.label_names)}
     hull.vertex_normals = hull.vertex_attributes["smooth_normal"]
     data = hull.export(file_type=kind)
     _write_all([(out, lambda p: Path(p).write_bytes(data if isinstance(data, bytes) else data.encode()))])

@@ -17,6 +17,7 @@ import warnings
 import numpy as np
 
 from .errors import LinegeoError
+from .features import check_crease_angle
 from .model import Model
 
 #: the longest offset at a crease, in thicknesses (the miter clamp)
@@ -89,15 +90,22 @@ def _label_factor(model, per_label):
         if name not in model.label_names:
             raise LinegeoError(f"per_label names unknown label {name!r}; the mesh has {', '.join(model.label_names)}")
         i = model.label_names.index(name)
-        if isinstance(value, dict):
-            factors[i] = float(value.get("thickness", 1.0))
-            if "color" in value:
-                c = np.asarray(value["color"], dtype=np.float64).reshape(-1)
-                colours[i, : len(c)] = c
-                if len(c) == 3:
-                    colours[i, 3] = 1.0
-        else:
-            factors[i] = float(value)
+        spec = value if isinstance(value, dict) else {"thickness": value}
+        try:
+            factors[i] = float(spec.get("thickness", 1.0))
+        except (TypeError, ValueError):
+            raise LinegeoError(f"per_label thickness for {name!r} must be a number, got {spec.get('thickness')!r}") \
+                from None
+        if "color" in spec:
+            try:
+                c = np.asarray(spec["color"], dtype=np.float64).reshape(-1)
+            except (TypeError, ValueError):
+                c = np.zeros(0)
+            if len(c) not in (3, 4) or not np.all(np.isfinite(c)):
+                raise LinegeoError(f"per_label color for {name!r} must be 3 or 4 numbers, got {spec['color']!r}")
+            colours[i, : len(c)] = c
+            if len(c) == 3:
+                colours[i, 3] = 1.0
     if not np.all(np.isfinite(factors)) or (factors < 0).any():
         raise LinegeoError("per_label thickness factors must be finite and >= 0")
     g = np.full(n, np.inf)
@@ -162,8 +170,13 @@ def inverted_hull(model: Model, thickness: float, normals="smooth", per_vertex=N
         raise LinegeoError(f"thickness must be a number, got {thickness!r}") from None
     if not (math.isfinite(t) and t >= 0):
         raise LinegeoError(f"thickness must be finite and >= 0, got {thickness!r}")
+    try:
+        max_miter = float(max_miter)
+    except (TypeError, ValueError):
+        raise LinegeoError(f"max_miter must be a number >= 1, got {max_miter!r}") from None
     if not (math.isfinite(max_miter) and max_miter >= 1):
         raise LinegeoError(f"max_miter must be >= 1, got {max_miter!r}")
+    crease_angle = check_crease_angle(crease_angle)
     V, F = model.vertices, model.faces
     n = len(V)
     if isinstance(normals, str):
@@ -175,7 +188,9 @@ def inverted_hull(model: Model, thickness: float, normals="smooth", per_vertex=N
         if nv.shape != (n, 3) or not np.all(np.isfinite(nv)):
             raise LinegeoError(f"normals must be a finite ({n}, 3) array, got shape {nv.shape}")
         norm = np.linalg.norm(nv, axis=1, keepdims=True)
-        nv = np.divide(nv, norm, out=np.zeros_like(nv), where=norm > 0)
+        if (norm <= 0).any():
+            raise LinegeoError(f"normals has {int((norm <= 0).sum())} zero rows: every vertex needs a direction")
+        nv = nv / norm
 
     # Miter at crease vertices: the least n_v . n_f over a vertex's faces.
     topo = model.topology

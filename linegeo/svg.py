@@ -110,18 +110,16 @@ def _dedupe(pixels, offsets, closed, rank):
 
 
 def _join(paths, closed, pixels, tol):
-    """Join open paths of one layer whose ends meet within ``tol`` px."""
+    """Join open paths whose ends meet within ``tol`` px (one layer, one QI);
+    a path whose own ends then meet is closed."""
     joined = 0
     while True:
         open_ids = [i for i, c in enumerate(closed) if not c and len(paths[i]) >= 2]
-        if len(open_ids) < 2:
-            return paths, closed, joined
-        ends = np.array([[pixels[paths[i][0]], pixels[paths[i][-1]]] for i in open_ids]).reshape(-1, 2)
-        tree = cKDTree(ends)
-        pairs = tree.query_pairs(tol, output_type="ndarray")
-        pairs = pairs[(pairs[:, 0] // 2) != (pairs[:, 1] // 2)]
-        if len(pairs) == 0:
-            return paths, closed, joined
+        pairs = np.zeros((0, 2), np.int64)
+        if len(open_ids) >= 2:
+            ends = np.array([[pixels[paths[i][0]], pixels[paths[i][-1]]] for i in open_ids]).reshape(-1, 2)
+            pairs = cKDTree(ends).query_pairs(tol, output_type="ndarray")
+            pairs = pairs[(pairs[:, 0] // 2) != (pairs[:, 1] // 2)]
         used, merged = set(), 0
         for p, q in pairs:  # one iteration per candidate join
             i, j = p // 2, q // 2
@@ -139,7 +137,11 @@ def _join(paths, closed, pixels, tol):
         closed = [closed[k] for k in keep]
         joined += merged
         if merged == 0:
-            return paths, closed, joined
+            break
+    for k, (p, c) in enumerate(zip(paths, closed)):  # close loops a join completed
+        if not c and len(p) >= 4 and np.linalg.norm(pixels[p[0]] - pixels[p[-1]]) <= min(tol, 1e-3):
+            paths[k], closed[k] = p[:-1], True  # the end is the start (to the file's precision)
+    return paths, closed, joined
 
 
 def _order(paths, closed, pixels, start=(0.0, 0.0)):
@@ -188,6 +190,8 @@ def svg_document(drawing: Drawing, style=None, hidden="omit", mm_per_px=0.25, jo
         raise LinegeoError(f"hidden must be one of {', '.join(HIDDEN_MODES)}, got {hidden!r}")
     if not (np.isfinite(mm_per_px) and mm_per_px > 0):
         raise LinegeoError(f"mm_per_px must be positive, got {mm_per_px!r}")
+    if join is not None and not (np.isfinite(join) and join >= 0):
+        raise LinegeoError(f"join must be a distance in px >= 0, got {join!r}")
     st = _style(style)
     cam = drawing.camera
     W, H = cam.width, cam.height
@@ -214,10 +218,19 @@ def svg_document(drawing: Drawing, style=None, hidden="omit", mm_per_px=0.25, jo
     for (vis, kind) in sorted(layers, key=lambda k: (not k[0], int(k[1]))):
         items = layers[(vis, kind)]
         ps, cs, qs = [i[0] for i in items], [i[1] for i in items], [i[2] for i in items]
-        if join is not None:
-            ps, cs, nj = _join(ps, cs, d.pixels, float(join))
-            qs = [min(qs)] * len(ps) if nj else qs
-            report.joined += nj
+        if join is not None:  # only paths of the same QI join, so data-qi stays true
+            groups = {}
+            for p, c, q in zip(ps, cs, qs):
+                groups.setdefault(q, ([], []))
+                groups[q][0].append(p)
+                groups[q][1].append(c)
+            ps, cs, qs = [], [], []
+            for q, (gp, gc) in sorted(groups.items()):
+                gp, gc, nj = _join(gp, gc, d.pixels, float(join))
+                ps += gp
+                cs += gc
+                qs += [q] * len(gp)
+                report.joined += nj
         if order:
             idx, rev, before, after = _order(ps, cs, d.pixels, pen)
             report.penup_before += before

@@ -325,3 +325,25 @@ def floor_grid(half=5.0, n=10):
     b, c, d = a + (n + 1), a + (n + 2), a + 1
     F = np.vstack([np.column_stack([a, b, c]), np.column_stack([a, c, d])])
     return V, F.astype(np.int64)
+
+
+def box(centre=(0.0, 0.0, 0.0), extents=(1.0, 1.0, 1.0)):
+    """An axis-aligned box of ``extents`` centred at ``centre``: 8 vertices,
+    12 triangles (trimesh's box, wound outwards)."""
+    V, F = arrays(trimesh.creation.box(extents=extents))
+    return V + np.asarray(centre, np.float64), F
+
+
+def two_boxes(front=((0.0, 0.0, 0.0), (1.0, 1.0, 1.0)), back=((0.3, 3.0, 0.2), (2.0, 2.0, 2.0))):
+    """Two disjoint boxes ``(centre, extents)`` in one mesh.  Returns
+    ``(V, F, which)``: ``which`` is 0 for the faces of the first box, 1 for
+    the second."""
+    Va, Fa = box(*front)
+    Vb, Fb = box(*back)
+    which = np.repeat(np.array([0, 1], np.int64), [len(Fa), len(Fb)])
+    return np.vstack([Va, Vb]), np.vstack([Fa, Fb + len(Va)]), which
+
+
+def hemisphere_labels(V, F):
+    """Label per face: 0 where the face centroid has z >= 0, 1 below."""
+    return (np.asarray(V)[np.asarray(F)].mean(axis=1)[:, 2] < 0).astype(np.int64)

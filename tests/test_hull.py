@@ -1,0 +1,799 @@
+"""``inverted_hull()``: the outline shell, checked against geometry that is
+known in closed form (spheres, cubes, pyramids), against peers (manifold3d
+for watertightness, volume and the exact Minkowski offset; libigl for
+winding numbers, distances and angle-weighted normals; trimesh for
+watertightness after merging), and by hypothesis on random convex solids.
+
+The hull's faces are wound inwards; every peer that wants an outward solid
+gets the faces flipped back (``F[:, ::-1]``).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import struct
+import subprocess
+import sys
+import warnings
+from pathlib import Path
+
+import igl
+import manifold3d
+import numpy as np
+import pytest
+import trimesh
+from hypothesis import given, settings, strategies as st
+
+import linegeo
+from linegeo import LinegeoError, MeshError, inverted_hull
+from linegeo.cli import BUNDLED, main
+from linegeo.hull import MAX_MITER, angle_weighted_normals
+
+import meshes
+
+SCRIPT = Path(sys.executable).with_name("linegeo")
+
+
+# ------------------------------------------------------------------ helpers
+
+
+def outward(hull):
+    """The hull's vertices and its faces flipped back (outward winding)."""
+    V = np.ascontiguousarray(hull.vertices, dtype=np.float64)
+    F = np.ascontiguousarray(np.asarray(hull.faces)[:, ::-1], dtype=np.int64)
+    return V, F
+
+
+def manifold32(V, F):
+    """The manifold3d solid exactly as the issue builds it (float32, uint32)."""
+    return manifold3d.Manifold(manifold3d.Mesh(vert_properties=np.asarray(V, np.float32),
+                                               tri_verts=np.asarray(F, np.uint32)))
+
+
+def manifold64(V, F):
+    return manifold3d.Manifold(manifold3d.Mesh64(vert_properties=np.ascontiguousarray(V, np.float64),
+                                                 tri_verts=np.ascontiguousarray(F, np.uint64)))
+
+
+def winding(V, F, P):
+    return igl.fast_winding_number(np.ascontiguousarray(V, np.float64), np.ascontiguousarray(F, np.int64),
+                                   np.ascontiguousarray(P, np.float64))
+
+
+def surface_distance(P, V, F):
+    """Unsigned distance from points ``P`` to the triangles ``(V, F)`` (libigl)."""
+    d2, _, _ = igl.point_mesh_squared_distance(np.ascontiguousarray(P, np.float64),
+                                               np.ascontiguousarray(V, np.float64),
+                                               np.ascontiguousarray(F, np.int64))
+    return np.sqrt(d2)
+
+
+def merged_watertight(V, F):
+    """trimesh's verdict after merging the vertices by position."""
+    m = trimesh.Trimesh(np.asarray(V, np.float64), np.asarray(F, np.int64), process=False)
+    m.merge_vertices()
+    return m.is_watertight, len(m.vertices)
+
+
+def split_cube():
+    """The cube [0, 1]^3 as a flat-shaded export: every face has its own 4
+    vertices (24 in all), two outward triangles per face."""
+    V8, Q = meshes.quad_cube()
+    V = V8[Q].reshape(-1, 3).copy()
+    k = 4 * np.arange(6)[:, None]
+    F = np.vstack([np.hstack([k, k + 1, k + 2]), np.hstack([k, k + 2, k + 3])]).astype(np.int64)
+    return V, F
+
+
+def thin_pyramid(a=0.05, h=2.0):
+    """A square pyramid with base [-a, a]^2 at z = 0 and apex (0, 0, h)
+    (vertex 4): a spike whose side faces are only atan(a/h) off vertical."""
+    V = np.array([[-a, -a, 0], [a, -a, 0], [a, a, 0], [-a, a, 0], [0, 0, h]], np.float64)
+    F = np.array([[0, 1, 4], [1, 2, 4], [2, 3, 4], [3, 0, 4], [0, 2, 1], [0, 3, 2]], np.int64)
+    return V, F
+
+
+def sphere(r=2.0, subdivisions=3):
+    V, F = meshes.icosphere(subdivisions)
+    return V * r, F
+
+
+def max_dihedral_deg(V, F):
+    """The largest angle between adjacent face normals (trimesh, a peer)."""
+    return float(np.degrees(trimesh.Trimesh(V, F, process=False).face_adjacency_angles.max()))
+
+
+@pytest.fixture(scope="module")
+def character():
+    return linegeo.load(BUNDLED)
+
+
+# -------------------------------------------------------------- sphere
+
+
+def test_sphere_with_exact_normals_is_the_sphere_of_radius_r_plus_t():
+    r, t = 2.0, 0.1
+    V, F = sphere(r)
+    model = linegeo.load((V, F))
+    assert len(model.vertices) == len(V)
+    assert np.allclose(np.linalg.norm(model.vertices, axis=1), r, rtol=0, atol=1e-14)
+    hull = inverted_hull(model, t, normals=model.vertices / r)
+    radius = np.linalg.norm(hull.vertices, axis=1)
+    assert np.abs(radius - (r + t)).max() <= 1e-13
+
+
+def test_sphere_hull_volume_is_negative_and_matches_the_flipped_solid():
+    r, t = 2.0, 0.1
+    V, F = sphere(r)
+    model = linegeo.load((V, F))
+    hull = inverted_hull(model, t, normals=model.vertices / r)
+    signed = meshes.signed_volume(np.asarray(hull.vertices), np.asarray(hull.faces))
+    assert signed < 0
+    Vo, Fo = outward(hull)
+    solid = manifold64(Vo, Fo)
+    assert solid.status() == manifold3d.Error.NoError
+    assert abs(-signed - solid.volume()) <= 1e-12 * solid.volume()
+    # the hull polyhedron is the model polyhedron scaled by (r + t) / r
+    model_volume = meshes.signed_volume(model.vertices, model.faces)
+    assert model_volume > 0
+    assert abs(-signed - model_volume * ((r + t) / r) ** 3) <= 1e-12 * model_volume
+    # and it is inscribed in the true sphere of radius r + t
+    assert -signed < 4.0 / 3.0 * math.pi * (r + t) ** 3
+
+
+# ---------------------------------------------------------------- cube
+
+
+def _unmerged_box():
+    """trimesh's unit box with every face's corners split (36 vertices)."""
+    box = trimesh.creation.box(extents=(1.0, 1.0, 1.0))
+    box.unmerge_vertices()
+    return meshes.arrays(box)
+
+
+CUBES = {"box-8": meshes.unit_cube, "split-24": split_cube, "unmerged-36": _unmerged_box}
+
+
+@pytest.mark.parametrize("name", ["box-8", "split-24", "unmerged-36"])
+def test_cube_hull_is_watertight_and_is_the_cube_grown_by_t(name):
+    V, F = CUBES[name]()
+    t = 0.07
+    model = linegeo.load((V, F))
+    assert len(model.vertices) == 8  # flat-shaded copies weld
+    hull = inverted_hull(model, t)
+    Vo, Fo = outward(hull)
+    solid = manifold32(Vo, Fo)
+    assert solid.status() == manifold3d.Error.NoError
+    assert trimesh.Trimesh(Vo, Fo, process=False).is_watertight
+    assert trimesh.Trimesh(hull.vertices, hull.faces, process=False).is_watertight
+    # the grown cube: [lo - t, hi + t]^3, side 1 + 2 t
+    lo, hi = V.min(axis=0), V.max(axis=0)
+    side = hi - lo + 2 * t
+    assert abs(solid.volume() - np.prod(side)) <= 1e-5 * np.prod(side)  # float32 solid
+    assert abs(-meshes.signed_volume(Vo, np.asarray(hull.faces)) - np.prod(side)) <= 1e-12
+    for axis in range(3):
+        assert set(np.round(Vo[:, axis], 12)) == {round(lo[axis] - t, 12), round(hi[axis] + t, 12)}
+
+
+@pytest.mark.parametrize("name", ["box-8", "split-24"])
+def test_each_cube_face_copy_lies_on_its_plane_offset_by_t(name):
+    V, F = CUBES[name]()
+    t = 0.07
+    model = linegeo.load((V, F))
+    hull = inverted_hull(model, t)
+    Vo, Fo = outward(hull)
+    n_model = meshes.face_normals(model.vertices, model.faces)
+    n_hull = meshes.face_normals(Vo, Fo)
+    assert np.allclose(n_hull, n_model, atol=1e-12)  # planes parallel, winding flipped back
+    d_model = np.einsum("ij,ij->i", n_model, model.vertices[model.faces[:, 0]])
+    planes = set()
+    for f in range(len(Fo)):
+        d = n_model[f] @ Vo[Fo[f]].T  # all three corners of the face copy
+        assert np.allclose(d, d_model[f] + t, rtol=0, atol=1e-12)
+        planes.add((tuple(np.round(n_model[f], 9)), round(d_model[f], 9)))
+    assert len(planes) == 6
+
+
+# ------------------------------------------------------- the hull contains
+
+
+def _contained(model, t, **kwargs):
+    hull = inverted_hull(model, t, **kwargs)
+    Vo, Fo = outward(hull)
+    w = winding(Vo, Fo, model.vertices)
+    return hull, w
+
+
+@pytest.mark.parametrize("name", ["sphere", "cube", "two spheres", "cube minus cylinder", "l prism", "character"])
+def test_hull_contains_every_model_vertex(name, character):
+    model = {
+        "sphere": lambda: linegeo.load(sphere(1.0, 2)),
+        "cube": lambda: linegeo.load(meshes.unit_cube()),
+        "two spheres": lambda: linegeo.load(meshes.two_spheres(1.0, 32)),
+        "cube minus cylinder": lambda: linegeo.load(meshes.holed_cube()),
+        "l prism": lambda: linegeo.load(meshes.l_prism()),
+        "character": lambda: character,
+    }[name]()
+    t = 0.005 * model.scale
+    hull, w = _contained(model, t)
+    assert w.min() > 0.5, (name, int(np.argmin(w)), w.min())
+    # and a point just outside each hull vertex, along its direction, is outside
+    if name in ("sphere", "cube", "two spheres"):
+        Vo, Fo = outward(hull)
+        probe = hull.vertices + hull.vertex_attributes["smooth_normal"] * t
+        assert winding(Vo, Fo, probe).max() < 0.5
+
+
+# ------------------------------------------------------- miter and clamp
+
+
+def test_cube_corner_offset_is_t_sqrt3_along_the_diagonal():
+    t = 0.1
+    model = linegeo.load(meshes.unit_cube())
+    hull = inverted_hull(model, t)
+    thick = hull.vertex_attributes["thickness"]
+    assert np.allclose(thick, t * math.sqrt(3), rtol=1e-13, atol=0)
+    assert (thick <= MAX_MITER * t).all()
+    offset = hull.vertices - model.vertices
+    assert np.allclose(offset, t * np.sign(model.vertices), rtol=0, atol=1e-13)
+
+
+@pytest.mark.parametrize("max_miter", [MAX_MITER, 10.0, 50.0])
+def test_spike_tip_is_clamped_to_max_miter(max_miter):
+    a, h, t = 0.05, 2.0, 0.01
+    V, F = thin_pyramid(a, h)
+    model = linegeo.load((V, F))
+    hull = inverted_hull(model, t, max_miter=max_miter)
+    tip = 4
+    unclamped = math.sqrt(h * h + a * a) / a  # 1 / (n_tip . n_side), n_tip = +z
+    assert unclamped > 10.0
+    expected = min(unclamped, max_miter) * t
+    thick = hull.vertex_attributes["thickness"]
+    assert thick[tip] == pytest.approx(expected, rel=1e-12)
+    offset = hull.vertices[tip] - model.vertices[tip]
+    assert np.allclose(offset, [0, 0, expected], rtol=0, atol=1e-14)
+    assert (thick >= t * (1 - 1e-12)).all() and (thick <= max_miter * t * (1 + 1e-12)).all()
+
+
+def test_default_max_miter_is_three():
+    assert MAX_MITER == 3.0
+    model = linegeo.load(thin_pyramid())
+    hull = inverted_hull(model, 0.01)
+    assert hull.vertex_attributes["thickness"][4] == pytest.approx(0.03, rel=1e-12)
+
+
+def test_smooth_vertex_gets_exactly_t():
+    r, t = 1.0, 0.05
+    V, F = sphere(r, 3)
+    assert max_dihedral_deg(V, F) < 30.0
+    model = linegeo.load((V, F))
+    hull = inverted_hull(model, t, crease_angle=30.0)
+    assert np.array_equal(hull.vertex_attributes["thickness"], np.full(len(V), t))
+    assert np.allclose(np.linalg.norm(hull.vertices - model.vertices, axis=1), t, rtol=1e-13, atol=0)
+    # below its facet angles every vertex is on a crease and gets a miter > 1
+    mitered = inverted_hull(model, t, crease_angle=0.5)
+    assert (mitered.vertex_attributes["thickness"] > t).all()
+    assert (mitered.vertex_attributes["thickness"] < 1.01 * t).all()
+
+
+# ------------------------------------------------ exact offset (Minkowski)
+
+
+CONVEX = {
+    "cube": lambda: meshes.unit_cube(),
+    "icosphere": lambda: sphere(1.0, 2),
+    "thin pyramid": lambda: thin_pyramid(0.2, 1.0),
+    "random hull": lambda: meshes.arrays(trimesh.convex.convex_hull(np.random.default_rng(3).normal(size=(30, 3)))),
+}
+
+
+@pytest.mark.parametrize("name", list(CONVEX))
+def test_convex_hull_vertices_against_the_minkowski_offset(name):
+    """For a convex model K the hull vertex ``v + L n`` (n in the normal
+    cone at v) is at distance exactly ``L`` from K, with t <= L <= 3 t; so
+    it lies outside-or-on K + B_t, and for P the polyhedral ball of manifold3d
+    (inradius r_in, B_{r_in} in P in B_t): L - t <= d(p, K + P) <= L - r_in."""
+    V, F = CONVEX[name]()
+    model = linegeo.load((V, F))
+    t = 0.05
+    hull = inverted_hull(model, t)
+    L = hull.vertex_attributes["thickness"]
+    P = np.asarray(hull.vertices)
+
+    d_model = surface_distance(P, model.vertices, model.faces)
+    assert (d_model >= t * (1 - 1e-9)).all() and (d_model <= MAX_MITER * t * (1 + 1e-9)).all()
+    assert np.allclose(d_model, L, rtol=1e-9, atol=0)
+    assert (winding(model.vertices, model.faces, P) < 0.5).all()
+
+    ball = manifold3d.Manifold.sphere(t, 24)
+    Vb, Fb = meshes.arrays(ball.to_mesh64())
+    nb = meshes.face_normals(Vb, Fb)
+    r_in = float(np.einsum("ij,ij->i", nb, Vb[Fb[:, 0]]).min())
+    assert 0.9 * t < r_in < t
+    offset = manifold64(model.vertices, model.faces).minkowski_sum(ball)
+    assert offset.status() == manifold3d.Error.NoError
+    Vm, Fm = meshes.arrays(offset.to_mesh64())
+    d_off = surface_distance(P, Vm, Fm)
+    tol = 1e-9
+    assert (d_off >= L - t - tol).all(), (d_off - (L - t)).min()
+    assert (d_off <= L - r_in + tol).all(), (d_off - (L - r_in)).max()
+    strictly_inside = (winding(Vm, Fm, P) > 0.5) & (d_off > tol)
+    assert not strictly_inside.any()
+
+
+# --------------------------------------------------- per-vertex thickness
+
+
+def test_per_vertex_array_per_model_vertex():
+    t = 0.05
+    V, F = sphere(1.0, 2)
+    model = linegeo.load((V, F))
+    f = np.random.default_rng(0).uniform(0.0, 2.0, len(V))
+    hull = inverted_hull(model, t, per_vertex=f)
+    assert np.allclose(hull.vertex_attributes["thickness"], t * f, rtol=1e-14, atol=0)
+    assert np.allclose(np.linalg.norm(hull.vertices - model.vertices, axis=1), t * f, rtol=1e-12, atol=1e-15)
+
+
+def test_per_vertex_array_per_input_vertex_takes_the_smallest_at_a_welded_position():
+    t = 0.05
+    V, F = split_cube()
+    model = linegeo.load((V, F))
+    f = np.random.default_rng(1).uniform(0.5, 2.0, len(V))
+    smallest = {}
+    for p, x in zip(map(tuple, V), f):  # group the 24 copies by position
+        smallest[p] = min(x, smallest.get(p, np.inf))
+    expected = np.array([smallest[tuple(p)] for p in model.vertices]) * t * math.sqrt(3)
+    hull = inverted_hull(model, t, per_vertex=f)
+    assert np.allclose(hull.vertex_attributes["thickness"], expected, rtol=1e-13, atol=0)
+
+
+def test_per_vertex_array_per_input_vertex_on_the_character(character):
+    t = 0.01
+    n_in = character.report.input_vertices
+    assert n_in > len(character.vertices)
+    f = np.random.default_rng(2).uniform(0.2, 1.5, n_in)
+    raw = trimesh.load(BUNDLED, force="mesh", process=False)
+    assert len(raw.vertices) == n_in
+    smallest = {}
+    for p, x in zip(map(tuple, np.asarray(raw.vertices, np.float64)), f):
+        smallest[p] = min(x, smallest.get(p, np.inf))
+    g = np.array([smallest[tuple(p)] for p in character.vertices])
+    base = inverted_hull(character, t).vertex_attributes["thickness"]
+    hull = inverted_hull(character, t, per_vertex=f)
+    assert np.allclose(hull.vertex_attributes["thickness"], base * g, rtol=1e-13, atol=0)
+
+
+def test_per_vertex_from_vertex_colours():
+    t = 0.05
+    V, F = sphere(1.0, 2)
+    rng = np.random.default_rng(4)
+    colours = rng.integers(0, 256, size=(len(V), 4), dtype=np.uint8)
+    mesh = trimesh.Trimesh(V, F, process=False)
+    mesh.visual.vertex_colors = colours
+    model = linegeo.load(mesh)
+    assert model.vertex_colors is not None
+    for channel, col in (("alpha", 3), ("red", 0), ("green", 1), ("blue", 2)):
+        hull = inverted_hull(model, t, per_vertex=channel)
+        expected = t * colours[:, col] / 255.0
+        assert np.allclose(hull.vertex_attributes["thickness"], expected, rtol=1e-14, atol=0), channel
+        moved = np.linalg.norm(hull.vertices - model.vertices, axis=1)
+        assert np.allclose(moved, expected, rtol=1e-12, atol=1e-15), channel
+
+
+def test_per_vertex_from_a_function_of_position():
+    t = 0.05
+    V, F = sphere(1.0, 2)
+    model = linegeo.load((V, F))
+    before = model.vertices.copy()
+    seen = []
+
+    def f(P):
+        seen.append(P.copy())
+        out = 1.0 + 0.5 * P[:, 2]
+        P[:] = 0.0  # a careless function must not reach the model
+        return out
+
+    hull = inverted_hull(model, t, per_vertex=f)
+    assert len(seen) == 1 and np.array_equal(seen[0], before)
+    assert np.array_equal(model.vertices, before)
+    assert np.allclose(hull.vertex_attributes["thickness"], t * (1 + 0.5 * before[:, 2]), rtol=1e-14, atol=0)
+    assert np.allclose(hull.vertices, before + angle_weighted_normals(model) * (t * (1 + 0.5 * before[:, 2]))[:, None],
+                       rtol=0, atol=1e-15)
+
+
+# ---------------------------------------------------- per-label thickness
+
+
+def _label_vertices(model, name):
+    """Vertices of the faces labelled ``name``, and those all of whose faces are."""
+    code = model.label_names.index(name)
+    sel = model.labels == code
+    inc = np.bincount(model.faces.ravel(), minlength=len(model.vertices))
+    inc_sel = np.bincount(model.faces[sel].ravel(), minlength=len(model.vertices))
+    return inc_sel > 0, (inc_sel == inc) & (inc > 0), sel
+
+
+def test_no_outline_on_the_eyes(character):
+    t = 0.01
+    touches, _, eye_faces = _label_vertices(character, "eyes")
+    assert touches.any() and eye_faces.any()
+    base = inverted_hull(character, t)
+    hull = inverted_hull(character, t, per_label={"eyes": 0})
+    assert np.array_equal(hull.vertices[touches], character.vertices[touches])
+    assert (hull.vertex_attributes["thickness"][touches] == 0).all()
+    rest = ~touches
+    assert np.array_equal(hull.vertex_attributes["thickness"][rest], base.vertex_attributes["thickness"][rest])
+    assert (np.linalg.norm(hull.vertices[rest] - character.vertices[rest], axis=1) > 0.5 * t).all()
+    # the eye faces of the hull are the model's faces, not degenerate ones
+    areas = trimesh.Trimesh(hull.vertices, hull.faces, process=False).area_faces
+    assert np.allclose(areas[eye_faces], character.face_areas[eye_faces], rtol=1e-12, atol=0)
+    assert areas.min() > 0
+
+
+def test_per_label_factor_scales_the_vertices_of_that_part_only(character):
+    t = 0.01
+    touches, only, _ = _label_vertices(character, "hat")
+    assert only.any() and (touches & ~only).any()
+    base = inverted_hull(character, t).vertex_attributes["thickness"]
+    thick = inverted_hull(character, t, per_label={"hat": 2.0}).vertex_attributes["thickness"]
+    assert np.allclose(thick[only], 2.0 * base[only], rtol=1e-14, atol=0)
+    assert np.array_equal(thick[~only], base[~only])  # a shared vertex takes the smaller factor, 1
+    thin = inverted_hull(character, t, per_label={"hat": 0.5}).vertex_attributes["thickness"]
+    assert np.allclose(thin[touches], 0.5 * base[touches], rtol=1e-14, atol=0)
+    assert np.array_equal(thin[~touches], base[~touches])
+
+
+def test_per_label_colour(character):
+    t = 0.01
+    touches, _, eye_faces = _label_vertices(character, "eyes")
+    _, _, hat_faces = _label_vertices(character, "hat")
+    hull = inverted_hull(character, t, per_label={"eyes": {"thickness": 0.0, "color": (1.0, 0.0, 0.0)},
+                                                 "hat": {"color": (0.0, 1.0, 0.0, 0.5)}})
+    fc = hull.metadata["face_colors"]
+    assert fc.shape == (len(character.faces), 4)
+    assert np.array_equal(fc[eye_faces], np.tile([1.0, 0.0, 0.0, 1.0], (eye_faces.sum(), 1)))
+    assert np.array_equal(fc[hat_faces], np.tile([0.0, 1.0, 0.0, 0.5], (hat_faces.sum(), 1)))
+    assert np.isnan(fc[~eye_faces & ~hat_faces]).all()
+    assert np.array_equal(hull.vertices[touches], character.vertices[touches])
+    base = inverted_hull(character, t).vertex_attributes["thickness"]
+    assert np.array_equal(hull.vertex_attributes["thickness"][~touches], base[~touches])  # hat keeps factor 1
+
+
+def test_zero_thickness_gives_the_model_itself_with_no_degenerate_face(character):
+    hull = inverted_hull(character, 0.0)
+    assert np.array_equal(hull.vertices, character.vertices)
+    assert np.array_equal(hull.faces, character.faces[:, ::-1])
+    areas = trimesh.Trimesh(hull.vertices, hull.faces, process=False).area_faces
+    assert np.allclose(areas, character.face_areas, rtol=1e-12, atol=0)
+    assert areas.min() > 0
+    assert (hull.vertex_attributes["thickness"] == 0).all()
+
+
+# ---------------------------------------------------- hard edges do not crack
+
+
+def _naive_hull(V, F, t):
+    """Each split copy moves along the normal of its own face."""
+    N = meshes.face_normals(V, F)
+    n = np.zeros_like(V)
+    n[F.ravel()] = np.repeat(N, 3, axis=0)  # every split vertex belongs to one planar face
+    return V + t * n, F[:, ::-1]
+
+
+@pytest.mark.parametrize("name", ["split cube", "unmerged box", "cube minus cylinder soup", "l prism soup"])
+def test_flat_shaded_export_gives_a_closed_hull_where_the_naive_one_cracks(name):
+    V, F = {
+        "split cube": split_cube,
+        "unmerged box": _unmerged_box,
+        "cube minus cylinder soup": lambda: meshes.soup(*meshes.holed_cube()),
+        "l prism soup": lambda: meshes.soup(*meshes.l_prism()),
+    }[name]()
+    t = 0.02
+    watertight_input, _ = merged_watertight(V, F)
+    assert watertight_input  # the input is closed once welded
+    hull = inverted_hull(linegeo.load((V, F)), t)
+    ok, _ = merged_watertight(hull.vertices, hull.faces)
+    assert ok
+    Vo, Fo = outward(hull)
+    assert manifold32(Vo, Fo).status() == manifold3d.Error.NoError
+    naive_V, naive_F = _naive_hull(V, F, t)
+    cracked, n_naive = merged_watertight(naive_V, naive_F)
+    assert not cracked
+    assert n_naive > len(hull.vertices)
+
+
+# ------------------------------------------------------------- attributes
+
+
+@pytest.mark.parametrize("name", ["cube", "character", "l prism"])
+def test_smooth_normal_attribute_is_the_angle_weighted_normal(name, character):
+    model = {"cube": lambda: linegeo.load(meshes.unit_cube()), "character": lambda: character,
+             "l prism": lambda: linegeo.load(meshes.l_prism())}[name]()
+    hull = inverted_hull(model, 0.01)
+    n = hull.vertex_attributes["smooth_normal"]
+    assert n.shape == (len(model.vertices), 3)
+    assert np.allclose(np.linalg.norm(n, axis=1), 1.0, rtol=0, atol=1e-14)
+    assert np.array_equal(n, angle_weighted_normals(model))
+    peer = igl.per_vertex_normals(model.vertices, model.faces,
+                                  igl.PerVertexNormalsWeightingType.PER_VERTEX_NORMALS_WEIGHTING_TYPE_ANGLE)
+    assert np.allclose(n, peer, rtol=0, atol=1e-10)
+    if name == "cube":
+        assert np.allclose(n, np.sign(model.vertices) / math.sqrt(3), rtol=0, atol=1e-14)
+
+
+def test_thickness_attribute_and_metadata(character):
+    t = 0.01
+    hull = inverted_hull(character, t)
+    moved = np.linalg.norm(hull.vertices - character.vertices, axis=1)
+    thick = hull.vertex_attributes["thickness"]
+    assert np.allclose(moved, thick, rtol=1e-12, atol=0)
+    assert (thick >= t * (1 - 1e-12)).all() and (thick <= MAX_MITER * t * (1 + 1e-12)).all()
+    assert (thick > t * 1.01).any() and (thick == t).any()  # creases and smooth places both
+    assert np.array_equal(hull.faces, character.faces[:, ::-1])
+    md = hull.metadata
+    assert np.array_equal(md["labels"], character.labels)
+    assert list(md["label_names"]) == list(character.label_names) == ["band", "hat", "nose", "eyes", "clothes", "skin"]
+    assert np.array_equal(md["vertex_map"], np.arange(len(character.vertices)))
+    assert md["face_colors"].shape == (len(character.faces), 4) and np.isnan(md["face_colors"]).all()
+    assert md["thickness"] == t
+    assert meshes.signed_volume(np.asarray(hull.vertices), np.asarray(hull.faces)) < 0
+
+
+def test_metadata_is_a_copy_of_the_model_labels(character):
+    before = character.labels.copy()
+    hull = inverted_hull(character, 0.01)
+    hull.metadata["labels"][:] = 0
+    assert np.array_equal(character.labels, before)
+
+
+def test_given_zero_length_normal_is_rejected_or_reported_truthfully():
+    """A zero row among given normals has no direction: either refuse it, or
+    the hull's attributes must tell the truth (unit direction, offset length
+    equal to the vertex's distance moved)."""
+    model = linegeo.load(meshes.unit_cube())
+    normals = np.sign(model.vertices)
+    normals[0] = 0.0
+    try:
+        hull = inverted_hull(model, 0.1, normals=normals)
+    except LinegeoError:
+        return
+    moved = np.linalg.norm(hull.vertices - model.vertices, axis=1)
+    assert np.allclose(moved, hull.vertex_attributes["thickness"], rtol=1e-12, atol=1e-15), \
+        (moved[0], hull.vertex_attributes["thickness"][0])
+    assert np.allclose(np.linalg.norm(hull.vertex_attributes["smooth_normal"], axis=1), 1.0)
+
+
+# -------------------------------------------------------------- bad input
+
+
+@pytest.fixture(scope="module")
+def cube_model():
+    return linegeo.load(meshes.unit_cube())
+
+
+BAD = {
+    "negative thickness": dict(thickness=-0.1),
+    "nan thickness": dict(thickness=float("nan")),
+    "inf thickness": dict(thickness=float("inf")),
+    "text thickness": dict(thickness="thick"),
+    "None thickness": dict(thickness=None),
+    "per_vertex too short": dict(per_vertex=np.ones(7)),
+    "per_vertex too long": dict(per_vertex=np.ones(9)),
+    "per_vertex negative": dict(per_vertex=-np.ones(8)),
+    "per_vertex nan": dict(per_vertex=np.full(8, np.nan)),
+    "per_vertex function wrong length": dict(per_vertex=lambda P: np.ones(3)),
+    "per_vertex unknown channel": dict(per_vertex="purple"),
+    "per_vertex colours missing": dict(per_vertex="alpha"),
+    "per_label negative": dict(per_label={"default": -1.0}),
+    "per_label negative dict": dict(per_label={"default": {"thickness": -2.0}}),
+    "per_label inf": dict(per_label={"default": float("inf")}),
+    "per_label unknown name": dict(per_label={"eyes": 0.0}),
+    "normals wrong shape": dict(normals=np.ones((8, 2))),
+    "normals wrong count": dict(normals=np.ones((7, 3))),
+    "normals nan": dict(normals=np.full((8, 3), np.nan)),
+    "normals bad word": dict(normals="flat"),
+    "max_miter below one": dict(max_miter=0.5),
+}
+
+
+@pytest.mark.parametrize("case", list(BAD))
+def test_bad_input_raises_linegeo_error(case, cube_model):
+    kwargs = dict(BAD[case])
+    t = kwargs.pop("thickness", 0.1)
+    with pytest.raises(LinegeoError) as info:
+        inverted_hull(cube_model, t, **kwargs)
+    assert len(str(info.value)) > 10
+
+
+def test_unknown_label_error_names_the_label(cube_model):
+    with pytest.raises(LinegeoError, match="eyes"):
+        inverted_hull(cube_model, 0.1, per_label={"eyes": 0.0})
+
+
+@pytest.mark.parametrize("value", ["abc", None, {"thickness": "x"}, {"color": (1, 2, 3, 4, 5)}],
+                         ids=["text", "None", "text thickness", "five-component colour"])
+def test_per_label_values_that_are_not_numbers_raise_linegeo_error(value, cube_model):
+    with pytest.raises(LinegeoError):
+        inverted_hull(cube_model, 0.1, per_label={"default": value})
+
+
+def test_not_a_model_raises_linegeo_error():
+    with pytest.raises(LinegeoError):
+        inverted_hull(meshes.unit_cube(), 0.1)
+
+
+def test_open_mesh_gives_an_open_hull_with_a_warning():
+    V, F = meshes.open_cylinder(1.0, 1.0, 12)
+    model = linegeo.load((V, F))
+    t = 0.05
+    with pytest.warns(UserWarning, match="open"):
+        hull = inverted_hull(model, t)
+    m = trimesh.Trimesh(hull.vertices, hull.faces, process=False)
+    assert not m.is_watertight
+    edges = meshes.edge_face_lists(np.asarray(hull.faces))
+    assert sum(len(f) == 1 for f in edges.values()) == 24  # the two rims
+    assert np.isfinite(hull.vertices).all()
+    assert (np.linalg.norm(hull.vertices - model.vertices, axis=1) >= t * (1 - 1e-12)).all()
+    # the tube grows outwards: the rim vertices move away from the axis
+    assert (np.linalg.norm(hull.vertices[:, :2], axis=1) > 1.0).all()
+
+
+def test_closed_mesh_gives_no_warning(cube_model):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        inverted_hull(cube_model, 0.1)
+
+
+@pytest.mark.parametrize("source", ["pair", "trimesh"])
+def test_mesh_without_faces_cannot_be_loaded(source):
+    V = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], np.float64)
+    F = np.zeros((0, 3), np.int64)
+    src = (V, F) if source == "pair" else trimesh.Trimesh(V, F, process=False)
+    with pytest.raises(MeshError):
+        linegeo.load(src)
+
+
+# -------------------------------------------------------------------- CLI
+
+
+def run_cli(*args):
+    cmd = [str(SCRIPT)] if SCRIPT.exists() else [sys.executable, "-m", "linegeo.cli"]
+    return subprocess.run(cmd + [str(a) for a in args], capture_output=True, text=True, timeout=120)
+
+
+def _load_back(path):
+    loaded = trimesh.load(path, process=False)
+    if isinstance(loaded, trimesh.Scene):
+        geoms = list(loaded.geometry.values())
+        assert len(geoms) == 1
+        loaded = geoms[0]
+    return loaded
+
+
+@pytest.mark.parametrize("ext, atol", [("obj", 1e-7), ("glb", 1e-6)])
+def test_cli_hull_writes_a_file_trimesh_loads_back(tmp_path, ext, atol, capsys, character):
+    out = tmp_path / f"hull.{ext}"
+    assert main(["hull", "-o", str(out), "--thickness", "0.02"]) == 0
+    assert "wrote" in capsys.readouterr().out
+    expected = inverted_hull(character, 0.02)
+    got = _load_back(out)
+    assert len(got.faces) == len(expected.faces)
+    assert np.allclose(got.vertices, expected.vertices, rtol=0, atol=atol)
+    assert np.array_equal(got.faces, expected.faces)
+    assert np.allclose(got.vertex_normals, expected.vertex_attributes["smooth_normal"], rtol=0, atol=1e-6)
+    assert meshes.signed_volume(np.asarray(got.vertices, np.float64), np.asarray(got.faces)) < 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == [out.name]
+
+
+def test_cli_hull_console_script_writes_ply_of_a_given_mesh(tmp_path):
+    src = tmp_path / "cube.ply"
+    trimesh.Trimesh(*split_cube(), process=False).export(src)
+    out = tmp_path / "out" / "hull.ply"
+    proc = run_cli("hull", src, "-o", out, "--thickness", "0.1", "--crease-angle", "30", "--screen-width", "3")
+    assert proc.returncode == 0, proc.stderr
+    assert "Traceback" not in proc.stderr
+    got = _load_back(out)
+    assert len(got.faces) == 12
+    expected = inverted_hull(linegeo.load(src), 0.1)
+    assert np.allclose(got.vertices, expected.vertices, rtol=0, atol=1e-6)
+    assert set(np.round(np.asarray(got.vertices).ravel(), 5)) == {-0.1, 1.1}
+    assert sorted(p.name for p in out.parent.iterdir()) == ["hull.ply"]
+
+
+def _glb_json(path):
+    data = Path(path).read_bytes()
+    assert data[:4] == b"glTF"
+    n = struct.unpack("<I", data[12:16])[0]
+    assert data[16:20] == b"JSON"
+    return data[20:20 + n].decode("utf-8")
+
+
+def test_cli_glb_is_strict_json(tmp_path):
+    """glTF's JSON chunk must be RFC 8259 JSON (browsers read it with
+    JSON.parse): no NaN or Infinity literals."""
+    out = tmp_path / "hull.glb"
+    assert main(["hull", str(BUNDLED), "-o", str(out), "--thickness", "0.02", "--screen-width", "4"]) == 0
+    text = _glb_json(out)
+
+    def reject(constant):
+        raise ValueError(f"non-JSON literal {constant} in the glTF JSON chunk")
+
+    doc = json.loads(text, parse_constant=reject)
+    assert doc["asset"]["version"] == "2.0"
+
+
+def test_cli_glb_records_the_screen_width(tmp_path):
+    out = tmp_path / "hull.glb"
+    assert main(["hull", str(BUNDLED), "-o", str(out), "--thickness", "0.02", "--screen-width", "4"]) == 0
+    doc = json.loads(_glb_json(out))  # lenient: NaN accepted here
+    extras = doc["meshes"][0].get("extras") or doc.get("extras") or {}
+    assert extras.get("screen_width_px") == 4.0
+
+
+def run_main(args, capsys):
+    """``linegeo.cli.main`` in this process: (status, stdout, stderr).
+    argparse errors leave through SystemExit, as in the console script."""
+    try:
+        rc = main([str(a) for a in args])
+    except SystemExit as exc:
+        rc = exc.code
+    out, err = capsys.readouterr()
+    return rc, out, err
+
+
+HULL_FAILURES = {
+    "bad extension": lambda d: ["hull", "-o", d / "hull.txt", "--thickness", "0.1"],
+    "no extension": lambda d: ["hull", "-o", d / "hull", "--thickness", "0.1"],
+    "negative thickness": lambda d: ["hull", "-o", d / "hull.ply", "--thickness", "-1"],
+    "nan thickness": lambda d: ["hull", "-o", d / "hull.ply", "--thickness", "nan"],
+    "missing thickness": lambda d: ["hull", "-o", d / "hull.ply"],
+    "missing mesh": lambda d: ["hull", d.parent / "nope.obj", "-o", d / "hull.ply", "--thickness", "0.1"],
+}
+
+
+@pytest.mark.parametrize("case", list(HULL_FAILURES))
+def test_cli_hull_failures_are_one_line_and_write_nothing(tmp_path, case, capsys):
+    out_dir = tmp_path / "out"
+    out_dir.mkdir()
+    rc, out, err = run_main(HULL_FAILURES[case](out_dir), capsys)
+    assert rc not in (0, None)
+    lines = err.splitlines()
+    assert len(lines) == 1, err
+    assert lines[0].startswith("linegeo: error: ") and len(lines[0]) > 20
+    assert "Traceback" not in err + out
+    assert list(out_dir.iterdir()) == []
+    if case == "missing mesh":
+        assert "nope.obj" in lines[0]
+    if "thickness" in case:
+        assert "thickness" in lines[0]
+
+
+def test_cli_hull_of_an_open_mesh_warns_and_writes(tmp_path, capsys):
+    src = tmp_path / "tube.ply"
+    trimesh.Trimesh(*meshes.open_cylinder(), process=False).export(src)
+    out = tmp_path / "hull.ply"
+    assert main(["hull", str(src), "-o", str(out), "--thickness", "0.05"]) == 0
+    err = capsys.readouterr().err
+    assert err.startswith("linegeo: warning: ") and "open" in err
+    assert len(_load_back(out).faces) == 24
+
+
+# ------------------------------------------------------------- hypothesis
+
+
+@settings(max_examples=25)
+@given(seed=st.integers(0, 2**32 - 1), n=st.integers(6, 40), t=st.floats(1e-3, 0.2),
+       stretch=st.floats(0.3, 3.0))
+def test_random_convex_solids(seed, n, t, stretch):
+    rng = np.random.default_rng(seed)
+    pts = rng.normal(size=(n, 3)) * np.array([1.0, stretch, 1.0 / stretch])
+    model = linegeo.load(meshes.arrays(trimesh.convex.convex_hull(pts)))
+    hull = inverted_hull(model, t)
+    Vo, Fo = outward(hull)
+    w = winding(Vo, Fo, np.vstack([model.vertices, model.vertices.mean(axis=0)]))
+    assert w.min() > 0.5
+    d = surface_distance(hull.vertices, model.vertices, model.faces)
+    assert (d >= t * (1 - 1e-9)).all(), (d / t).min()
+    assert (d <= MAX_MITER * t * (1 + 1e-9)).all(), (d / t).max()
+    assert np.allclose(d, hull.vertex_attributes["thickness"], rtol=1e-8, atol=0)
