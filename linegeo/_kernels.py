@@ -142,3 +142,12 @@ def crossings(A, B, origin, cell, shape):
     raw = _core.crossings(A, B, float(origin[0]), float(origin[1]), float(cell), int(shape[0]), int(shape[1]))
     hits = np.frombuffer(raw, dtype=_HIT)
     return hits["ia"].copy(), hits["t"].copy(), hits["ib"].copy(), hits["u"].copy()
+
+
+def read_obj(data: bytes):
+    """Geometry of OBJ text: ``(V (n, 3), F (m, 3) triangles, labels (m,),
+    polygon (m,), material names, error or None)``; labels are -1 before
+    any ``usemtl``, polygon is the face line each triangle comes from."""
+    V, F, L, P, names, error = _core.read_obj(data)
+    return (np.frombuffer(V, np.float64).reshape(-1, 3).copy(), np.frombuffer(F, np.int64).reshape(-1, 3).copy(),
+            np.frombuffer(L, np.int64).copy(), np.frombuffer(P, np.int64).copy(), names, error)

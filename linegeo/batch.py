@@ -617,15 +617,17 @@ def _run_serial(units):
         yield draw_mesh(u)
 
 
-def _run_pool(units, workers):
+def _run_pool(units, workers, target=None):
     """A pool of ``workers`` spawned processes, at most ``workers`` units in
     flight.  When a worker dies (crash, out of memory), the units it may have
     held are run again one at a time; one that kills its worker alone is
-    recorded as failed."""
+    recorded as failed.  ``target`` (default: a unit's drawing) is what each
+    worker runs on a unit."""
     import multiprocessing
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
     from concurrent.futures.process import BrokenProcessPool
 
+    target = target or _pool_unit
     ctx = multiprocessing.get_context("spawn")  # never fork a process that may hold Embree threads
     width = max(1, min(workers, len(units)))
 
@@ -641,13 +643,13 @@ def _run_pool(units, workers):
             if alone:
                 if not running:
                     u = alone.popleft()
-                    running[ex.submit(_pool_unit, u)] = u
+                    running[ex.submit(target, u)] = u
                     isolated = True
             else:
                 isolated = False
                 while pending and len(running) < width:
                     u = pending.popleft()
-                    running[ex.submit(_pool_unit, u)] = u
+                    running[ex.submit(target, u)] = u
             finished, _ = wait(list(running), return_when=FIRST_COMPLETED)
             broken = []
             for f in finished:

@@ -29,9 +29,9 @@ def rasterize(drawing: Drawing, visible_only: bool = True, step: float = 0.25) -
     a, b = d.pixels[seg[:, 0]], d.pixels[seg[:, 1]]
     ok = np.isfinite(a).all(axis=1) & np.isfinite(b).all(axis=1)
     a, b, line = a[ok], b[ok], line[ok]
+    a, b, line = _clip_to_image(a, b, line, W, H)
     L = np.linalg.norm(b - a, axis=1)
     n = np.maximum(np.ceil(L / step).astype(np.int64), 1) + 1
-    n = np.minimum(n, 4 * (W + H))  # segments reaching far off the image
     sid = np.repeat(np.arange(len(a)), n)
     t = (np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n)) / np.maximum(n[sid] - 1, 1)
     p = a[sid] + t[:, None] * (b[sid] - a[sid])
@@ -41,6 +41,25 @@ def rasterize(drawing: Drawing, visible_only: bool = True, step: float = 0.25) -
     order = np.argsort(-kind, kind="stable")  # lower codes written last, so they win
     img[row[inside][order], col[inside][order]] = kind[order]
     return img
+
+
+def _clip_to_image(a, b, line, W, H, margin=1.0):
+    """Clip segments to the image (plus a margin), Liang-Barsky, so a
+    segment reaching far off the image is sampled only where it shows."""
+    d = b - a
+    t0, t1 = np.zeros(len(a)), np.ones(len(a))
+    for k, (lo, hi) in enumerate(((-margin, W + margin), (-margin, H + margin))):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ta = (lo - a[:, k]) / d[:, k]
+            tb = (hi - a[:, k]) / d[:, k]
+        flat = d[:, k] == 0
+        inside = (a[:, k] >= lo) & (a[:, k] <= hi)
+        t0 = np.where(flat, np.where(inside, t0, 1.0), np.maximum(t0, np.minimum(ta, tb)))
+        t1 = np.where(flat, np.where(inside, t1, 0.0), np.minimum(t1, np.maximum(ta, tb)))
+    keep = t1 >= t0
+    a2 = a[keep] + t0[keep, None] * d[keep]
+    b2 = a[keep] + t1[keep, None] * d[keep]
+    return a2, b2, line[keep]
 
 
 @dataclass(frozen=True)
@@ -86,7 +105,8 @@ def compare_detector(edges: np.ndarray, lines: np.ndarray, tolerance: float = TO
     kind the share of its pixels the detector misses.
     """
     overall = match(edges, lines > 0, tolerance)
-    out = {"overall": overall.as_dict(), "per_kind": {}, "false_lines": 1.0 - overall.precision, "missed": {}}
+    false_lines = 1.0 - overall.precision if overall.detected else 0.0  # nothing detected: nothing false
+    out = {"overall": overall.as_dict(), "per_kind": {}, "false_lines": false_lines, "missed": {}}
     nd = int(edges.sum())
     for k in Kind:
         ref = lines == k

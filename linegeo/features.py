@@ -74,6 +74,11 @@ def edges_record(model: Model, edge_ids: np.ndarray, flags: np.ndarray) -> Edges
     t = model.topology
     c = t.edge_cos[edge_ids]
     dihedral = np.degrees(np.arccos(np.clip(c, -1.0, 1.0)))
+    # Ridge or valley is asked of creases; other edges (a contour every
+    # view) skip the gathers it costs.
+    convex = np.zeros(len(edge_ids), bool)
+    is_crease = (flags & Kind.CREASE.flag) != 0
+    convex[is_crease] = t.convex_of(edge_ids[is_crease])
     return Edges(
         vertices=model.vertices,
         pairs=t.edges[edge_ids],
@@ -82,7 +87,7 @@ def edges_record(model: Model, edge_ids: np.ndarray, flags: np.ndarray) -> Edges
         edge_ids=edge_ids,
         faces=t.edge_faces[edge_ids],
         dihedral=dihedral,
-        convex=t.convex_of(edge_ids),
+        convex=convex,
     )
 
 

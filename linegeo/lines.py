@@ -92,7 +92,8 @@ class Edges:
         Angle between the two face normals in degrees (0 = flat); NaN where
         it is undefined (boundary, non-manifold, next to a zero-area face).
     convex : (K,) bool
-        True for a ridge, False for a valley (and where it is undefined).
+        For creases, True for a ridge and False for a valley; False for
+        every edge that is not a crease.
     """
 
     vertices: np.ndarray

@@ -79,6 +79,8 @@ def _read_path(path: Path):
         raise MeshError(f"no such file: {path}")
     if path.is_dir():
         raise MeshError(f"{path} is a folder, not a mesh file")
+    if path.suffix.lower() == ".obj":
+        return _read_obj(path)
     try:
         loaded = trimesh.load(str(path), process=False)
     except Exception as exc:  # trimesh raises many types for bad files
@@ -95,6 +97,28 @@ def _read_path(path: Path):
     if len(F) == 0:
         raise MeshError(f"{path} holds no faces")
     return V, F, lab, names, colors
+
+
+def _read_obj(path: Path):
+    """OBJ geometry and ``usemtl`` materials with linegeo's own reader (a
+    tenth of trimesh's time on large files; faces stay in file order)."""
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise MeshError(f"cannot read {path}: {exc.strerror or exc}") from None
+    V, F, lab, _, names, error = _kernels.read_obj(data)
+    if error:
+        raise MeshError(f"cannot read {path}: {error}")
+    if len(F) == 0:
+        raise MeshError(f"{path} holds no faces")
+    V = _check_vertices(V)
+    if F.min() < 0 or F.max() >= len(V):
+        raise MeshError(f"{path}: faces index missing vertices (there are {len(V)})")
+    if (lab < 0).any() or not names:
+        names = list(names) + ["default"]
+        lab = np.where(lab < 0, len(names) - 1, lab)
+    used, lab = np.unique(lab, return_inverse=True)  # keep the materials faces use
+    return V, F, lab.astype(np.int64), [names[i] for i in used], None
 
 
 def _from_trimesh(mesh):

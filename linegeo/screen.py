@@ -20,6 +20,8 @@ from .errors import LinegeoError
 from .model import Model
 
 SHADERS = Path(__file__).resolve().parent / "shaders"
+#: the near plane, as a fraction of the model scale (``visibility.NEAR``)
+NEAR = 1e-3
 
 
 def shader_source(name: str) -> str:
@@ -91,11 +93,14 @@ def gbuffer(model: Model, camera: Camera, ctx=None) -> GBuffer:
     ctx = create_context() if own else ctx
     try:
         W, H = camera.width, camera.height
-        dist = float(np.linalg.norm(model.vertices.mean(0) - camera.eye)) + model.scale
-        near = max(1e-4 * dist, 1e-6 * model.scale)
-        if not camera.perspective:  # the eye plane may cut the model: reach behind it
-            near = -dist
-        far = 2.0 * dist + model.scale
+        # Near and far hug the model's bounding sphere (24-bit depth: a loose
+        # near plane makes close parallel surfaces fight); what lies behind
+        # the eye's plane is clipped, as draw() does not see it either.
+        centre = 0.5 * (model.vertices.min(0) + model.vertices.max(0))
+        radius = 0.5 * model.scale
+        zc = float((centre - camera.eye) @ camera.forward)
+        near = max(zc - 1.01 * radius, NEAR * model.scale)
+        far = max(zc + 1.01 * radius, 2 * near)
         prog = gbuffer_program(ctx)
         prog["view"].write(camera.view_matrix().T.astype("f4").tobytes())
         prog["projection"].write(camera.projection_matrix(near, far).T.astype("f4").tobytes())
@@ -149,7 +154,11 @@ def depth_edges(gb: GBuffer, threshold: float = 0.05, operator: str = "sobel"):
         g = np.hypot(gx, gy)
     elif operator == "roberts":
         p = np.pad(d, ((0, 1), (0, 1)), mode="edge")
-        g = np.hypot(p[1:, 1:] - p[:-1, :-1], p[1:, :-1] - p[:-1, 1:])
+        block = np.hypot(p[1:, 1:] - p[:-1, :-1], p[1:, :-1] - p[:-1, 1:])  # per 2x2 block
+        # a pixel takes the largest of the four blocks it belongs to, so a
+        # step is seen whichever side of it the near surface is on
+        b = np.pad(block, ((1, 0), (1, 0)), mode="edge")
+        g = np.maximum(np.maximum(b[1:, 1:], b[:-1, 1:]), np.maximum(b[1:, :-1], b[:-1, :-1]))
     else:
         raise LinegeoError(f"operator must be 'sobel' or 'roberts', got {operator!r}")
     strength = g / d

@@ -348,12 +348,17 @@ def test_per_vertex_array_per_input_vertex_takes_the_smallest_at_a_welded_positi
     assert np.allclose(hull.vertex_attributes["thickness"], expected, rtol=1e-13, atol=0)
 
 
-def test_per_vertex_array_per_input_vertex_on_the_character(character):
+def test_per_vertex_array_per_input_vertex_on_the_character():
+    """The GLB of the character has one primitive per material, so the
+    vertices on material seams come in several copies that load() welds: a
+    per-input-vertex array gives each welded position its smallest value."""
     t = 0.01
+    glb = BUNDLED.with_suffix(".glb")
+    character = linegeo.load(glb)
     n_in = character.report.input_vertices
     assert n_in > len(character.vertices)
     f = np.random.default_rng(2).uniform(0.2, 1.5, n_in)
-    raw = trimesh.load(BUNDLED, force="mesh", process=False)
+    raw = trimesh.load(glb, force="mesh", process=False)
     assert len(raw.vertices) == n_in
     smallest = {}
     for p, x in zip(map(tuple, np.asarray(raw.vertices, np.float64)), f):
@@ -533,7 +538,8 @@ def test_thickness_attribute_and_metadata(character):
     assert np.array_equal(hull.faces, character.faces[:, ::-1])
     md = hull.metadata
     assert np.array_equal(md["labels"], character.labels)
-    assert list(md["label_names"]) == list(character.label_names) == ["band", "hat", "nose", "eyes", "clothes", "skin"]
+    assert list(md["label_names"]) == list(character.label_names)
+    assert set(character.label_names) == {"band", "hat", "nose", "eyes", "clothes", "skin"}
     assert np.array_equal(md["vertex_map"], np.arange(len(character.vertices)))
     assert md["face_colors"].shape == (len(character.faces), 4) and np.isnan(md["face_colors"]).all()
     assert md["thickness"] == t

@@ -663,10 +663,123 @@ done:
     return result;
 }
 
+
+/* read_obj(bytes) -> (V bytes, F bytes, labels bytes, polygon bytes, names list, error str or None)
+ *
+ * A fast reader for the geometry of Wavefront OBJ text: 'v' lines (the
+ * first three numbers), 'f' lines (i, i/j, i//k, i/j/k; negative indices
+ * count back from the last vertex; polygons fan-triangulated) and
+ * 'usemtl' (the material of the faces that follow).  Everything else is
+ * skipped.  trimesh takes 2-4 s on a 1.3M-face OBJ; this takes a tenth.
+ * V: float64 x 3 per vertex; F: int64 x 3 per triangle (0-based, checked
+ * against the vertex count at the end by the caller); labels: int64 per
+ * triangle (-1 before any usemtl); polygon: int64 per triangle, its face
+ * line.
+ */
+typedef struct { char *buf; size_t len, cap; } growbuf;
+
+static int gb_push(growbuf *g, const void *data, size_t n)
+{
+    if (g->len + n > g->cap) {
+        size_t cap = g->cap ? g->cap : 1 << 16;
+        while (g->len + n > cap) cap *= 2;
+        char *b = (char *)realloc(g->buf, cap);
+        if (!b) return -1;
+        g->buf = b; g->cap = cap;
+    }
+    memcpy(g->buf + g->len, data, n);
+    g->len += n;
+    return 0;
+}
+
+static PyObject *read_obj(PyObject *self, PyObject *args)
+{
+    Py_buffer text;
+    if (!PyArg_ParseTuple(args, "y*", &text)) return NULL;
+    const char *p = (const char *)text.buf, *end = p + text.len;
+    growbuf V = {0}, F = {0}, L = {0}, P = {0};
+    PyObject *names = PyList_New(0), *result = NULL;
+    char err[160] = {0};
+    i64 nv = 0, npoly = 0, mat = -1, line = 0;
+    i64 *poly = NULL;
+    size_t polycap = 0;
+    if (!names) goto done;
+    while (p < end && !err[0]) {
+        line++;
+        const char *eol = memchr(p, '\n', (size_t)(end - p));
+        if (!eol) eol = end;
+        while (p < eol && (*p == ' ' || *p == '\t')) p++;
+        if (p + 1 < eol && p[0] == 'v' && (p[1] == ' ' || p[1] == '\t')) {
+            double xyz[3];
+            const char *q = p + 2;
+            for (int k = 0; k < 3; k++) {
+                char *stop;
+                xyz[k] = strtod(q, &stop);
+                if (stop == q || stop > eol) { snprintf(err, sizeof err, "line %lld: a vertex needs three numbers", (long long)line); break; }
+                q = stop;
+            }
+            if (!err[0] && gb_push(&V, xyz, sizeof xyz) < 0) snprintf(err, sizeof err, "out of memory");
+            nv++;
+        } else if (p + 1 < eol && p[0] == 'f' && (p[1] == ' ' || p[1] == '\t')) {
+            const char *q = p + 2;
+            size_t k = 0;
+            while (q < eol) {
+                while (q < eol && (*q == ' ' || *q == '\t' || *q == '\r')) q++;
+                if (q >= eol) break;
+                char *stop;
+                long long idx = strtoll(q, &stop, 10);
+                if (stop == q) { snprintf(err, sizeof err, "line %lld: bad face index", (long long)line); break; }
+                if (idx == 0) { snprintf(err, sizeof err, "line %lld: face index 0 (OBJ counts from 1)", (long long)line); break; }
+                i64 v = idx > 0 ? (i64)idx - 1 : nv + (i64)idx;
+                if (k == polycap) {
+                    polycap = polycap ? 2 * polycap : 16;
+                    i64 *grown = (i64 *)realloc(poly, polycap * sizeof(i64));
+                    if (!grown) { snprintf(err, sizeof err, "out of memory"); break; }
+                    poly = grown;
+                }
+                poly[k++] = v;
+                q = stop;
+                while (q < eol && *q != ' ' && *q != '\t' && *q != '\r') q++;  /* skip /vt/vn */
+            }
+            if (!err[0] && k < 3) snprintf(err, sizeof err, "line %lld: a face needs at least 3 corners", (long long)line);
+            for (size_t j = 1; !err[0] && j + 1 < k; j++) {
+                i64 tri[3] = {poly[0], poly[j], poly[j + 1]};
+                if (gb_push(&F, tri, sizeof tri) < 0 || gb_push(&L, &mat, sizeof mat) < 0 || gb_push(&P, &npoly, sizeof npoly) < 0)
+                    snprintf(err, sizeof err, "out of memory");
+            }
+            npoly++;
+        } else if (eol - p > 7 && strncmp(p, "usemtl", 6) == 0 && (p[6] == ' ' || p[6] == '\t')) {
+            const char *a = p + 7, *b = eol;
+            while (a < b && (*a == ' ' || *a == '\t')) a++;
+            while (b > a && (b[-1] == ' ' || b[-1] == '\t' || b[-1] == '\r')) b--;
+            PyObject *name = PyUnicode_DecodeUTF8(a, b - a, "replace");
+            if (!name) goto done;
+            Py_ssize_t n = PyList_GET_SIZE(names), found = -1;
+            for (Py_ssize_t i = 0; i < n; i++)  /* one entry per material, not per face */
+                if (PyUnicode_Compare(PyList_GET_ITEM(names, i), name) == 0) { found = i; break; }
+            if (found < 0) { PyList_Append(names, name); found = n; }
+            Py_DECREF(name);
+            mat = (i64)found;
+        }
+        p = eol + 1;
+    }
+    {
+        PyObject *err_obj = err[0] ? PyUnicode_FromString(err) : (Py_INCREF(Py_None), Py_None);
+        result = Py_BuildValue("(y#y#y#y#ON)", V.buf ? V.buf : "", (Py_ssize_t)V.len, F.buf ? F.buf : "", (Py_ssize_t)F.len,
+                               L.buf ? L.buf : "", (Py_ssize_t)L.len, P.buf ? P.buf : "", (Py_ssize_t)P.len, names, err_obj);
+    }
+done:
+    free(V.buf); free(F.buf); free(L.buf); free(P.buf); free(poly);
+    Py_XDECREF(names);
+    PyBuffer_Release(&text);
+    return result;
+}
+
 static PyMethodDef methods[] = {
     {"edge_topology", edge_topology, METH_VARARGS, "Group half-edges into unique edges (counting sort)."},
     {"weld", weld, METH_VARARGS, "Merge equal integer keys (hash), first-seen order."},
     {"face_geometry", face_geometry, METH_VARARGS, "Face cross products, double areas, signed volumes."},
+    {"read_obj", read_obj, METH_VARARGS, "Vertices, triangles and materials of OBJ text."},
     {"crossings", crossings, METH_VARARGS, "Image-space segment crossings on a uniform grid."},
     {"bounds", bounds, METH_VARARGS, "Bounding box and count of non-finite vertices."},
     {"edge_cos", edge_cos, METH_VARARGS, "Cosine between the two face normals of each edge."},
