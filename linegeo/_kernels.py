@@ -151,3 +151,19 @@ def read_obj(data: bytes):
     V, F, L, P, names, error = _core.read_obj(data)
     return (np.frombuffer(V, np.float64).reshape(-1, 3).copy(), np.frombuffer(F, np.int64).reshape(-1, 3).copy(),
             np.frombuffer(L, np.int64).copy(), np.frombuffer(P, np.int64).copy(), names, error)
+
+
+def order_paths(heads, tails, closed, start):
+    """Greedy nearest-neighbour order of paths with reversal.
+
+    ``heads``/``tails`` ``(n, 2)`` end points (a closed path's tail is its
+    head).  Returns ``(order, reversed, travel)``: the path order, whether
+    each is drawn tail first, and the pen-up distance.
+    """
+    n = len(heads)
+    ends = np.ascontiguousarray(np.concatenate([np.asarray(heads, np.float64).reshape(n, 2),
+                                                np.asarray(tails, np.float64).reshape(n, 2)]))
+    order = np.empty(n, np.int64)
+    rev = np.empty(n, np.int64)
+    travel = _core.order_paths(ends.reshape(-1), _i64(closed), float(start[0]), float(start[1]), order, rev)
+    return order, rev.astype(bool), travel

@@ -635,6 +635,17 @@ def _run_pool(units, workers, target=None):
         return ProcessPoolExecutor(max_workers=width, mp_context=ctx, initializer=_worker_init,
                                    initargs=(os.getpid(),))
 
+    def submit(u):
+        # Workers start inside submit: with SIGINT ignored, which they keep
+        # until _worker_init, so a Ctrl-C while one starts prints no traceback.
+        main = threading.current_thread() is threading.main_thread()
+        old = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
+        try:
+            running[ex.submit(target, u)] = u
+        finally:
+            if main:
+                signal.signal(signal.SIGINT, old)
+
     pending, alone = deque(units), deque()
     running, isolated = {}, False
     ex = make()
@@ -643,13 +654,13 @@ def _run_pool(units, workers, target=None):
             if alone:
                 if not running:
                     u = alone.popleft()
-                    running[ex.submit(target, u)] = u
+                    submit(u)
                     isolated = True
             else:
                 isolated = False
                 while pending and len(running) < width:
                     u = pending.popleft()
-                    running[ex.submit(target, u)] = u
+                    submit(u)
             finished, _ = wait(list(running), return_when=FIRST_COMPLETED)
             broken = []
             for f in finished:

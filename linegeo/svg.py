@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial import cKDTree
 
+from . import _kernels
 from .drawing import Drawing
 from .errors import LinegeoError
 from .lines import Kind
@@ -145,37 +146,17 @@ def _join(paths, closed, pixels, tol):
 
 
 def _order(paths, closed, pixels, start=(0.0, 0.0)):
-    """Greedy nearest-neighbour order with reversal; returns the new order,
-    the reversal flags and the pen-up travel before and after."""
+    """Greedy nearest-neighbour order with reversal (in C, over a grid of the
+    ends); returns the new order, the reversal flags and the pen-up travel
+    before and after."""
     n = len(paths)
     if n == 0:
         return [], [], 0.0, 0.0
     heads = np.array([pixels[p[0]] for p in paths])
     tails = np.array([pixels[p[-1]] if not c else pixels[p[0]] for p, c in zip(paths, closed)])
     before = float(np.linalg.norm(heads[0] - np.asarray(start)) + np.linalg.norm(heads[1:] - tails[:-1], axis=1).sum())
-    tree = cKDTree(np.concatenate([heads, tails]))
-    done = np.zeros(n, bool)
-    pos = np.asarray(start, float)
-    order, rev, after = [], [], 0.0
-    k = 1
-    while len(order) < n:  # one iteration per path
-        while True:
-            dist, idx = tree.query(pos, k=min(k, 2 * n))
-            dist, idx = np.atleast_1d(dist), np.atleast_1d(idx)
-            free = ~done[idx % n]
-            if free.any():
-                j = int(np.argmax(free))
-                break
-            k *= 2
-        i, at_tail = int(idx[j] % n), bool(idx[j] >= n)
-        after += float(dist[j])
-        done[i] = True
-        order.append(i)
-        r = at_tail and not closed[i]
-        rev.append(r)
-        pos = heads[i] if (r or closed[i]) else tails[i]
-        k = max(1, k // 2)
-    return order, rev, before, after
+    order, rev, after = _kernels.order_paths(heads, tails, np.asarray(closed, np.int64), start)
+    return order.tolist(), rev.tolist(), before, after
 
 
 def _path_d(pts, closed):
@@ -208,10 +189,9 @@ def svg_document(drawing: Drawing, style=None, hidden="omit", mm_per_px=0.25, jo
     report.duplicates_removed = removed
 
     layers = {}
+    kinds, qis = d.kinds.tolist(), d.qi.tolist()
     for p, c, s in zip(paths, closed, src):  # one iteration per path
-        kind = Kind(int(d.kinds[s]))
-        vis = bool(d.visible[s])
-        layers.setdefault((vis, kind), []).append((p, bool(c), int(d.qi[s])))
+        layers.setdefault((qis[s] == 0, Kind(kinds[s])), []).append((p, bool(c), qis[s]))
 
     body = []
     pen = np.zeros(2)

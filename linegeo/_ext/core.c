@@ -775,10 +775,104 @@ done:
     return result;
 }
 
+
+/* order_paths(ends, closed, x0, y0, order, reversed) -> pen-up travel
+ *
+ * Greedy nearest-neighbour ordering of paths for a pen plotter.  ends:
+ * (4n,) head x, y then tail x, y of each path; closed: (n,) 1 where the
+ * path is a loop (it starts and ends at its head).  From (x0, y0), take the
+ * nearest free end, draw that path (reversed when the end is its tail),
+ * and go on from its other end.  The ends sit in a uniform grid of about
+ * one end per cell, searched in growing rings, so each step costs about
+ * the number of cells around the answer rather than n.
+ */
+static PyObject *order_paths(PyObject *self, PyObject *args)
+{
+    PyObject *oe, *oc, *oo, *orv;
+    double x0, y0;
+    if (!PyArg_ParseTuple(args, "OOddOO", &oe, &oc, &x0, &y0, &oo, &orv)) return NULL;
+    Py_buffer be, bc, bo, br;
+    if (get_f64(oe, &be, 0, "ends") < 0) return NULL;
+    if (get_i64(oc, &bc, 0, "closed") < 0) { PyBuffer_Release(&be); return NULL; }
+    if (get_i64(oo, &bo, 1, "order") < 0) { PyBuffer_Release(&be); PyBuffer_Release(&bc); return NULL; }
+    if (get_i64(orv, &br, 1, "reversed") < 0) { PyBuffer_Release(&be); PyBuffer_Release(&bc); PyBuffer_Release(&bo); return NULL; }
+    const double *E = (const double *)be.buf;
+    const i64 *CL = (const i64 *)bc.buf;
+    i64 *order = (i64 *)bo.buf, *rev = (i64 *)br.buf;
+    i64 n = (i64)(bc.len / 8);
+    double travel = -1.0;
+    i64 *start = NULL, *items = NULL;
+    unsigned char *done = NULL;
+    if (be.len / 8 < 4 * n || bo.len / 8 < n || br.len / 8 < n) { PyErr_SetString(PyExc_ValueError, "order_paths: buffers too small"); goto fin; }
+    travel = 0.0;
+    if (n == 0) goto fin;
+    double lox = E[0], hix = E[0], loy = E[1], hiy = E[1];
+    for (i64 k = 0; k < 2 * n; k++) {
+        double x = E[2 * k], y = E[2 * k + 1];
+        lox = x < lox ? x : lox; hix = x > hix ? x : hix;
+        loy = y < loy ? y : loy; hiy = y > hiy ? y : hiy;
+    }
+    double w = hix - lox + 1e-9, h = hiy - loy + 1e-9;
+    double cell = sqrt(w * h / (double)(2 * n)) + 1e-12;
+    i64 gx = (i64)(w / cell) + 1, gy = (i64)(h / cell) + 1;
+    while (gx * gy > 8 * n + 64) { cell *= 1.5; gx = (i64)(w / cell) + 1; gy = (i64)(h / cell) + 1; }
+    start = (i64 *)calloc((size_t)(gx * gy + 1), sizeof(i64));
+    items = (i64 *)malloc((size_t)(2 * n) * sizeof(i64));
+    done = (unsigned char *)calloc((size_t)n, 1);
+    if (!start || !items || !done) { PyErr_NoMemory(); travel = -1.0; goto fin; }
+    #define CX(x) ((i64)(((x) - lox) / cell) < 0 ? 0 : ((i64)(((x) - lox) / cell) >= gx ? gx - 1 : (i64)(((x) - lox) / cell)))
+    #define CY(y) ((i64)(((y) - loy) / cell) < 0 ? 0 : ((i64)(((y) - loy) / cell) >= gy ? gy - 1 : (i64)(((y) - loy) / cell)))
+    for (i64 k = 0; k < 2 * n; k++) start[CY(E[2 * k + 1]) * gx + CX(E[2 * k]) + 1]++;
+    for (i64 c = 0; c < gx * gy; c++) start[c + 1] += start[c];
+    for (i64 k = 0; k < 2 * n; k++) items[start[CY(E[2 * k + 1]) * gx + CX(E[2 * k])]++] = k;
+    /* start[c] is now the end of cell c */
+    double px = x0, py = y0;
+    for (i64 step = 0; step < n; step++) {
+        i64 cx = CX(px), cy = CY(py), best = -1;
+        double bestd = INFINITY;
+        for (i64 r = 0;; r++) {
+            /* the ring r cells around (cx, cy); stop once no closer end can lie beyond it */
+            if (best >= 0 && (double)(r - 1) * cell > sqrt(bestd)) break;
+            if (cx - r < 0 && cy - r < 0 && cx + r >= gx && cy + r >= gy) break;
+            for (i64 yy = cy - r; yy <= cy + r; yy++) {
+                if (yy < 0 || yy >= gy) continue;
+                int edge_row = (yy == cy - r || yy == cy + r);
+                for (i64 xx = cx - r; xx <= cx + r; xx += (edge_row || r == 0) ? 1 : 2 * r) {
+                    if (xx < 0 || xx >= gx) continue;
+                    i64 c = yy * gx + xx;
+                    for (i64 k = c ? start[c - 1] : 0; k < start[c]; k++) {
+                        i64 e = items[k], pth = e % n;
+                        if (done[pth]) continue;
+                        double dx = E[2 * e] - px, dy = E[2 * e + 1] - py, d = dx * dx + dy * dy;
+                        if (d < bestd || (d == bestd && e < best)) { bestd = d; best = e; }
+                    }
+                }
+            }
+        }
+        i64 pth = best % n;
+        int at_tail = best >= n;
+        done[pth] = 1;
+        order[step] = pth;
+        rev[step] = at_tail && !CL[pth];
+        travel += sqrt(bestd);
+        if (CL[pth]) { px = E[2 * pth]; py = E[2 * pth + 1]; }
+        else if (at_tail) { px = E[2 * pth]; py = E[2 * pth + 1]; }
+        else { px = E[2 * (pth + n)]; py = E[2 * (pth + n) + 1]; }
+    }
+    #undef CX
+    #undef CY
+fin:
+    free(start); free(items); free(done);
+    PyBuffer_Release(&be); PyBuffer_Release(&bc); PyBuffer_Release(&bo); PyBuffer_Release(&br);
+    if (travel < 0) return NULL;
+    return PyFloat_FromDouble(travel);
+}
+
 static PyMethodDef methods[] = {
     {"edge_topology", edge_topology, METH_VARARGS, "Group half-edges into unique edges (counting sort)."},
     {"weld", weld, METH_VARARGS, "Merge equal integer keys (hash), first-seen order."},
     {"face_geometry", face_geometry, METH_VARARGS, "Face cross products, double areas, signed volumes."},
+    {"order_paths", order_paths, METH_VARARGS, "Greedy nearest-neighbour path order with reversal."},
     {"read_obj", read_obj, METH_VARARGS, "Vertices, triangles and materials of OBJ text."},
     {"crossings", crossings, METH_VARARGS, "Image-space segment crossings on a uniform grid."},
     {"bounds", bounds, METH_VARARGS, "Bounding box and count of non-finite vertices."},
