@@ -202,7 +202,10 @@ def cmd_draw(args) -> int:
     camera = _camera(args, model)
     progress.step("lines and visibility")
     t = time.perf_counter()
-    drawing = draw(model, camera, lines=args.lines, crease_angle=args.crease_angle, smooth=args.smooth)
+    # Hidden lines left out: visible-or-hidden is all the SVG needs (the
+    # cheapest ray count); drawn, they keep their full QI in data-qi.
+    drawing = draw(model, camera, lines=args.lines, crease_angle=args.crease_angle, smooth=args.smooth,
+                   max_qi=1 if args.hidden == "omit" else None)
     timings.update({f"draw_{k}": v for k, v in drawing.timings.items()})
     progress.step("svg")
     t = time.perf_counter()

@@ -166,7 +166,7 @@ def _concat(parts, camera, name, timings) -> Drawing:
 
 
 def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 30.0,
-         smooth: bool = False) -> Drawing:
+         smooth: bool = False, max_qi=None) -> Drawing:
     """The line drawing of ``model`` seen by ``camera``.
 
     Parameters
@@ -181,6 +181,11 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
     smooth : bool
         Draw interpolated contours (``smooth_contours``) instead of mesh
         contour edges.  Visibility is still decided against the mesh.
+    max_qi : int, optional
+        Count hiding surfaces only up to this many: a piece with ``qi ==
+        max_qi`` is behind at least that many.  ``1`` gives visible (0) or
+        hidden (1) at the least cost; None (default) counts them all (up to
+        ``rays.MAX_HITS``).
 
     Returns
     -------
@@ -195,6 +200,8 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
         raise LinegeoError(f"draw needs a linegeo.Camera, got {type(camera).__name__}")
     wanted = _wanted(lines)
     angle = check_crease_angle(crease_angle)
+    if max_qi is not None and (not isinstance(max_qi, (int, np.integer)) or max_qi < 1):
+        raise LinegeoError(f"max_qi must be a whole number >= 1 or None, got {max_qi!r}")
     timings = {}
     t0 = time.perf_counter()
     t = model.topology
@@ -221,7 +228,7 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
     if len(mesh_lines):
         cut = on_occluder[mesh_lines.point_ids]
         exclude = edges.faces[mesh_lines.edge_index]
-        parts.append((classify(model, camera, mesh_lines, occluders, cut, exclude), exclude, None))
+        parts.append((classify(model, camera, mesh_lines, occluders, cut, exclude, max_qi=max_qi), exclude, None))
     if smooth and Kind.SILHOUETTE in wanted:
         sc = smooth_contours(model, camera)
         if len(sc):
@@ -232,8 +239,8 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
             # hits within two edge lengths of it are the mesh near the contour.
             near = 2.0 * face_size(model)[sc.faces[sl.edge_index]]
             occ_all = np.concatenate([occluders, sc.points[sc.pairs]])
-            parts.append((classify(model, camera, sl, occ_all, np.zeros(len(sl.points), bool), exclude, near),
-                          exclude, near))
+            parts.append((classify(model, camera, sl, occ_all, np.zeros(len(sl.points), bool), exclude, near,
+                                   max_qi=max_qi), exclude, near))
     timings["visibility"] = time.perf_counter() - t1
     return _concat(parts, camera, model.name, timings)
 

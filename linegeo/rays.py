@@ -71,7 +71,7 @@ def rays_to_eye(camera: Camera, points: np.ndarray):
 
 
 def occluder_count(model: Model, camera: Camera, points: np.ndarray, exclude: np.ndarray,
-                   min_dist=None) -> np.ndarray:
+                   min_dist=None, limit: int = MAX_HITS) -> np.ndarray:
     """Quantitative invisibility of points.
 
     Parameters
@@ -86,13 +86,15 @@ def occluder_count(model: Model, camera: Camera, points: np.ndarray, exclude: np
         Hits closer than this to the point are not counted either.  Smooth
         contours lie inside faces that may be back-facing, and a ray from
         there meets the mesh again within a face or two; mesh edges need 0.
+    limit : int
+        Stop counting at this many faces (1: visible or not, the cheapest).
 
     Returns
     -------
     (R,) int64
-        Faces crossed between each point and the eye, ``MAX_HITS`` at most.
+        Faces crossed between each point and the eye, ``limit`` at most.
         Points behind the eye (or its plane, for an orthographic camera) get
-        ``MAX_HITS``: they are not seen at all.
+        ``limit``: they are not seen at all.
     """
     scene = scene_of(model)
     normals = model.face_normals
@@ -103,7 +105,8 @@ def occluder_count(model: Model, camera: Camera, points: np.ndarray, exclude: np
     direction, remaining = rays_to_eye(camera, points)
     depth = (points - camera.eye) @ camera.forward
     behind = ~(depth > NEAR * model.scale) | ~(remaining > 0) | ~np.all(np.isfinite(direction), axis=1)
-    qi[behind] = MAX_HITS
+    limit = int(max(1, min(limit, MAX_HITS)))
+    qi[behind] = limit
     step = STEP * model.scale
     live = np.flatnonzero(~behind)
     origin = points.copy()
@@ -131,5 +134,5 @@ def occluder_count(model: Model, camera: Camera, points: np.ndarray, exclude: np
         origin[live] += direction[live] * advance[:, None]
         remaining[live] -= advance
         travelled[live] += advance
-        live = live[(remaining[live] > 0) & (qi[live] < MAX_HITS)]
+        live = live[(remaining[live] > 0) & (qi[live] < limit)]
     return qi

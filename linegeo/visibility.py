@@ -20,7 +20,7 @@ from . import _kernels
 from .camera import Camera
 from .lines import Polylines
 from .model import Model
-from .rays import occluder_count
+from .rays import MAX_HITS, occluder_count
 
 #: cut positions closer than this (in segments) are one cut
 CUT_TOL = 1e-9
@@ -117,6 +117,7 @@ def classify(
     cut_points: np.ndarray,
     exclude: np.ndarray,
     min_dist=None,
+    max_qi=None,
 ) -> Pieces:
     """Cut ``lines`` where visibility can change and give each piece its QI.
 
@@ -132,6 +133,9 @@ def classify(
         Faces a ray from each segment must not count (its own faces).
     min_dist : (S,) float, optional
         Hits nearer than this to a ray's start do not count (smooth contours).
+    max_qi : int, optional
+        Count surfaces only up to this (QI ``max_qi`` then means "at least");
+        1 answers visible-or-hidden with the fewest ray steps.
     """
     seg, line_of_seg = lines.segments()
     S = len(seg)
@@ -227,7 +231,8 @@ def classify(
     pick = sub[best[first_of_piece]]
     mid = 0.5 * (ppos[pick] + ppos[pick + 1])
     X, mseg = _at(lines.points, seg, seg_start, pc, mid)
-    qi = occluder_count(model, camera, X, exclude[mseg], None if min_dist is None else min_dist[mseg])
+    qi = occluder_count(model, camera, X, exclude[mseg], None if min_dist is None else min_dist[mseg],
+                        MAX_HITS if max_qi is None else max_qi)
 
     return _merge(lines, pc, qi, npts, P3, pix, depth, si)
 

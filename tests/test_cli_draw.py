@@ -106,14 +106,19 @@ def test_default_run_writes_svg_png_and_json(default_run):
 
 def test_default_run_is_the_documented_default_camera(default_run, character_model):
     """With no camera option, ``draw`` frames the mesh: the JSON lines are
-    those of ``draw(model, Camera.frame(vertices, size=(800, 600), fov=35))``."""
+    those of ``draw(model, Camera.frame(vertices, size=(800, 600), fov=35),
+    max_qi=1)`` (hidden lines left out, so only visible-or-hidden counts)."""
     proc, out = default_run
     summary = json.loads((out / "character.json").read_text())
     cam = linegeo.Camera.frame(character_model.vertices, size=(800, 600), fov=35)
     assert np.allclose(summary["camera"]["eye"], cam.eye)
     assert np.allclose(summary["camera"]["forward"], cam.forward)
-    want = linegeo.draw(character_model, cam).summary()
+    want = linegeo.draw(character_model, cam, max_qi=1).summary()
     assert set(summary["lines"]) == set(want) == {"silhouette", "crease", "material"}
+    exact = linegeo.draw(character_model, cam).summary()  # same lengths, more pieces
+    for kind, row in exact.items():
+        assert summary["lines"][kind]["visible_px"] == pytest.approx(row["visible_px"], rel=1e-9)
+        assert summary["lines"][kind]["hidden_px"] == pytest.approx(row["hidden_px"], rel=1e-9)
     for kind, row in want.items():
         got = summary["lines"][kind]
         assert got["pieces"] == row["pieces"]
