@@ -167,3 +167,18 @@ def order_paths(heads, tails, closed, start):
     rev = np.empty(n, np.int64)
     travel = _core.order_paths(ends.reshape(-1), _i64(closed), float(start[0]), float(start[1]), order, rev)
     return order, rev.astype(bool), travel
+
+
+def contour_edges(normals, offsets, view, perspective, tol, edge_faces, counts):
+    """Front-facing faces and the two-face edges between a front- and a
+    back-facing face (see ``contours.front_facing``).  Returns
+    ``(front (m,) bool, ids (K,) int64)``."""
+    m = len(offsets)
+    E = len(counts)
+    front = np.empty(m, np.int64)
+    ids = np.empty(E, np.int64)
+    K = _core.contour_edges(np.ascontiguousarray(normals, np.float64).reshape(-1),
+                            np.ascontiguousarray(offsets, np.float64),
+                            np.ascontiguousarray(view, np.float64).reshape(3), bool(perspective), float(tol),
+                            _i64(edge_faces).reshape(-1), _i64(counts), front, ids)
+    return front.astype(bool), ids[:K].copy()

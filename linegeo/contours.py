@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import _kernels
 from .camera import Camera
 from .features import edges_record
 from .lines import Edges, Kind
@@ -26,6 +27,30 @@ def face_offsets(model: Model) -> np.ndarray:
     return d
 
 
+def _facing_test(model: Model, camera: Camera):
+    """The plane test's view vector, perspective flag and tolerance."""
+    if camera.perspective:
+        tol = EDGE_ON * (float(np.linalg.norm(camera.eye - model.vertices[0])) + model.scale)
+        return camera.eye, True, tol
+    return camera.forward, False, EDGE_ON
+
+
+def front_and_contour(model: Model, camera: Camera):
+    """Front-facing faces and contour edges of a view, in one pass (C).
+
+    Returns ``(front (m,) bool, contour (E,) bool)``; see ``front_facing``
+    and ``contour_mask`` for the rules."""
+    t = model.topology
+    view, persp, tol = _facing_test(model, camera)
+    front, ids = _kernels.contour_edges(t.face_normals, face_offsets(model), view, persp, tol,
+                                        t.edge_faces, t.edge_face_count)
+    mask = np.zeros(len(t.edges), bool)
+    mask[ids] = True
+    if (t.edge_face_count >= 3).any():
+        mask |= _nonmanifold_contours(model, front)
+    return front, mask
+
+
 def front_facing(model: Model, camera: Camera) -> np.ndarray:
     """Boolean per face: True where the face's front side faces the eye.
 
@@ -36,13 +61,23 @@ def front_facing(model: Model, camera: Camera) -> np.ndarray:
     on a closed mesh, and no contour edge has an edge-on face as its front.
     """
     N = model.topology.face_normals
-    if camera.perspective:
-        s = N @ camera.eye - face_offsets(model)
-        tol = EDGE_ON * (float(np.linalg.norm(camera.eye - model.vertices[0])) + model.scale)
-    else:
-        s = -(N @ camera.forward)
-        tol = EDGE_ON
+    view, persp, tol = _facing_test(model, camera)
+    s = N @ view - face_offsets(model) if persp else -(N @ view)
     return s > tol
+
+
+def _nonmanifold_contours(model: Model, front: np.ndarray) -> np.ndarray:
+    """Non-manifold edges with both front- and back-facing faces."""
+    t = model.topology
+    mask = np.zeros(len(t.edges), bool)
+    many = np.flatnonzero(t.edge_face_count >= 3)
+    off = t.edge_face_offsets
+    sizes = off[many + 1] - off[many]
+    rows = np.repeat(np.arange(len(many)), sizes)
+    cols = np.arange(sizes.sum()) + np.repeat(off[many] - (np.cumsum(sizes) - sizes), sizes)
+    nfront = np.bincount(rows, weights=front[t.edge_face_ids[cols]], minlength=len(many))
+    mask[many] = (nfront > 0) & (nfront < sizes)
+    return mask
 
 
 def contour_mask(model: Model, front: np.ndarray) -> np.ndarray:
@@ -52,14 +87,8 @@ def contour_mask(model: Model, front: np.ndarray) -> np.ndarray:
     count = t.edge_face_count
     f0, f1 = t.edge_faces[:, 0], t.edge_faces[:, 1]
     mask = (count == 2) & (front[f0] != front[np.maximum(f1, 0)])
-    many = np.flatnonzero(count >= 3)
-    if len(many):
-        off = t.edge_face_offsets
-        sizes = off[many + 1] - off[many]
-        rows = np.repeat(np.arange(len(many)), sizes)
-        cols = np.arange(sizes.sum()) + np.repeat(off[many] - (np.cumsum(sizes) - sizes), sizes)
-        nfront = np.bincount(rows, weights=front[t.edge_face_ids[cols]], minlength=len(many))
-        mask[many] = (nfront > 0) & (nfront < sizes)
+    if (count >= 3).any():
+        mask |= _nonmanifold_contours(model, front)
     return mask
 
 
@@ -77,12 +106,28 @@ def silhouette_edges(model: Model, camera: Camera, boundary: bool = True) -> Edg
     -------
     Edges
     """
-    front = front_facing(model, camera)
-    flags = contour_mask(model, front).astype(np.uint8) * np.uint8(Kind.SILHOUETTE.flag)
+    t = model.topology
+    view, persp, tol = _facing_test(model, camera)
+    front, ids = _kernels.contour_edges(t.face_normals, face_offsets(model), view, persp, tol,
+                                        t.edge_faces, t.edge_face_count)
+    if (t.edge_face_count >= 3).any():
+        ids = np.union1d(ids, np.flatnonzero(_nonmanifold_contours(model, front)))
+    flags = np.full(len(ids), Kind.SILHOUETTE.flag, np.uint8)
     if boundary:
-        flags[model.topology.edge_face_count == 1] |= Kind.BOUNDARY.flag
-    ids = np.flatnonzero(flags)
-    return edges_record(model, ids, flags[ids])
+        b = boundary_edges(model)
+        ids = np.concatenate([ids, b])
+        flags = np.concatenate([flags, np.full(len(b), Kind.BOUNDARY.flag, np.uint8)])
+        order = np.argsort(ids, kind="stable")
+        ids, flags = ids[order], flags[order]
+    return edges_record(model, ids, flags)
+
+
+def boundary_edges(model: Model) -> np.ndarray:
+    """Ids of the boundary edges (one face), cached on the model."""
+    b = model.cache.get("boundary_edges")
+    if b is None:
+        b = model.cache["boundary_edges"] = np.flatnonzero(model.topology.edge_face_count == 1)
+    return b
 
 
 @dataclass(frozen=True, eq=False)

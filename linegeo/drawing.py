@@ -13,7 +13,7 @@ import numpy as np
 
 from .camera import Camera
 from .chain import chain
-from .contours import contour_mask, front_facing, smooth_contours
+from .contours import front_and_contour, smooth_contours
 from .errors import LinegeoError
 from .features import check_crease_angle, edge_flags, edges_record
 from .lines import Kind, Polylines, kind_code
@@ -205,8 +205,7 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
     timings = {}
     t0 = time.perf_counter()
     t = model.topology
-    front = front_facing(model, camera)
-    contour = contour_mask(model, front)
+    front, contour = front_and_contour(model, camera)
     boundary = t.edge_face_count == 1
     flags = edge_flags(model, angle, wanted - {Kind.SILHOUETTE})
     if Kind.SILHOUETTE in wanted and not smooth:

@@ -868,10 +868,82 @@ fin:
     return PyFloat_FromDouble(travel);
 }
 
+
+/* contour_edges(normals, offsets, view, perspective, tol, edge_faces, counts, front, ids) -> K
+ *
+ * One view's mesh contour in two passes.  A face is front-facing when
+ * n . eye - offset > tol (perspective; view = eye) or -n . view > tol
+ * (orthographic; view = forward).  ids: out, the two-face edges whose faces
+ * differ in facing, ascending; front: out (m,) 0/1.  (numpy needs five
+ * passes and 20-30 ms on 1.3M faces.)
+ */
+static PyObject *contour_edges(PyObject *self, PyObject *args)
+{
+    PyObject *on, *od, *ov, *oef, *ocnt, *ofr, *oid;
+    int persp;
+    double tol;
+    if (!PyArg_ParseTuple(args, "OOOpdOOOO", &on, &od, &ov, &persp, &tol, &oef, &ocnt, &ofr, &oid)) return NULL;
+    Py_buffer bn, bd, bv, bef, bcnt, bfr, bid;
+    int got = 0;
+    PyObject *result = NULL;
+    if (get_f64(on, &bn, 0, "normals") < 0) return NULL;
+    got = 1;
+    if (get_f64(od, &bd, 0, "offsets") < 0) goto rel;
+    got = 2;
+    if (get_f64(ov, &bv, 0, "view") < 0) goto rel;
+    got = 3;
+    if (get_i64(oef, &bef, 0, "edge_faces") < 0) goto rel;
+    got = 4;
+    if (get_i64(ocnt, &bcnt, 0, "counts") < 0) goto rel;
+    got = 5;
+    if (get_i64(ofr, &bfr, 1, "front") < 0) goto rel;
+    got = 6;
+    if (get_i64(oid, &bid, 1, "ids") < 0) goto rel;
+    got = 7;
+    {
+        const double *N = (const double *)bn.buf, *D = (const double *)bd.buf, *v = (const double *)bv.buf;
+        const i64 *EF = (const i64 *)bef.buf, *CNT = (const i64 *)bcnt.buf;
+        i64 *FR = (i64 *)bfr.buf, *ID = (i64 *)bid.buf;
+        i64 m = (i64)(bd.len / 8), E = (i64)(bcnt.len / 8);
+        if (bn.len / 8 < 3 * m || bv.len / 8 < 3 || bef.len / 8 < 2 * E || bfr.len / 8 < m || bid.len / 8 < E) {
+            PyErr_SetString(PyExc_ValueError, "contour_edges: buffers too small");
+            goto rel;
+        }
+        for (i64 k = 0; k < 2 * E; k++)
+            if (EF[k] >= m) { PyErr_SetString(PyExc_ValueError, "contour_edges: face id out of range"); goto rel; }
+        i64 K = 0;
+        Py_BEGIN_ALLOW_THREADS
+        double vx = v[0], vy = v[1], vz = v[2];
+#pragma omp parallel for schedule(static) if (m > 100000)
+        for (i64 f = 0; f < m; f++) {
+            const double *n = N + 3 * f;
+            double sgn = n[0] * vx + n[1] * vy + n[2] * vz;
+            sgn = persp ? sgn - D[f] : -sgn;
+            FR[f] = sgn > tol;
+        }
+        for (i64 k = 0; k < E; k++) {
+            if (CNT[k] != 2) continue;
+            if (FR[EF[2 * k]] != FR[EF[2 * k + 1]]) ID[K++] = k;
+        }
+        Py_END_ALLOW_THREADS
+        result = PyLong_FromLongLong(K);
+    }
+rel:
+    if (got > 0) PyBuffer_Release(&bn);
+    if (got > 1) PyBuffer_Release(&bd);
+    if (got > 2) PyBuffer_Release(&bv);
+    if (got > 3) PyBuffer_Release(&bef);
+    if (got > 4) PyBuffer_Release(&bcnt);
+    if (got > 5) PyBuffer_Release(&bfr);
+    if (got > 6) PyBuffer_Release(&bid);
+    return result;
+}
+
 static PyMethodDef methods[] = {
     {"edge_topology", edge_topology, METH_VARARGS, "Group half-edges into unique edges (counting sort)."},
     {"weld", weld, METH_VARARGS, "Merge equal integer keys (hash), first-seen order."},
     {"face_geometry", face_geometry, METH_VARARGS, "Face cross products, double areas, signed volumes."},
+    {"contour_edges", contour_edges, METH_VARARGS, "Front-facing faces and two-face contour edges of a view."},
     {"order_paths", order_paths, METH_VARARGS, "Greedy nearest-neighbour path order with reversal."},
     {"read_obj", read_obj, METH_VARARGS, "Vertices, triangles and materials of OBJ text."},
     {"crossings", crossings, METH_VARARGS, "Image-space segment crossings on a uniform grid."},
