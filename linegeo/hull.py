@@ -157,8 +157,9 @@ def inverted_hull(model: Model, thickness: float, normals="smooth", per_vertex=N
         ``"smooth_normal"`` (the unit offset direction) and ``"thickness"``
         (the offset length).  For a constant width on screen a vertex shader
         ignores the baked offset, starts from the model position and moves
-        it in clip space by ``normalize(n_clip.xy) / viewport * width_px *
-        clip.w`` with ``n_clip`` the projected ``smooth_normal``.
+        it in clip space by ``2 * normalize(n_clip.xy) / viewport * width_px
+        * clip.w`` with ``n_clip`` the projected ``smooth_normal`` (the 2:
+        normalised device coordinates span 2 units across the viewport).
     """
     import trimesh
 

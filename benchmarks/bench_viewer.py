@@ -1,0 +1,104 @@
+"""Headless frame time of the toon viewer per outline method, against plain
+shading of the same mesh, at 1024 x 1024:
+
+    python benchmarks/bench_viewer.py [--size 1024x1024] [--frames 15] [--big-frames 5]
+                                      [--subdivisions 8] [--skip-big]
+
+Meshes: the bundled character and the ~1.3M-face noisy sphere
+(``meshes.noisy_sphere(8)``).  A frame is every pass of the method, timed
+to ``ctx.finish()`` (no read back); the median of the frames after one
+warm-up frame, the methods taking turns.  One-off work is reported
+apart: the inverted hull (``linegeo.inverted_hull``) and the object-space
+drawing (``linegeo.draw``, recomputed only when the camera stops), and the
+first frame (vertex buffers and shading normals, targets).  On llvmpipe
+(software GL) compare the ratios, not the milliseconds.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import sys
+import time
+
+
+sys.path.insert(0, os.path.dirname(__file__))
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from meshes import noisy_sphere  # noqa: E402
+
+METHODS = (("plain", frozenset()), ("hull", frozenset({"hull"})), ("lines", frozenset({"lines"})),
+           ("screen", frozenset({"screen"})), ("all three", frozenset({"hull", "lines", "screen"})))
+
+
+def bench_mesh(name, scene, size, rounds, ctx):
+    """Rows ``(mesh, faces, method, seconds per frame, ratio to plain,
+    one-off seconds)``.  The methods take turns, one frame each per round,
+    so a change in machine load hits them alike."""
+    from linegeo import Camera
+
+    from viewer import Headless, Settings
+
+    cam = Camera.frame(scene.model.vertices, size=size)
+    base = Settings(mode="toon", show_light=False, light_paused=True).validate()
+    settings = {m: base.replace(outlines=o) for m, o in METHODS}
+    times = {m: [] for m, _ in METHODS}
+    setup = {}
+    with Headless(scene, base, ctx) as h:
+        for method, _ in METHODS:  # the one-off work of each method, then its first frame
+            t0 = time.perf_counter()
+            if method == "hull":
+                scene.hull(base.hull_labels, base.crease_angle)  # linegeo.inverted_hull
+            elif method == "lines":
+                h.renderer.lines.compute(cam)  # linegeo.draw, redone only when the camera stops
+            one_off = time.perf_counter() - t0
+            h.draw(cam, settings[method])
+            h.finish()
+            setup[method] = (one_off, time.perf_counter() - t0 - one_off)
+        for _ in range(rounds):  # one frame of every method per round
+            for method, _ in METHODS:
+                t = time.perf_counter()
+                h.draw(cam, settings[method])
+                h.finish()
+                times[method].append(time.perf_counter() - t)
+    med = {m: statistics.median(v) for m, v in times.items()}
+    return [(name, len(scene.model.faces), m, med[m], med[m] / med["plain"], *setup[m]) for m, _ in METHODS]
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--size", default="1024x1024")
+    ap.add_argument("--frames", type=int, default=15, help="timed frames per method, bundled character")
+    ap.add_argument("--big-frames", type=int, default=5, help="timed frames per method, the big mesh")
+    ap.add_argument("--subdivisions", type=int, default=8)
+    ap.add_argument("--skip-big", action="store_true")
+    args = ap.parse_args(argv)
+    size = tuple(int(x) for x in args.size.lower().split("x"))
+
+    import linegeo
+    from linegeo.screen import create_context
+
+    from viewer import Scene
+
+    ctx = create_context()
+    rows = []
+    rows += bench_mesh("character", Scene.from_path(None), size, args.frames, ctx)
+    if not args.skip_big:
+        t = time.perf_counter()
+        V, F = noisy_sphere(args.subdivisions)
+        scene = Scene.from_model(linegeo.load((V, F), name="noisy_sphere"))
+        print(f"(noisy sphere: generated and loaded in {time.perf_counter() - t:.1f} s)", file=sys.stderr)
+        rows += bench_mesh("noisy_sphere", scene, size, args.big_frames, ctx)
+    print(f"renderer: {ctx.info['GL_RENDERER']}; {size[0]}x{size[1]}; median of {args.frames} (character) / "
+          f"{args.big_frames} (noisy sphere) frames per method, methods interleaved\n")
+    print("| mesh | faces | outline | ms / frame | overhead vs plain | one-off s | first frame s |")
+    print("|---|---:|---|---:|---:|---:|---:|")
+    for name, faces, method, t, ratio, one_off, first in rows:
+        print(f"| {name} | {faces:,} | {method} | {1000 * t:.1f} | {ratio:.2f}x | {one_off:.2f} | {first:.2f} |")
+    print("\none-off: hull = linegeo.inverted_hull, lines = linegeo.draw (per camera rest); first frame: "
+          "buffers, shading normals (plain), targets")
+    ctx.release()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,340 @@
+"""The ``linegeo-view`` command (also ``python -m viewer``).
+
+    linegeo-view [MESH]                                  # a window
+    linegeo-view MESH --headless --out frame.png [...]   # one image, no window (EGL)
+
+Settings come from the defaults, then ``--config FILE`` (JSON or TOML),
+then the options given.  Errors print one line (``linegeo-view: error:
+...``) and exit with status 2; no output file is left half written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+from linegeo import Camera, LinegeoError
+
+from .controls import key_help
+from .settings import (DETECTORS, HIDDEN, HULL_UNITS, MODES, OPERATORS, SPECULAR_MODELS, ViewerError,
+                       load_settings)
+
+PROG = "linegeo-view"
+VECTOR_OPTIONS = ("--eye", "--target", "--up", "--light")
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, status 2, like every other error
+        self.exit(2, f"{PROG}: error: {message}\n")
+
+
+def _vector(value):
+    try:
+        v = [float(x) for x in value.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected three numbers like 1,-2,0.5, got {value!r}") from None
+    if len(v) != 3:
+        raise argparse.ArgumentTypeError(f"expected three numbers like 1,-2,0.5, got {value!r}")
+    return v
+
+
+def _size(value):
+    try:
+        w, h = (int(x) for x in value.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT like 800x600, got {value!r}") from None
+    if not (0 < w <= 16384 and 0 < h <= 16384):
+        raise argparse.ArgumentTypeError(f"image size must be 1..16384 pixels each way, got {value!r}")
+    return w, h
+
+
+def _positive_int(value):
+    try:
+        n = int(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {value!r}") from None
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {value!r}")
+    return n
+
+
+def _label_color(value):
+    name, sep, colour = value.partition("=")
+    if not sep or not name:
+        raise argparse.ArgumentTypeError(f"expected LABEL=COLOUR like eyes=#101018, got {value!r}")
+    return name.strip(), colour.strip()
+
+
+def _glue_negative_vectors(argv):
+    """``--eye -2,3,1`` reads as an option to argparse: glue such values to
+    their option (``--eye=-2,3,1``) first."""
+    out, i = [], 0
+    while i < len(argv):
+        a = argv[i]
+        if a in VECTOR_OPTIONS and i + 1 < len(argv) and argv[i + 1].startswith("-") and "," in argv[i + 1]:
+            out.append(f"{a}={argv[i + 1]}")
+            i += 2
+            continue
+        out.append(a)
+        i += 1
+    return out
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(
+        prog=PROG,
+        description="Toon viewer of linegeo: diffuse, toon and specular shading with three kinds of outline "
+                    "(inverted hull, object-space lines, screen-space edges).",
+        epilog=key_help() + "\n\nSettings: defaults < --config FILE (.json or .toml, keys as the options with "
+               "underscores) < options.\nSee docs/viewer.md.",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("mesh", nargs="?", help="mesh file (default: the bundled character)")
+    p.add_argument("--config", metavar="FILE", help="settings file, JSON or TOML")
+
+    g = p.add_argument_group("headless")
+    g.add_argument("--headless", action="store_true", help="render without a window (EGL) and exit")
+    g.add_argument("--out", metavar="FILE", help="image to write (PNG); '{frame}' in the name writes every frame")
+    g.add_argument("--frames", type=_positive_int, default=1, metavar="N",
+                   help="frames to render, the light moving between them (default 1)")
+    g.add_argument("--fps", type=float, default=30.0, help="frames per second of light motion (default 30)")
+    g.add_argument("--show-keys", action="store_true", help="draw the status and key list on the image")
+
+    g = p.add_argument_group("camera")
+    g.add_argument("--size", type=_size, default=(800, 600), metavar="WxH", help="image size (default 800x600)")
+    g.add_argument("--eye", type=_vector, metavar="X,Y,Z", help="camera position (default: frame the mesh)")
+    g.add_argument("--target", type=_vector, metavar="X,Y,Z", help="point looked at (default: the mesh centre)")
+    g.add_argument("--up", type=_vector, metavar="X,Y,Z", help="up direction (default 0,0,1)")
+    g.add_argument("--fov", type=float, metavar="DEG", help="vertical field of view (default 35)")
+    g.add_argument("--ortho", type=float, metavar="HEIGHT", help="orthographic, view HEIGHT world units tall")
+
+    g = p.add_argument_group("shading")
+    g.add_argument("--mode", choices=MODES, help="shading mode (default toon)")
+    g.add_argument("--bands", metavar="T1,T2,...", help="toon thresholds of U = L.N (default 0.2,0.4,0.5)")
+    g.add_argument("--levels", metavar="L0,L1,...", help="toon band levels, one more than thresholds "
+                                                         "(default 0,0.2,0.4,1)")
+    g.add_argument("--ambient", type=float, help="ambient term, added after quantisation (default 0.2)")
+    g.add_argument("--color", type=_label_color, action="append", metavar="LABEL=COLOUR",
+                   help="colour of a label (material), e.g. skin=#e0a070; repeatable")
+    g.add_argument("--background", metavar="COLOUR", help="background colour (default white)")
+
+    g = p.add_argument_group("light")
+    g.add_argument("--light", type=_vector, metavar="X,Y,Z", help="start position of the light (world units)")
+    g.add_argument("--light-angle", type=float, metavar="DEG", help="orbit angle, 0 = +x (default -30)")
+    g.add_argument("--light-radius", type=float, metavar="R", help="orbit radius in bounding radii (default 1.6)")
+    g.add_argument("--light-height", type=float, metavar="R", help="height above the centre in bounding radii")
+    g.add_argument("--light-speed", type=float, metavar="DEG/S", help="orbit speed (default 30)")
+    g.add_argument("--pause", action="store_true", help="start with the light paused")
+    g.add_argument("--no-light-cube", action="store_true", help="do not draw the light's cube")
+
+    g = p.add_argument_group("specular")
+    g.add_argument("--specular-model", choices=SPECULAR_MODELS, help="phong or blinn (default blinn)")
+    g.add_argument("--shininess", type=float, help="specular exponent (default 40)")
+    g.add_argument("--no-specular", action="store_true", help="switch the specular term off")
+    g.add_argument("--specular-labels", metavar="LABELS", help="only these labels reflect, e.g. eyes")
+    g.add_argument("--flat-threshold", type=float, help="flat specular: highlight where the term reaches this")
+    g.add_argument("--flat-color", metavar="COLOUR", help="flat specular colour (default white)")
+
+    g = p.add_argument_group("outlines")
+    g.add_argument("--outline", metavar="METHODS", help="hull,lines,screen (any of them) or none (default hull)")
+    g.add_argument("--split", action="store_true", help="the outline methods side by side (2 x 2 panels)")
+    g.add_argument("--outline-color", metavar="COLOUR", help="outline colour (default black)")
+    g.add_argument("--hull-width", type=float, metavar="W", help="hull width (default 2 px, or 0.4%% of the "
+                                                                   "diagonal in world units)")
+    g.add_argument("--hull-units", choices=HULL_UNITS, help="hull width in px (constant on screen) or world units")
+    g.add_argument("--lines", metavar="KINDS", help="object-space kinds (default silhouette,boundary,crease,material)")
+    g.add_argument("--line-width", type=float, metavar="PX", help="object-space line width (default 2)")
+    g.add_argument("--hidden", choices=HIDDEN, help="hidden object-space lines: omit (default) or dashed")
+    g.add_argument("--kind-colors", action="store_true", help="object-space lines coloured by kind")
+    g.add_argument("--screen-detectors", metavar="LIST", help=f"{','.join(DETECTORS)} (default all)")
+    g.add_argument("--screen-operator", choices=OPERATORS, help="depth gradient operator (default sobel)")
+    g.add_argument("--depth-threshold", type=float, help="relative depth jump (default 0.05)")
+    g.add_argument("--normal-angle", type=float, metavar="DEG", help="normal detector angle (default 30)")
+    g.add_argument("--screen-width", type=float, metavar="PX", help="screen-space line width (default 2)")
+    g.add_argument("--crease-angle", type=float, metavar="DEG", help="crease angle for lines, normals, hull "
+                                                                     "(default 30)")
+    return p
+
+
+#: option -> setting, where the names differ or the value needs no change
+_DIRECT = {
+    "mode": "mode", "bands": "thresholds", "levels": "levels", "ambient": "ambient", "background": "background",
+    "light": "light_position", "light_angle": "light_angle", "light_radius": "light_radius",
+    "light_height": "light_height", "light_speed": "light_speed", "specular_model": "specular_model",
+    "shininess": "shininess", "specular_labels": "specular_labels", "flat_threshold": "flat_threshold",
+    "flat_color": "flat_color", "outline": "outlines", "outline_color": "outline_color",
+    "hull_width": "hull_width", "hull_units": "hull_units", "lines": "line_kinds", "line_width": "line_width",
+    "hidden": "hidden", "screen_detectors": "screen_detectors", "screen_operator": "screen_operator",
+    "depth_threshold": "depth_threshold", "normal_angle": "normal_angle", "screen_width": "screen_width",
+    "crease_angle": "crease_angle",
+}
+_FLAGS = {"pause": ("light_paused", True), "no_light_cube": ("show_light", False), "no_specular": ("specular", False),
+          "kind_colors": ("color_lines_by_kind", True), "split": ("split", True)}
+
+
+def settings_from_args(args):
+    """``Settings`` from the parsed options (over ``--config``)."""
+    overrides = {}
+    for opt, key in _DIRECT.items():
+        v = getattr(args, opt)
+        if v is not None:
+            overrides[key] = v
+    for opt, (key, value) in _FLAGS.items():
+        if getattr(args, opt):
+            overrides[key] = value
+    s = load_settings(args.config)
+    if args.color:
+        overrides["colors"] = {**s.colors, **dict(args.color)}  # --color adds to the file's map
+    return s.update(overrides, source="command line") if overrides else s
+
+
+def make_camera(args, model) -> Camera:
+    """The view of the options, as ``linegeo draw`` makes it (same defaults,
+    so the viewer's lines are that command's SVG)."""
+    w, h = args.size
+    up = args.up or (0, 0, 1)
+    if args.fov is not None and args.ortho is not None:
+        raise ViewerError("--fov and --ortho exclude each other")
+    if args.eye is None:
+        if args.target is not None:
+            raise ViewerError("--target needs --eye (without --eye the view frames the whole mesh)")
+        cam = Camera.frame(model.vertices, size=(w, h), fov=args.fov or 35.0, ortho=args.ortho is not None, up=up)
+        if args.ortho is not None:
+            cam = Camera.ortho(cam.eye, cam.eye + cam.forward, cam.rotation[1], args.ortho, (w, h))
+        return cam
+    target = args.target if args.target is not None else 0.5 * (model.vertices.min(0) + model.vertices.max(0))
+    if args.ortho is not None:
+        return Camera.ortho(args.eye, target, up, args.ortho, (w, h))
+    return Camera.look_at(args.eye, target, up, args.fov or 35.0, (w, h))
+
+
+def check_labels(scene, settings) -> None:
+    """Label names in the settings that the mesh does not have are errors."""
+    scene.label_index(list(settings.colors))
+    scene.label_index(list(settings.hull_labels))
+    if settings.specular_labels is not None:
+        scene.label_index(settings.specular_labels)
+
+
+def _write_image(image, path: Path) -> None:
+    """Write under a temporary name and rename, so no half file is left."""
+    from PIL import Image
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        fmt = (path.suffix.lstrip(".") or "png").upper().replace("JPG", "JPEG")
+        Image.fromarray(image).save(tmp, format=fmt)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def run_headless(args, scene, settings, camera) -> int:
+    from .headless import Headless, advance, out_path
+
+    if not args.out:
+        raise ViewerError("--headless needs --out FILE")
+    from PIL import Image
+
+    suffix = Path(args.out).suffix.lower()
+    if suffix not in Image.registered_extensions():
+        raise ViewerError(f"cannot write {suffix or 'an image without a suffix'}: name the --out file .png "
+                          "(or another image type Pillow writes)")
+    out_path(args.out, 0, args.frames)  # a bad {frame} pattern fails before any rendering
+    settings = scene.resolve_light(settings)
+    written, times = [], []
+    import time
+
+    with Headless(scene, settings) as h:
+        s = settings
+        image = None
+        for i in range(args.frames):  # one iteration per frame
+            t0 = time.perf_counter()
+            if args.show_keys:
+                from .controls import Controller
+
+                c = Controller(scene, s, camera)
+                image = h.frame(camera, s, text=c.text())
+            else:
+                image = h.frame(camera, s)
+            times.append(time.perf_counter() - t0)
+            path = out_path(args.out, i, args.frames)
+            if "{frame" in str(args.out):
+                _write_image(image, path)
+                written.append(path)
+            s = advance(s, 1.0 / args.fps)
+        if "{frame" not in str(args.out):
+            path = Path(args.out)
+            _write_image(image, path)
+            written.append(path)
+    m = scene.model
+    outl = ", ".join(sorted(settings.outlines)) or "no outline"
+    ms = 1000.0 * sorted(times)[len(times) // 2]
+    shown = str(written[0]) if len(written) == 1 else f"{written[0]} .. {written[-1]}"
+    print(f"{m.name}: {len(m.faces)} faces; {settings.mode}, {outl}{' (split)' if settings.split else ''}; "
+          f"{camera.width}x{camera.height}, {args.frames} frame{'s' * (args.frames > 1)} ({ms:.1f} ms/frame); "
+          f"wrote {shown}")
+    return 0
+
+
+def run_window(args, scene, settings, camera) -> int:
+    try:
+        from . import app
+    except ImportError as exc:
+        raise ViewerError(f"the window needs moderngl-window ({exc}); or use --headless --out FILE") from None
+    try:
+        window = app.create(scene, settings, camera, args.target, args.up or (0.0, 0.0, 1.0))
+    except Exception as exc:  # the toolkits raise their own types when there is no display
+        msg = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+        raise ViewerError(f"cannot open a window ({type(exc).__name__}: {msg}); without a display use "
+                          "--headless --out FILE") from None
+    import moderngl_window as mglw
+
+    mglw.run_window_config_instance(window)
+    return 0
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(_glue_negative_vectors(list(sys.argv[1:] if argv is None else argv)))
+    try:
+        from .scene import Scene
+
+        settings = settings_from_args(args)
+        scene = Scene.from_path(args.mesh, settings)
+        check_labels(scene, settings)
+        camera = make_camera(args, scene.model)
+        if args.headless:
+            return run_headless(args, scene, settings, camera)
+        return run_window(args, scene, settings, camera)
+    except LinegeoError as exc:
+        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        print(f"{PROG}: error: {exc.strerror or exc}: {exc.filename or ''}".rstrip(": "), file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"{PROG}: interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:  # GL failures (no context, shader errors) and the like: still one line
+        import moderngl
+
+        if isinstance(exc, moderngl.Error):
+            first = str(exc).strip().splitlines()[0] if str(exc).strip() else "OpenGL error"
+            print(f"{PROG}: error: OpenGL: {first}", file=sys.stderr)
+            return 2
+        raise
+
+
+if __name__ == "__main__":
+    sys.exit(main())

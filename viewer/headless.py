@@ -1,0 +1,178 @@
+"""Rendering without a window: an EGL context (``linegeo.screen.create_context``),
+an offscreen framebuffer, and images read back as numpy arrays.
+
+    h = Headless(Scene.from_path("mesh.obj"))
+    image = h.frame(camera, settings)          # (H, W, 3) uint8, rows down
+    h.save(image, "frame.png")
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from linegeo import Camera
+from linegeo.screen import create_context
+
+from .renderer import Renderer
+from .scene import Scene
+from .settings import Settings
+
+
+class _current:
+    """Make ``ctx`` current and leave it current (a shared context is used
+    directly by its owner afterwards, as ``linegeo.screen.gbuffer`` does)."""
+
+    def __init__(self, ctx):
+        self.ctx = ctx
+
+    def __enter__(self):
+        self.ctx.__enter__()
+        return self.ctx
+
+    def __exit__(self, *exc):
+        return False
+
+
+class Headless:
+    """A ``Renderer`` on an offscreen framebuffer.
+
+    Parameters
+    ----------
+    scene : Scene
+    settings : Settings, optional
+        Default settings of ``frame``.
+    ctx : moderngl.Context, optional
+        A context to share (the tests use one per module); else one is
+        created and released by ``release``.
+    """
+
+    def __init__(self, scene: Scene, settings: Settings | None = None, ctx=None):
+        self.own = ctx is None
+        self.ctx = create_context() if ctx is None else ctx
+        self.scene = scene
+        self.settings = settings or Settings()
+        with _current(self.ctx):
+            self.renderer = Renderer(self.ctx, scene, self.settings)
+        self._fbos: dict = {}
+
+    def _fbo(self, size):
+        fbo = self._fbos.get(size)
+        if fbo is None:
+            for old in self._fbos.values():  # one size at a time is the common case
+                for a in (*old.color_attachments, old.depth_attachment):
+                    a.release()
+                old.release()
+            self._fbos.clear()
+            colour = self.ctx.renderbuffer(size, 4)
+            depth = self.ctx.depth_renderbuffer(size)
+            fbo = self._fbos[size] = self.ctx.framebuffer([colour], depth)
+        return fbo
+
+    def draw(self, camera: Camera, settings: Settings | None = None, text=None):
+        """Render one frame into the offscreen framebuffer (no read back)."""
+        settings = settings or self.settings
+        with _current(self.ctx):  # other contexts may have been made current since
+            fbo = self._fbo(camera.size)
+            if settings.split:
+                self.renderer.render_split(camera, settings, fbo)
+            else:
+                self.renderer.render(camera, settings, fbo, text=text)
+        return fbo
+
+    def read(self, camera: Camera) -> np.ndarray:
+        """The last frame as ``(H, W, 3)`` uint8, row 0 at the top."""
+        W, H = camera.size
+        with _current(self.ctx):
+            data = self._fbo(camera.size).read(components=3, viewport=(0, 0, W, H))
+        return np.frombuffer(data, np.uint8).reshape(H, W, 3)[::-1].copy()
+
+    def frame(self, camera: Camera, settings: Settings | None = None, text=None) -> np.ndarray:
+        """Render and read one frame."""
+        self.draw(camera, settings, text)
+        return self.read(camera)
+
+    def edge_mask(self, camera: Camera, settings: Settings | None = None) -> np.ndarray:
+        """The screen-space detectors' output ``(H, W)`` bool, rows down (the
+        mask before it is grown to ``screen_width``)."""
+        with _current(self.ctx):
+            t = self.renderer.screen_edges(camera, settings or self.settings)
+            data = t.edges.read()
+        W, H = camera.size
+        e = np.frombuffer(data, np.uint8).reshape(H, W)[::-1]
+        return e > 127
+
+    def finish(self) -> None:
+        """Wait for the GPU (for timings)."""
+        with _current(self.ctx):
+            self.ctx.finish()
+
+    def release(self) -> None:
+        with _current(self.ctx):
+            self.renderer.release()
+            for fbo in self._fbos.values():
+                for a in (*fbo.color_attachments, fbo.depth_attachment):
+                    a.release()
+                fbo.release()
+            self._fbos.clear()
+        if self.own:
+            self.ctx.release()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.release()
+
+    @staticmethod
+    def save(image: np.ndarray, path) -> None:
+        """Write an ``(H, W, 3)`` uint8 image as PNG (or any format Pillow
+        knows from the suffix)."""
+        from PIL import Image
+
+        Image.fromarray(image).save(str(path))
+
+
+def advance(settings: Settings, seconds: float) -> Settings:
+    """``settings`` with the light moved on by ``seconds`` of its orbit
+    (unchanged while paused)."""
+    import dataclasses
+
+    if settings.light_paused or settings.light_speed == 0:
+        return settings
+    return dataclasses.replace(settings, light_angle=(settings.light_angle + settings.light_speed * seconds) % 360.0)
+
+
+def render_frames(scene: Scene, camera: Camera, settings: Settings, frames: int = 1, fps: float = 30.0,
+                  on_frame=None, ctx=None):
+    """Render ``frames`` frames, the light moving ``1 / fps`` seconds of its
+    orbit between them; ``on_frame(i, image)`` receives each one.  Returns
+    the last image and the median seconds per frame (render and read)."""
+    times, image = [], None
+    with Headless(scene, settings, ctx) as h:
+        s = settings
+        for i in range(frames):  # one iteration per frame
+            t0 = time.perf_counter()
+            image = h.frame(camera, s)
+            times.append(time.perf_counter() - t0)
+            if on_frame is not None:
+                on_frame(i, image)
+            s = advance(s, 1.0 / fps)
+    return image, float(np.median(times))
+
+
+def out_path(pattern, i: int, frames: int) -> Path:
+    """Where frame ``i`` goes: ``pattern`` with ``{frame}`` filled in, or the
+    plain path (the last frame wins) when it has no ``{frame}``."""
+    pattern = str(pattern)
+    if "{frame" not in pattern:
+        return Path(pattern)
+    try:
+        return Path(pattern.format(frame=i))
+    except (KeyError, IndexError, ValueError) as exc:
+        from .settings import ViewerError
+
+        raise ViewerError(f"--out {pattern!r}: use {{frame}} (or e.g. {{frame:04d}}) for the frame number "
+                          f"({type(exc).__name__}: {exc})") from None

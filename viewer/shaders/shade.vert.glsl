@@ -1,0 +1,18 @@
+#version 330
+// Shading pass: world-space position and shading normal per corner (the
+// model matrix is the identity), so lighting is computed in world space and
+// depends on where the light is, never on where the camera is.
+uniform mat4 view;
+uniform mat4 projection;
+in vec3 in_position;
+in vec3 in_normal;
+in int in_label;
+out vec3 v_world;
+out vec3 v_normal;
+flat out int v_label;
+void main() {
+    v_world = in_position;
+    v_normal = in_normal;
+    v_label = in_label;
+    gl_Position = projection * view * vec4(in_position, 1.0);
+}
