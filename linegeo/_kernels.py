@@ -59,17 +59,18 @@ def edge_cos(normals, edge_faces, counts, degenerate):
     return out
 
 
-def weld_keys(keys):
-    """Merge rows of an ``(n, 3)`` integer key array that are equal.
+def weld(vertices, lo, tolerance):
+    """Merge vertices in the same cell of a grid of size ``tolerance`` from
+    ``lo`` (0: exact duplicates only).
 
-    Returns ``(inverse, first)``: the new id of every row, in first-seen
-    order, and for each new id the first row that has it.
+    Returns ``(inverse, first)``: the new id of every vertex, in first-seen
+    order, and for each new id the first vertex that has it.
     """
-    K = _i64(keys)
-    n = K.shape[0]
+    V = np.ascontiguousarray(vertices, dtype=np.float64)
+    n = len(V)
     inverse = np.empty(n, np.int64)
     first = np.empty(n, np.int64)
-    U = _core.weld(K.reshape(-1), inverse, first)
+    U = _core.weld(V.reshape(-1), np.ascontiguousarray(lo, np.float64).reshape(3), float(tolerance), inverse, first)
     return inverse, first[:U].copy()
 
 

@@ -30,9 +30,11 @@ formats present) and redoes the rest.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import glob
 import hashlib
 import json
+import logging
 import math
 import os
 import signal
@@ -102,7 +104,8 @@ def find_meshes(inputs, exclude=None) -> list[Path]:
     Returns
     -------
     list of Path
-        Absolute, resolved, each once, in the order the inputs name them.
+        Absolute (symbolic links are kept, so a link's name names its
+        output), each once, in the order the inputs name them.
 
     Raises
     ------
@@ -115,17 +118,17 @@ def find_meshes(inputs, exclude=None) -> list[Path]:
     inputs = [os.fspath(i) for i in inputs]
     if not inputs:
         raise BatchError("no inputs: give mesh files, folders or glob patterns")
-    skip = Path(exclude).resolve() if exclude is not None else None
+    skip = Path(os.path.abspath(exclude)) if exclude is not None else None
     out, seen = [], set()
 
     def add(p: Path):
-        p = p.resolve()
+        p = Path(os.path.abspath(p))
         if p not in seen and not (skip is not None and skip in p.parents):
             seen.add(p)
             out.append(p)
 
     for item in inputs:
-        p = Path(item)
+        p = Path(os.path.abspath(item))
         if p.is_dir():
             for f in _mesh_files(p, skip):
                 add(f)
@@ -611,6 +614,22 @@ def _pool_unit(unit: dict) -> dict:
         _UNIT["active"] = False
 
 
+@contextlib.contextmanager
+def _children_ignore_sigint():
+    """Ignore SIGINT while child processes start: they inherit that and keep
+    it (pool workers until ``_worker_init``, Dask workers for good), so Ctrl-C
+    reaches the run alone, which stops the workers, and no worker prints a
+    traceback."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
+
+
 # -- executors: each yields manifest entries as units finish -------------------
 def _run_serial(units):
     for u in units:
@@ -636,15 +655,8 @@ def _run_pool(units, workers, target=None):
                                    initargs=(os.getpid(),))
 
     def submit(u):
-        # Workers start inside submit: with SIGINT ignored, which they keep
-        # until _worker_init, so a Ctrl-C while one starts prints no traceback.
-        main = threading.current_thread() is threading.main_thread()
-        old = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
-        try:
+        with _children_ignore_sigint():  # workers start inside submit
             running[ex.submit(target, u)] = u
-        finally:
-            if main:
-                signal.signal(signal.SIGINT, old)
 
     pending, alone = deque(units), deque()
     running, isolated = {}, False
@@ -709,8 +721,10 @@ def _dask_client(scheduler, workers):
     function that closes it (and the cluster)."""
     distributed = _import_dask()
     if scheduler == "local":
-        cluster = distributed.LocalCluster(n_workers=max(1, workers or 1), threads_per_worker=1, processes=True,
-                                           dashboard_address=None)
+        with _children_ignore_sigint():
+            cluster = distributed.LocalCluster(n_workers=max(1, workers or 1), threads_per_worker=1,
+                                               processes=True, dashboard_address=None,
+                                               silence_logs=logging.ERROR)  # not each cancelled task
         client = distributed.Client(cluster)
 
         def close():
@@ -780,6 +794,14 @@ class _Progress:
 
 
 # -- the batch ----------------------------------------------------------------
+def _cores() -> int:
+    """The cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0)) or 1
+    except AttributeError:
+        return os.cpu_count() or 1
+
+
 def _settings(lines, crease_angle, smooth, hidden, size, fov, formats, join):
     from .features import check_crease_angle
     from .lines import kind_code
@@ -813,6 +835,22 @@ def _settings(lines, crease_angle, smooth, hidden, size, fov, formats, join):
             raise BatchError(f"join must be a distance in pixels >= 0, got {join!r}")
     return {"lines": lines, "crease_angle": float(crease_angle), "smooth": bool(smooth), "hidden": hidden,
             "size": _check_size(size), "fov": _check_fov(fov), "formats": formats, "join": join}
+
+
+def _units(paths, outdir: Path, specs, settings) -> list[dict]:
+    """The work units (plain values, sent to the workers as they are)."""
+    from . import __version__
+
+    units = []
+    for p, name in zip(paths, output_names(paths)):
+        try:
+            st = p.stat()
+            stat = [st.st_size, st.st_mtime_ns]
+        except OSError:
+            stat = None
+        units.append({"path": str(p), "name": name, "outdir": str(outdir), "views": specs,
+                      "settings": settings, "stat": stat, "version": __version__})
+    return units
 
 
 def run(inputs, outdir, views=3, cameras=None, lines=("silhouette", "boundary", "crease", "material"),
@@ -868,8 +906,6 @@ def run(inputs, outdir, views=3, cameras=None, lines=("silhouette", "boundary", 
         an unreachable scheduler, or another run writing to ``outdir``.
         A mesh that cannot be drawn does not raise: its entry is failed.
     """
-    from . import __version__
-
     t0 = time.perf_counter()
     settings = _settings(lines, crease_angle, smooth, hidden, size, fov, formats, join)
     if cameras is not None:
@@ -879,7 +915,7 @@ def run(inputs, outdir, views=3, cameras=None, lines=("silhouette", "boundary", 
             raise BatchError(f"views must be a whole number from 1 to 100000, got {views!r}")
         specs = [{"direction": d} for d in fibonacci_directions(int(views)).tolist()]
     if workers is None:
-        workers = os.cpu_count() or 1
+        workers = _cores()
     if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 0:
         raise BatchError(f"workers must be a whole number >= 0, got {workers!r}")
     if scheduler is not None and (not isinstance(scheduler, str) or not scheduler.strip()):
@@ -890,16 +926,7 @@ def run(inputs, outdir, views=3, cameras=None, lines=("silhouette", "boundary", 
     outdir = Path(outdir).absolute()
     if outdir.exists() and not outdir.is_dir():
         raise BatchError(f"output folder {outdir} is a file")
-    paths = find_meshes(inputs, exclude=outdir)
-    units = []
-    for p, name in zip(paths, output_names(paths)):
-        try:
-            st = p.stat()
-            stat = [st.st_size, st.st_mtime_ns]
-        except OSError:
-            stat = None
-        units.append({"path": str(p), "name": name, "outdir": str(outdir), "views": specs,
-                      "settings": settings, "stat": stat, "version": __version__})
+    units = _units(find_meshes(inputs, exclude=outdir), outdir, specs, settings)
     # Meshes whose views are all done get their entry here (nothing is
     # loaded); the others go to the workers, biggest first.
     ready, todo = [], []

@@ -182,11 +182,7 @@ def weld_vertices(vertices: np.ndarray, tolerance: float | None = None, bounds=N
         tolerance = 1e-9 * (float(np.linalg.norm(hi - lo)) or 1.0)
     if not (tolerance >= 0 and np.isfinite(tolerance)):
         raise MeshError(f"weld tolerance must be a finite number >= 0, got {tolerance!r}")
-    if tolerance == 0:  # exact duplicates only: the bits are the key (-0.0 is 0.0)
-        keys = (V + 0.0).view(np.int64)
-    else:
-        keys = np.floor((V - lo) / tolerance + 0.5).astype(np.int64)
-    return _kernels.weld_keys(keys)
+    return _kernels.weld(V, lo, tolerance)
 
 
 def load(source, labels=None, weld=True, name=None) -> Model:

@@ -38,6 +38,21 @@ static int get_i64(PyObject *obj, Py_buffer *view, int writable, const char *nam
     return 0;
 }
 
+static int get_f64(PyObject *obj, Py_buffer *view, int writable, const char *name)
+{
+    int flags = PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | (writable ? PyBUF_WRITABLE : 0);
+    if (PyObject_GetBuffer(obj, view, flags) < 0)
+        return -1;
+    const char *f = view->format ? view->format : "B";
+    if (*f == '<' || *f == '=' || *f == '@') f++;
+    if (view->itemsize != 8 || f[0] != 'd' || f[1] != '\0') {
+        PyErr_Format(PyExc_TypeError, "%s must be a contiguous float64 buffer", name);
+        PyBuffer_Release(view);
+        return -1;
+    }
+    return 0;
+}
+
 /* edge_topology(faces, n_vertices, he_edge, perm, offsets, edges, edge_faces, flipped) -> E
  *
  * faces:   (3m,) vertex ids; half-edge h = 3f + i runs F[f,i] -> F[f,(i+1)%3].
@@ -180,11 +195,16 @@ done:
     return PyLong_FromLongLong(E);
 }
 
-/* weld(keys, inverse, first) -> U
+/* weld(V, lo, tol, inverse, first) -> U
  *
- * keys:    (3n,) integer cell coordinates of every vertex.
- * inverse: out (n,) the new id of every vertex; ids in first-seen order.
- * first:   out (n,) for each new id, the first input vertex with that key.
+ * Merge vertices that fall in the same cell of a grid of size tol from lo
+ * (cell = floor((v - lo) / tol + 0.5) per axis); tol == 0 merges exact
+ * duplicates only (the bits of the coordinates are the key, -0.0 as 0.0).
+ * inverse: out (n,) the new id of every vertex, ids in first-seen order;
+ * first: out (n,) for each new id the first vertex with that key.
+ * An open-addressing table of (vertex, 32-bit fingerprint) slots; keys are
+ * recomputed from V rather than stored (half the memory traffic of numpy's
+ * key array plus a hash).
  */
 static inline uint64_t mix(uint64_t x)
 {
@@ -194,49 +214,61 @@ static inline uint64_t mix(uint64_t x)
     return x;
 }
 
+static inline void weld_key(const double *p, const double *lo, double inv_tol, int exact, i64 *k)
+{
+    for (int d = 0; d < 3; d++) {
+        if (exact) { double v = p[d] + 0.0; memcpy(&k[d], &v, 8); }
+        else k[d] = (i64)floor((p[d] - lo[d]) * inv_tol + 0.5);
+    }
+}
+
 static PyObject *weld(PyObject *self, PyObject *args)
 {
-    PyObject *ok, *oinv, *ofirst;
-    if (!PyArg_ParseTuple(args, "OOO", &ok, &oinv, &ofirst)) return NULL;
-    Py_buffer bk, binv, bfirst;
-    if (get_i64(ok, &bk, 0, "keys") < 0) return NULL;
-    if (get_i64(oinv, &binv, 1, "inverse") < 0) { PyBuffer_Release(&bk); return NULL; }
-    if (get_i64(ofirst, &bfirst, 1, "first") < 0) { PyBuffer_Release(&bk); PyBuffer_Release(&binv); return NULL; }
-    const i64 *K = (const i64 *)bk.buf;
-    i64 n = (i64)(bk.len / 24);
+    PyObject *ov, *olo, *oinv, *ofirst;
+    double tol;
+    if (!PyArg_ParseTuple(args, "OOdOO", &ov, &olo, &tol, &oinv, &ofirst)) return NULL;
+    Py_buffer bv, blo, binv, bfirst;
+    if (get_f64(ov, &bv, 0, "V") < 0) return NULL;
+    if (get_f64(olo, &blo, 0, "lo") < 0) { PyBuffer_Release(&bv); return NULL; }
+    if (get_i64(oinv, &binv, 1, "inverse") < 0) { PyBuffer_Release(&bv); PyBuffer_Release(&blo); return NULL; }
+    if (get_i64(ofirst, &bfirst, 1, "first") < 0) { PyBuffer_Release(&bv); PyBuffer_Release(&blo); PyBuffer_Release(&binv); return NULL; }
+    const double *V = (const double *)bv.buf, *lo = (const double *)blo.buf;
+    i64 n = (i64)(bv.len / 24);
     i64 *inv = (i64 *)binv.buf, *first = (i64 *)bfirst.buf;
     i64 U = -1;
-    i64 *table = NULL;
+    uint64_t *table = NULL;  /* (vertex + 1) << 32 | fingerprint; 0 = empty */
     uint64_t size = 16;
-    if (binv.len / 8 < n || bfirst.len / 8 < n) {
-        PyErr_SetString(PyExc_ValueError, "weld: output buffers too small");
+    if (binv.len / 8 < n || bfirst.len / 8 < n || blo.len / 8 < 3 || n >= ((i64)1 << 31) || !(tol >= 0)) {
+        PyErr_SetString(PyExc_ValueError, "weld: bad buffers or tolerance");
         goto done;
     }
     while (size < (uint64_t)(2 * n)) size <<= 1;
-    table = (i64 *)malloc(size * sizeof(i64));
+    table = (uint64_t *)calloc(size, sizeof(uint64_t));
     if (!table) { PyErr_NoMemory(); goto done; }
-    memset(table, 0xff, size * sizeof(i64)); /* -1: empty slot */
 
     Py_BEGIN_ALLOW_THREADS
-    /* slots hold the first input vertex of a key, so a probe compares keys
-     * with one indirection; new ids are read back through inv[] */
+    int exact = tol == 0;
+    double inv_tol = exact ? 0 : 1.0 / tol;
     i64 u = 0;
     uint64_t mask = size - 1;
     for (i64 i = 0; i < n; i++) {
-        const i64 *k = K + 3 * i;
-        uint64_t s = mix((uint64_t)k[0] * 0x9E3779B97F4A7C15ULL ^ mix((uint64_t)k[1] + 0x632BE59BD9B4E019ULL) ^ mix((uint64_t)k[2] * 0x85EBCA77C2B2AE63ULL + 1)) & mask;
+        i64 k[3];
+        weld_key(V + 3 * i, lo, inv_tol, exact, k);
+        uint64_t h = mix((uint64_t)k[0] * 0x9E3779B97F4A7C15ULL ^ mix((uint64_t)k[1] + 0x632BE59BD9B4E019ULL)
+                         ^ mix((uint64_t)k[2] * 0x85EBCA77C2B2AE63ULL + 1));
+        uint64_t fp = h >> 32, s = h & mask;
         for (;;) {
-            i64 slot = table[s];
-            if (slot < 0) {
-                table[s] = i;
+            uint64_t slot = table[s];
+            if (slot == 0) {
+                table[s] = ((uint64_t)(i + 1) << 32) | fp;
                 first[u] = i;
                 inv[i] = u++;
                 break;
             }
-            const i64 *o = K + 3 * slot;
-            if (o[0] == k[0] && o[1] == k[1] && o[2] == k[2]) {
-                inv[i] = inv[slot];
-                break;
+            if ((slot & 0xffffffffULL) == fp) {
+                i64 j = (i64)(slot >> 32) - 1, o[3];
+                weld_key(V + 3 * j, lo, inv_tol, exact, o);
+                if (o[0] == k[0] && o[1] == k[1] && o[2] == k[2]) { inv[i] = inv[j]; break; }
             }
             s = (s + 1) & mask;
         }
@@ -246,7 +278,7 @@ static PyObject *weld(PyObject *self, PyObject *args)
 
 done:
     free(table);
-    PyBuffer_Release(&bk); PyBuffer_Release(&binv); PyBuffer_Release(&bfirst);
+    PyBuffer_Release(&bv); PyBuffer_Release(&blo); PyBuffer_Release(&binv); PyBuffer_Release(&bfirst);
     if (U < 0) return NULL;
     return PyLong_FromLongLong(U);
 }
@@ -414,20 +446,6 @@ done:
 }
 
 
-static int get_f64(PyObject *obj, Py_buffer *view, int writable, const char *name)
-{
-    int flags = PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | (writable ? PyBUF_WRITABLE : 0);
-    if (PyObject_GetBuffer(obj, view, flags) < 0)
-        return -1;
-    const char *f = view->format ? view->format : "B";
-    if (*f == '<' || *f == '=' || *f == '@') f++;
-    if (view->itemsize != 8 || f[0] != 'd' || f[1] != '\0') {
-        PyErr_Format(PyExc_TypeError, "%s must be a contiguous float64 buffer", name);
-        PyBuffer_Release(view);
-        return -1;
-    }
-    return 0;
-}
 
 /* face_geometry(V, F, tol, normals, dbl, vol6)
  *
@@ -941,7 +959,7 @@ rel:
 
 static PyMethodDef methods[] = {
     {"edge_topology", edge_topology, METH_VARARGS, "Group half-edges into unique edges (counting sort)."},
-    {"weld", weld, METH_VARARGS, "Merge equal integer keys (hash), first-seen order."},
+    {"weld", weld, METH_VARARGS, "Merge vertices in the same grid cell (hash), first-seen order."},
     {"face_geometry", face_geometry, METH_VARARGS, "Face cross products, double areas, signed volumes."},
     {"contour_edges", contour_edges, METH_VARARGS, "Front-facing faces and two-face contour edges of a view."},
     {"order_paths", order_paths, METH_VARARGS, "Greedy nearest-neighbour path order with reversal."},
