@@ -39,7 +39,6 @@ import math
 import os
 import signal
 import sys
-import tempfile
 import threading
 import time
 from collections import Counter, deque
@@ -48,7 +47,10 @@ from pathlib import Path
 
 import numpy as np
 
+from .arguments import OneLineParser, count, number, run_command
+from .arguments import size as size_arg
 from .errors import LinegeoError
+from .files import savez, sweep_temps, write_all, write_text
 
 #: file extensions read from folders (any file named explicitly is tried)
 MESH_EXTENSIONS = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
@@ -327,48 +329,6 @@ def draw_arguments(look: dict, settings: dict) -> list[str]:
 
 
 # -- files --------------------------------------------------------------------
-def _write_all(outputs):
-    """Write every ``(path, write)`` to a temporary name in its folder, then
-    rename them all; on any error (or interrupt) remove the temporaries."""
-    done = []
-    try:
-        for path, write in outputs:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-            os.close(fd)
-            done.append((tmp, path))
-            write(tmp)
-        umask = os.umask(0)
-        os.umask(umask)
-        for tmp, path in done:
-            os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600 files
-            os.replace(tmp, path)
-        done = []
-    finally:
-        for tmp, _ in done:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-
-
-def _write_text(path: Path, text: str):
-    _write_all([(path, lambda p: Path(p).write_text(text, encoding="utf-8"))])
-
-
-def _savez(path, arrays):
-    with open(path, "wb") as f:  # a file object: numpy adds no .npz suffix
-        np.savez_compressed(f, **arrays)
-
-
-def _sweep_temps(folder: Path):
-    """Remove temporary files left in ``folder`` by a killed run."""
-    if folder.is_dir():
-        for p in folder.glob(".*.tmp"):
-            try:
-                p.unlink()
-            except FileNotFoundError:
-                pass
-
-
 def _read_json(path: Path, default):
     try:
         return json.loads(path.read_text(encoding="utf-8"))
@@ -396,7 +356,7 @@ def read_manifest(outdir) -> dict:
 
 def _write_manifest(outdir: Path, entries: dict):
     text = "".join(json.dumps(entries[k]) + "\n" for k in sorted(entries))
-    _write_text(outdir / MANIFEST, text)
+    write_text(outdir / MANIFEST, text)
 
 
 class _Lock:
@@ -489,12 +449,12 @@ def _draw_view(model, k, unit, folder, load_seconds):
     writers = {
         "svg": lambda p: Path(p).write_text(text, encoding="utf-8"),
         "png": timed("png", lambda p: svg_to_png(text, p)),
-        "npz": timed("npz", lambda p: _savez(p, drawing.arrays())),
+        "npz": timed("npz", lambda p: savez(p, drawing.arrays())),
         "json": summary_json,
     }
     # json last: it reports the time the others took
     order = sorted(s["formats"], key=lambda f: f == "json")
-    _write_all([(folder / f"view_{k}.{f}", writers[f]) for f in order])
+    write_all([(folder / f"view_{k}.{f}", writers[f]) for f in order])
     return sum(v for name, v in timings.items() if name != "load")
 
 
@@ -525,7 +485,7 @@ def draw_mesh(unit: dict) -> dict:
     entry = {"path": unit["path"], "name": unit["name"], "status": "ok", "error": None, "views": n,
              "views_done": 0, "views_drawn": 0, "views_skipped": 0, "faces": None, "outputs": [],
              "seconds": {"load": 0.0, "views": 0.0, "total": 0.0}}
-    _sweep_temps(folder)
+    sweep_temps(folder)
     state, keys, done = _plan(unit)
     entry["views_skipped"] = sum(done)
     entry["faces"] = state.get("faces")
@@ -551,7 +511,7 @@ def draw_mesh(unit: dict) -> dict:
                 done[k] = True
                 entry["views_drawn"] += 1
                 state["views"][str(k)] = keys[k]
-                _write_text(folder / STATE, json.dumps(state, indent=1))
+                write_text(folder / STATE, json.dumps(state, indent=1))
     entry["views_done"] = sum(done)
     entry["outputs"] = [f"{unit['name']}/{p.name}" for k in range(n) if done[k]
                         for p in _view_files(folder, k, formats)]
@@ -973,7 +933,7 @@ def run(inputs, outdir, views=3, cameras=None, lines=("silhouette", "boundary", 
                 closing.clear()
                 if scheduler is None or scheduler == "local":
                     for u in todo:
-                        _sweep_temps(outdir / u["name"])
+                        sweep_temps(outdir / u["name"])
                 raise
             finally:
                 bar.close()
@@ -997,31 +957,6 @@ def run(inputs, outdir, views=3, cameras=None, lines=("silhouette", "boundary", 
 
 
 # -- command line -------------------------------------------------------------
-def _count(value):
-    try:
-        n = int(value)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {value!r}") from None
-    if n < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {value!r}")
-    return n
-
-
-def _degrees(value):
-    try:
-        return float(value)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number of degrees: {value!r}") from None
-
-
-def _size_arg(value):
-    try:
-        w, h = (int(x) for x in value.lower().split("x"))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT like 800x600, got {value!r}") from None
-    return w, h
-
-
 def add_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
     """Add the ``linegeo batch`` options to ``parser`` (and set its
     ``func`` to ``cmd_batch``)."""
@@ -1030,25 +965,25 @@ def add_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
     parser.add_argument("-o", "--output", dest="outdir", required=True, metavar="OUTDIR",
                         help="output folder: OUTDIR/<mesh>/view_<k>.* and OUTDIR/index.jsonl")
     v = parser.add_mutually_exclusive_group()
-    v.add_argument("--views", type=_count, metavar="N",
+    v.add_argument("--views", type=count, metavar="N",
                    help="N cameras spread evenly around each mesh, each framing it (default 3)")
     v.add_argument("--cameras", metavar="FILE",
                    help='cameras.json: a list of {"eye", "target", "up", "fov" or "ortho", "size"}')
     parser.add_argument("--lines", default="silhouette,boundary,crease,material",
                         help="kinds to draw, comma-separated (default silhouette,boundary,crease,material)")
-    parser.add_argument("--crease-angle", type=_degrees, default=30.0, metavar="DEG",
+    parser.add_argument("--crease-angle", type=number, default=30.0, metavar="DEG",
                         help="angle between face normals that makes a crease (default 30)")
     parser.add_argument("--smooth", action="store_true", help="interpolated (smooth) contours")
     parser.add_argument("--hidden", choices=("omit", "dashed", "thin"), default="omit",
                         help="hidden lines: leave out (default), or draw dashed or thin")
     parser.add_argument("--join", type=float, metavar="PX", help="join paths that meet end to end within PX pixels")
-    parser.add_argument("--size", type=_size_arg, default=(800, 600), metavar="WxH",
+    parser.add_argument("--size", type=size_arg, default=(800, 600), metavar="WxH",
                         help="image size (default 800x600)")
-    parser.add_argument("--fov", type=_degrees, default=35.0, metavar="DEG",
+    parser.add_argument("--fov", type=number, default=35.0, metavar="DEG",
                         help="vertical field of view (default 35)")
     parser.add_argument("--formats", default="svg,json", metavar="LIST",
                         help="per-view files, from svg,png,npz,json (default svg,json)")
-    parser.add_argument("--workers", type=_count, metavar="N",
+    parser.add_argument("--workers", type=count, metavar="N",
                         help="worker processes (default: the number of cores; 0: in this process)")
     parser.add_argument("--scheduler", metavar="ADDRESS",
                         help="run on Dask: 'local' (a LocalCluster) or a scheduler address tcp://HOST:PORT")
@@ -1085,27 +1020,12 @@ def cmd_batch(args) -> int:
     return 0 if result["failed"] == 0 else 1
 
 
-class _Parser(argparse.ArgumentParser):
-    def error(self, message):  # one line, status 2, as ``linegeo``
-        self.exit(2, f"linegeo: error: {message}\n")
-
-
 def main(argv=None) -> int:
     """``python -m linegeo.batch``: ``linegeo batch`` with the errors of ``linegeo``."""
-    parser = add_arguments(_Parser(prog="linegeo batch",
-                                   description="Line drawings of many meshes from many views."))
+    parser = add_arguments(OneLineParser(prog="linegeo batch",
+                                         description="Line drawings of many meshes from many views."))
     args = parser.parse_args(list(sys.argv[1:] if argv is None else argv))
-    try:
-        return cmd_batch(args)
-    except LinegeoError as exc:
-        print(f"linegeo: error: {exc}", file=sys.stderr)
-        return 2
-    except OSError as exc:
-        print(f"linegeo: error: {exc.strerror or exc}: {exc.filename or ''}".rstrip(": "), file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print("linegeo: interrupted", file=sys.stderr)
-        return 130
+    return run_command(cmd_batch, args)
 
 
 if __name__ == "__main__":

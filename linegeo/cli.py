@@ -9,15 +9,16 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
-import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
+from .arguments import OneLineParser, glue_negative_vectors, non_negative, number, run_command, vector
+from .arguments import size as size_arg
 from .errors import LinegeoError
+from .files import savez, write_all, write_text
 
 #: the bundled default model (data/ beside the package, see data/make_character.py)
 BUNDLED = Path(__file__).resolve().parents[1] / "data" / "character.obj"
@@ -25,35 +26,6 @@ BUNDLED = Path(__file__).resolve().parents[1] / "data" / "character.obj"
 
 class CommandError(LinegeoError):
     """A bad command-line value."""
-
-
-class _Parser(argparse.ArgumentParser):
-    def error(self, message):  # one line, status 2, like every other error
-        self.exit(2, f"linegeo: error: {message}\n")
-
-
-def _atomic_write(path: Path, write):
-    """Call ``write(tmp_path)`` then move the file into place."""
-    path = Path(path)
-    if path.parent and not path.parent.exists():
-        path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent or ".")
-    os.close(fd)
-    try:
-        write(tmp)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600 files
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
-def _savez(path, arrays):
-    with open(path, "wb") as f:  # a file object: numpy adds no .npz suffix
-        np.savez_compressed(f, **arrays)
 
 
 def _mesh_arg(value):
@@ -104,10 +76,10 @@ def cmd_edges(args) -> int:
         arrays = {f"lines_{k}": v for k, v in lines.arrays().items()}
         arrays.update(edge_pairs=edges.pairs, edge_kinds=edges.kinds, edge_flags=edges.flags,
                       edge_dihedral=edges.dihedral, edge_convex=edges.convex, vertices=model.vertices)
-        _atomic_write(Path(args.npz), lambda p: _savez(p, arrays))
+        write_all([(Path(args.npz), lambda p: savez(p, arrays))])
         print(f"wrote {args.npz}")
     if args.json:
-        _atomic_write(Path(args.json), lambda p: Path(p).write_text(json.dumps(summary, indent=2)))
+        write_text(Path(args.json), json.dumps(summary, indent=2))
         print(f"wrote {args.json}")
     return 0
 
@@ -130,42 +102,6 @@ class _Progress:
         if self.tty:
             sys.stderr.write("\r" + " " * (self.total + 30) + "\r")
             sys.stderr.flush()
-
-
-def _vector(value):
-    try:
-        v = [float(x) for x in value.split(",")]
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected three numbers like 1,-2,0.5, got {value!r}") from None
-    if len(v) != 3:
-        raise argparse.ArgumentTypeError(f"expected three numbers like 1,-2,0.5, got {value!r}")
-    return v
-
-
-def _size_arg(value):
-    try:
-        w, h = (int(x) for x in value.lower().split("x"))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT like 800x600, got {value!r}") from None
-    return w, h
-
-
-VECTOR_OPTIONS = ("--eye", "--target", "--up")
-
-
-def _glue_negative_vectors(argv):
-    """``--eye -2,3,1`` reads as an unknown option to argparse; glue such
-    values to their option (``--eye=-2,3,1``) before parsing."""
-    out, i = [], 0
-    while i < len(argv):
-        a = argv[i]
-        if a in VECTOR_OPTIONS and i + 1 < len(argv) and argv[i + 1].startswith("-") and "," in argv[i + 1]:
-            out.append(f"{a}={argv[i + 1]}")
-            i += 2
-            continue
-        out.append(a)
-        i += 1
-    return out
 
 
 def _camera(args, model):
@@ -228,7 +164,7 @@ def cmd_draw(args) -> int:
     if args.json:
         outputs.append((Path(args.json), lambda p: Path(p).write_text(json.dumps(summary, indent=2))))
     progress.step("writing files")
-    _write_all(outputs)
+    write_all(outputs)
     progress.close()
     m = model.summary()
     print(f"{m['name']}: {m['faces']} faces; camera {'ortho' if not camera.perspective else 'perspective'} "
@@ -241,29 +177,6 @@ def cmd_draw(args) -> int:
     print(f"wrote {', '.join(str(p) for p, _ in outputs)} ({report.paths} paths; pen-up travel "
           f"{report.penup_before:.0f} -> {report.penup_after:.0f} px)")
     return 0
-
-
-def _write_all(outputs):
-    """Write every file or none: each goes to a temporary name first, and
-    all are renamed only after all of them were written."""
-    done = []
-    try:
-        for path, write in outputs:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-            os.close(fd)
-            done.append((tmp, path))
-            write(tmp)
-        umask = os.umask(0)
-        os.umask(umask)
-        for tmp, path in done:
-            os.chmod(tmp, 0o666 & ~umask)
-            os.replace(tmp, path)
-        done = []
-    finally:
-        for tmp, _ in done:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
 
 
 def cmd_hull(args) -> int:
@@ -289,7 +202,7 @@ def cmd_hull(args) -> int:
                      "screen_width_px": args.screen_width, "label_names": list(model.label_names)}
     hull.vertex_normals = hull.vertex_attributes["smooth_normal"]
     data = hull.export(file_type=kind)
-    _write_all([(out, lambda p: Path(p).write_bytes(data if isinstance(data, bytes) else data.encode()))])
+    write_all([(out, lambda p: Path(p).write_bytes(data if isinstance(data, bytes) else data.encode()))])
     print(f"{model.name}: hull of {len(hull.faces)} faces, thickness {args.thickness:g}"
           f"{f', screen width {args.screen_width:g} px' if args.screen_width else ''}; wrote {out}")
     return 0
@@ -332,7 +245,7 @@ def cmd_compare(args) -> int:
     def write_png(p):
         Image.fromarray(sheet).save(p, format="PNG")
 
-    _write_all([(out / "compare.png", write_png),
+    write_all([(out / "compare.png", write_png),
                 (out / "metrics.json", lambda p: Path(p).write_text(report_json(results, meta))),
                 (out / "metrics.md", lambda p: Path(p).write_text(md))])
     print(table, end="")
@@ -340,26 +253,12 @@ def cmd_compare(args) -> int:
     return 0
 
 
-def _positive(value):
-    v = _angle(value)
-    if not (v >= 0 and v < float("inf")):
-        raise argparse.ArgumentTypeError(f"must be a finite number >= 0, got {value!r}")
-    return v
-
-
-def _angle(value):
-    try:
-        return float(value)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number of degrees: {value!r}") from None
-
-
 def build_parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="linegeo", description="Line drawings of triangle meshes.")
-    sub = p.add_subparsers(dest="command", parser_class=_Parser)
+    p = OneLineParser(prog="linegeo", description="Line drawings of triangle meshes.")
+    sub = p.add_subparsers(dest="command", parser_class=OneLineParser)
     e = sub.add_parser("edges", help="feature edges (boundary, crease, material, non-manifold) of a mesh")
     e.add_argument("mesh", nargs="?", help="mesh file (default: the bundled character)")
-    e.add_argument("--crease-angle", type=_angle, default=30.0, metavar="DEG",
+    e.add_argument("--crease-angle", type=number, default=30.0, metavar="DEG",
                    help="angle between face normals that makes a crease (default 30; 0 = flat)")
     e.add_argument("--json", metavar="FILE", help="write the summary as JSON")
     e.add_argument("--npz", metavar="FILE", help="write the edges and chained lines as .npz")
@@ -369,15 +268,15 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("mesh", nargs="?", help="mesh file (default: the bundled character)")
     d.add_argument("-o", "--output", default="drawing.svg", help="SVG file to write (default drawing.svg)")
     d.add_argument("--png", metavar="FILE", help="also write a PNG of the drawing")
-    d.add_argument("--eye", type=_vector, metavar="X,Y,Z", help="camera position (default: frame the mesh)")
-    d.add_argument("--target", type=_vector, metavar="X,Y,Z", help="point looked at (default: the mesh centre)")
-    d.add_argument("--up", type=_vector, metavar="X,Y,Z", help="up direction (default 0,0,1)")
-    d.add_argument("--fov", type=_angle, metavar="DEG", help="vertical field of view (default 35)")
-    d.add_argument("--ortho", type=_angle, metavar="HEIGHT", help="orthographic, view HEIGHT world units tall")
-    d.add_argument("--size", type=_size_arg, default=(800, 600), metavar="WxH", help="image size (default 800x600)")
+    d.add_argument("--eye", type=vector, metavar="X,Y,Z", help="camera position (default: frame the mesh)")
+    d.add_argument("--target", type=vector, metavar="X,Y,Z", help="point looked at (default: the mesh centre)")
+    d.add_argument("--up", type=vector, metavar="X,Y,Z", help="up direction (default 0,0,1)")
+    d.add_argument("--fov", type=number, metavar="DEG", help="vertical field of view (default 35)")
+    d.add_argument("--ortho", type=number, metavar="HEIGHT", help="orthographic, view HEIGHT world units tall")
+    d.add_argument("--size", type=size_arg, default=(800, 600), metavar="WxH", help="image size (default 800x600)")
     d.add_argument("--lines", default="silhouette,boundary,crease,material",
                    help="kinds to draw, comma-separated (default silhouette,boundary,crease,material)")
-    d.add_argument("--crease-angle", type=_angle, default=30.0, metavar="DEG",
+    d.add_argument("--crease-angle", type=number, default=30.0, metavar="DEG",
                    help="angle between face normals that makes a crease (default 30)")
     d.add_argument("--smooth", action="store_true", help="interpolated (smooth) contours instead of mesh contours")
     d.add_argument("--hidden", choices=("omit", "dashed", "thin"), default="omit",
@@ -389,45 +288,39 @@ def build_parser() -> argparse.ArgumentParser:
     h = sub.add_parser("hull", help="the inverted hull (outline shell) of a mesh")
     h.add_argument("mesh", nargs="?", help="mesh file (default: the bundled character)")
     h.add_argument("-o", "--output", default="hull.ply", help="hull file: .ply, .obj, .glb, .stl or .off")
-    h.add_argument("--thickness", type=_positive, required=True, metavar="T", help="offset in model units")
-    h.add_argument("--crease-angle", type=_angle, default=30.0, metavar="DEG",
+    h.add_argument("--thickness", type=non_negative, required=True, metavar="T", help="offset in model units")
+    h.add_argument("--crease-angle", type=number, default=30.0, metavar="DEG",
                    help="vertices on creases of at least this angle get a miter (default 30)")
-    h.add_argument("--screen-width", type=_positive, metavar="PX",
+    h.add_argument("--screen-width", type=non_negative, metavar="PX",
                    help="record a constant on-screen width for the viewer's shader")
     h.set_defaults(func=cmd_hull)
 
     c = sub.add_parser("compare", help="screen-space edge detectors measured against the object-space lines")
     c.add_argument("mesh", nargs="?", help="mesh file (default: the bundled character)")
     c.add_argument("-o", "--output", default="report", help="folder for compare.png, metrics.json, metrics.md")
-    c.add_argument("--eye", type=_vector, metavar="X,Y,Z")
-    c.add_argument("--target", type=_vector, metavar="X,Y,Z")
-    c.add_argument("--up", type=_vector, metavar="X,Y,Z")
-    c.add_argument("--fov", type=_angle, metavar="DEG")
-    c.add_argument("--ortho", type=_angle, metavar="HEIGHT")
-    c.add_argument("--size", type=_size_arg, default=(640, 480), metavar="WxH")
-    c.add_argument("--crease-angle", type=_angle, default=30.0, metavar="DEG")
-    c.add_argument("--tolerance", type=_positive, default=1.5, metavar="PX", help="match tolerance (default 1.5)")
+    c.add_argument("--eye", type=vector, metavar="X,Y,Z")
+    c.add_argument("--target", type=vector, metavar="X,Y,Z")
+    c.add_argument("--up", type=vector, metavar="X,Y,Z")
+    c.add_argument("--fov", type=number, metavar="DEG")
+    c.add_argument("--ortho", type=number, metavar="HEIGHT")
+    c.add_argument("--size", type=size_arg, default=(640, 480), metavar="WxH")
+    c.add_argument("--crease-angle", type=number, default=30.0, metavar="DEG")
+    c.add_argument("--tolerance", type=non_negative, default=1.5, metavar="PX", help="match tolerance (default 1.5)")
     c.set_defaults(func=cmd_compare)
+
+    from .batch import add_arguments as batch_arguments  # noqa: E402  (the batch module is self-contained)
+
+    batch_arguments(sub.add_parser("batch", help="line drawings of many meshes from many views (pool or Dask)"))
     return p
 
 
 def main(argv=None) -> int:
     parser = build_parser()
-    args = parser.parse_args(_glue_negative_vectors(list(sys.argv[1:] if argv is None else argv)))
+    args = parser.parse_args(glue_negative_vectors(list(sys.argv[1:] if argv is None else argv)))
     if not getattr(args, "func", None):
         parser.print_help()
         return 2
-    try:
-        return args.func(args)
-    except LinegeoError as exc:
-        print(f"linegeo: error: {exc}", file=sys.stderr)
-        return 2
-    except OSError as exc:
-        print(f"linegeo: error: {exc.strerror or exc}: {exc.filename or ''}".rstrip(": "), file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print("linegeo: interrupted", file=sys.stderr)
-        return 130
+    return run_command(args.func, args)
 
 
 if __name__ == "__main__":

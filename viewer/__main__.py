@@ -11,12 +11,12 @@ then the options given.  Errors print one line (``linegeo-view: error:
 from __future__ import annotations
 
 import argparse
-import os
 import sys
-import tempfile
 from pathlib import Path
 
 from linegeo import Camera, LinegeoError
+from linegeo.arguments import OneLineParser, count, glue_negative_vectors, size, vector
+from linegeo.files import write_all
 
 from .controls import key_help
 from .settings import (DETECTORS, HIDDEN, HULL_UNITS, MODES, OPERATORS, SPECULAR_MODELS, ViewerError,
@@ -26,39 +26,15 @@ PROG = "linegeo-view"
 VECTOR_OPTIONS = ("--eye", "--target", "--up", "--light")
 
 
-class _Parser(argparse.ArgumentParser):
-    def error(self, message):  # one line, status 2, like every other error
-        self.exit(2, f"{PROG}: error: {message}\n")
-
-
-def _vector(value):
-    try:
-        v = [float(x) for x in value.split(",")]
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected three numbers like 1,-2,0.5, got {value!r}") from None
-    if len(v) != 3:
-        raise argparse.ArgumentTypeError(f"expected three numbers like 1,-2,0.5, got {value!r}")
-    return v
-
-
 def _size(value):
-    try:
-        w, h = (int(x) for x in value.lower().split("x"))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT like 800x600, got {value!r}") from None
+    w, h = size(value)
     if not (0 < w <= 16384 and 0 < h <= 16384):
         raise argparse.ArgumentTypeError(f"image size must be 1..16384 pixels each way, got {value!r}")
     return w, h
 
 
 def _positive_int(value):
-    try:
-        n = int(value)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {value!r}") from None
-    if n < 1:
-        raise argparse.ArgumentTypeError(f"must be at least 1, got {value!r}")
-    return n
+    return count(value, least=1)
 
 
 def _label_color(value):
@@ -68,23 +44,8 @@ def _label_color(value):
     return name.strip(), colour.strip()
 
 
-def _glue_negative_vectors(argv):
-    """``--eye -2,3,1`` reads as an option to argparse: glue such values to
-    their option (``--eye=-2,3,1``) first."""
-    out, i = [], 0
-    while i < len(argv):
-        a = argv[i]
-        if a in VECTOR_OPTIONS and i + 1 < len(argv) and argv[i + 1].startswith("-") and "," in argv[i + 1]:
-            out.append(f"{a}={argv[i + 1]}")
-            i += 2
-            continue
-        out.append(a)
-        i += 1
-    return out
-
-
 def build_parser() -> argparse.ArgumentParser:
-    p = _Parser(
+    p = OneLineParser(
         prog=PROG,
         description="Toon viewer of linegeo: diffuse, toon and specular shading with three kinds of outline "
                     "(inverted hull, object-space lines, screen-space edges).",
@@ -105,9 +66,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     g = p.add_argument_group("camera")
     g.add_argument("--size", type=_size, default=(800, 600), metavar="WxH", help="image size (default 800x600)")
-    g.add_argument("--eye", type=_vector, metavar="X,Y,Z", help="camera position (default: frame the mesh)")
-    g.add_argument("--target", type=_vector, metavar="X,Y,Z", help="point looked at (default: the mesh centre)")
-    g.add_argument("--up", type=_vector, metavar="X,Y,Z", help="up direction (default 0,0,1)")
+    g.add_argument("--eye", type=vector, metavar="X,Y,Z", help="camera position (default: frame the mesh)")
+    g.add_argument("--target", type=vector, metavar="X,Y,Z", help="point looked at (default: the mesh centre)")
+    g.add_argument("--up", type=vector, metavar="X,Y,Z", help="up direction (default 0,0,1)")
     g.add_argument("--fov", type=float, metavar="DEG", help="vertical field of view (default 35)")
     g.add_argument("--ortho", type=float, metavar="HEIGHT", help="orthographic, view HEIGHT world units tall")
 
@@ -122,7 +83,7 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--background", metavar="COLOUR", help="background colour (default white)")
 
     g = p.add_argument_group("light")
-    g.add_argument("--light", type=_vector, metavar="X,Y,Z", help="start position of the light (world units)")
+    g.add_argument("--light", type=vector, metavar="X,Y,Z", help="start position of the light (world units)")
     g.add_argument("--light-angle", type=float, metavar="DEG", help="orbit angle, 0 = +x (default -30)")
     g.add_argument("--light-radius", type=float, metavar="R", help="orbit radius in bounding radii (default 1.6)")
     g.add_argument("--light-height", type=float, metavar="R", help="height above the centre in bounding radii")
@@ -223,20 +184,8 @@ def _write_image(image, path: Path) -> None:
     """Write under a temporary name and rename, so no half file is left."""
     from PIL import Image
 
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
-        fmt = (path.suffix.lstrip(".") or "png").upper().replace("JPG", "JPEG")
-        Image.fromarray(image).save(tmp, format=fmt)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    fmt = (path.suffix.lstrip(".") or "png").upper().replace("JPG", "JPEG")
+    write_all([(path, lambda p: Image.fromarray(image).save(p, format=fmt))])
 
 
 def run_headless(args, scene, settings, camera) -> int:
@@ -306,7 +255,7 @@ def run_window(args, scene, settings, camera) -> int:
 
 def main(argv=None) -> int:
     parser = build_parser()
-    args = parser.parse_args(_glue_negative_vectors(list(sys.argv[1:] if argv is None else argv)))
+    args = parser.parse_args(glue_negative_vectors(list(sys.argv[1:] if argv is None else argv), VECTOR_OPTIONS))
     try:
         from .scene import Scene
 

@@ -1,0 +1,94 @@
+"""Command-line values and errors shared by ``linegeo``, ``linegeo batch``
+and ``linegeo-view``: one parser per value type, one-line errors."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """An ``ArgumentParser`` whose errors are one line and exit with 2."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog.split()[0]}: error: {message}\n")
+
+
+def vector(value):
+    """``X,Y,Z`` -> three floats."""
+    try:
+        v = [float(x) for x in value.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected three numbers like 1,-2,0.5, got {value!r}") from None
+    if len(v) != 3:
+        raise argparse.ArgumentTypeError(f"expected three numbers like 1,-2,0.5, got {value!r}")
+    return v
+
+
+def size(value):
+    """``WxH`` -> two ints (checked further by ``Camera``)."""
+    try:
+        w, h = (int(x) for x in value.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT like 800x600, got {value!r}") from None
+    return w, h
+
+
+def number(value):
+    """A float (degrees, pixels, model units)."""
+    try:
+        return float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {value!r}") from None
+
+
+def non_negative(value):
+    """A finite float >= 0."""
+    v = number(value)
+    if not (v >= 0 and v < float("inf")):
+        raise argparse.ArgumentTypeError(f"must be a finite number >= 0, got {value!r}")
+    return v
+
+
+def count(value, least=0):
+    """A whole number >= ``least``."""
+    try:
+        n = int(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {value!r}") from None
+    if n < least:
+        raise argparse.ArgumentTypeError(f"must be at least {least}, got {value!r}")
+    return n
+
+
+def glue_negative_vectors(argv, options=("--eye", "--target", "--up")):
+    """``--eye -2,3,1`` reads as an unknown option to argparse; glue such
+    values to their option (``--eye=-2,3,1``) before parsing."""
+    out, i = [], 0
+    while i < len(argv):
+        a = argv[i]
+        if a in options and i + 1 < len(argv) and argv[i + 1].startswith("-") and "," in argv[i + 1]:
+            out.append(f"{a}={argv[i + 1]}")
+            i += 2
+            continue
+        out.append(a)
+        i += 1
+    return out
+
+
+def run_command(func, args, prog="linegeo", errors=()) -> int:
+    """Run ``func(args)``; bad input (``LinegeoError`` and ``errors``) and
+    OS errors print one line on stderr and give 2, Ctrl-C gives 130."""
+    from .errors import LinegeoError
+
+    try:
+        return func(args)
+    except (LinegeoError, *errors) as exc:
+        print(f"{prog}: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        print(f"{prog}: error: {exc.strerror or exc}: {exc.filename or ''}".rstrip(": "), file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"{prog}: interrupted", file=sys.stderr)
+        return 130

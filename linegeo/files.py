@@ -1,0 +1,62 @@
+"""Writing output files whole or not at all.
+
+Every command writes each file under a temporary name in its folder and
+renames them all only once every one is complete, so an error or an
+interrupt never leaves a partial file behind.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+
+def write_all(outputs):
+    """Write every ``(path, write)`` pair: ``write(tmp)`` fills a temporary
+    file beside ``path``; once all are written they are renamed into place.
+    On any error (or interrupt) the temporaries are removed."""
+    done = []
+    try:
+        for path, write in outputs:
+            path = Path(path)
+            path.parent.mkdir(parents=True, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+            os.close(fd)
+            done.append((tmp, path))
+            write(tmp)
+        umask = os.umask(0)
+        os.umask(umask)
+        for tmp, path in done:
+            os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600 files
+            os.replace(tmp, path)
+        done = []
+    finally:
+        for tmp, _ in done:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+
+
+def write_text(path, text: str):
+    """Write one text file whole."""
+    write_all([(Path(path), lambda p: Path(p).write_text(text, encoding="utf-8"))])
+
+
+def savez(path, arrays: dict):
+    """``np.savez_compressed`` to exactly ``path`` (a file object: numpy
+    adds no ``.npz`` suffix to a temporary name)."""
+    with open(path, "wb") as f:
+        np.savez_compressed(f, **arrays)
+
+
+def sweep_temps(folder):
+    """Remove temporary files a killed run left in ``folder``."""
+    folder = Path(folder)
+    if folder.is_dir():
+        for p in folder.glob(".*.tmp"):
+            try:
+                p.unlink()
+            except FileNotFoundError:
+                pass
