@@ -15,9 +15,15 @@ The whole public API::
     linegeo.write_svg(drawing, "drawing.svg", hidden="omit")  # plotter-ready SVG (svg_to_png for PNG)
     hull = linegeo.inverted_hull(model, thickness=0.02)       # trimesh.Trimesh outline shell
 
-Records are plain numpy arrays: ``Model``, ``Edges``, ``Polylines``; line
-kinds are ``Kind`` codes.  Every bad input raises a ``LinegeoError`` (a
-``ValueError``) naming the problem.
+    gb = linegeo.screen.gbuffer(model, camera)                # headless G-buffer (moderngl, EGL)
+    edges, strength = linegeo.screen.depth_edges(gb)          # also normal_edges, label_edges, combined_edges
+    lines_img = linegeo.compare.rasterize(drawing)            # object-space lines as an image of kinds
+    metrics = linegeo.compare.compare_detector(edges, lines_img)  # precision / recall / F1, per kind
+    linegeo.batch.run(["meshes/"], "out/", views=6)           # many meshes x views: pool or Dask
+
+Records are plain numpy arrays: ``Model``, ``Edges``, ``Polylines``,
+``Drawing``; line kinds are ``Kind`` codes.  Every bad input raises a
+``LinegeoError`` (a ``ValueError``) naming the problem.
 """
 
 from .camera import Camera
@@ -31,6 +37,8 @@ from .features import STATIC_KINDS, feature_edges
 from .lines import PRIORITY, Edges, Kind, Polylines
 from .model import Model, Report, load, weld_vertices
 
+from . import batch, compare, screen  # noqa: E402  (submodules of the public API)
+
 __version__ = "0.1.0"
 
 __all__ = [
@@ -40,4 +48,5 @@ __all__ = [
     "draw", "Drawing", "DRAW_KINDS", "write_svg", "svg_to_png", "inverted_hull",
     "Edges", "Polylines", "Kind", "PRIORITY",
     "LinegeoError", "MeshError", "LabelError", "CameraError",
+    "screen", "compare", "batch",
 ]
