@@ -37,9 +37,19 @@ from .features import STATIC_KINDS, feature_edges
 from .lines import PRIORITY, Edges, Kind, Polylines
 from .model import Model, Report, load, weld_vertices
 
-from . import batch, compare, screen  # noqa: E402  (submodules of the public API)
-
 __version__ = "0.1.0"
+
+#: submodules of the public API, imported on first use (``python -m
+#: linegeo.batch`` must not find its module already imported)
+SUBMODULES = ("screen", "compare", "batch")
+
+
+def __getattr__(name):
+    if name in SUBMODULES:
+        import importlib
+
+        return importlib.import_module(f"{__name__}.{name}")
+    raise AttributeError(f"module 'linegeo' has no attribute {name!r}")
 
 __all__ = [
     "load", "Model", "Report", "weld_vertices",

@@ -308,7 +308,7 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--tolerance", type=non_negative, default=1.5, metavar="PX", help="match tolerance (default 1.5)")
     c.set_defaults(func=cmd_compare)
 
-    from .batch import add_arguments as batch_arguments  # noqa: E402  (the batch module is self-contained)
+    from .batch import add_arguments as batch_arguments  # imported here: python -m linegeo.batch runs it too
 
     batch_arguments(sub.add_parser("batch", help="line drawings of many meshes from many views (pool or Dask)"))
     return p
