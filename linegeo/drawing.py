@@ -227,7 +227,9 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
     if len(mesh_lines):
         cut = on_occluder[mesh_lines.point_ids]
         exclude = edges.faces[mesh_lines.edge_index]
-        parts.append((classify(model, camera, mesh_lines, occluders, cut, exclude, max_qi=max_qi), exclude, None))
+        for lines_k, cut_k, exclude_k, _ in _chunks(mesh_lines, cut, exclude, None):
+            parts.append((classify(model, camera, lines_k, occluders, cut_k, exclude_k, max_qi=max_qi),
+                          exclude_k, None))
     if smooth and Kind.SILHOUETTE in wanted:
         sc = smooth_contours(model, camera)
         if len(sc):
@@ -238,10 +240,31 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
             # hits within two edge lengths of it are the mesh near the contour.
             near = 2.0 * face_size(model)[sc.faces[sl.edge_index]]
             occ_all = np.concatenate([occluders, sc.points[sc.pairs]])
-            parts.append((classify(model, camera, sl, occ_all, np.zeros(len(sl.points), bool), exclude, near,
-                                   max_qi=max_qi), exclude, near))
+            for lines_k, cut_k, exclude_k, near_k in _chunks(sl, np.zeros(len(sl.points), bool), exclude, near):
+                parts.append((classify(model, camera, lines_k, occ_all, cut_k, exclude_k, near_k, max_qi=max_qi),
+                              exclude_k, near_k))
     timings["visibility"] = time.perf_counter() - t1
     return _concat(parts, camera, model.name, timings)
+
+
+#: segments per visibility batch: bounds the temporary arrays of a huge
+#: drawing (a rough 1.3M-face mesh has 10M pieces before merging)
+CHUNK = 200_000
+
+
+def _chunks(lines: Polylines, cut, exclude, near):
+    """Whole chains in batches of about ``CHUNK`` segments, with their cut
+    flags (per point), exclusions and near distances (per segment)."""
+    so = lines.segment_offsets()
+    L = len(lines)
+    start = 0
+    while start < L:
+        stop = int(np.searchsorted(so, so[start] + CHUNK, side="right"))
+        stop = min(max(stop - 1, start + 1), L)
+        a, b = lines.offsets[start], lines.offsets[stop]
+        s0, s1 = so[start], so[stop]
+        yield (lines.rows(start, stop), cut[a:b], exclude[s0:s1], None if near is None else near[s0:s1])
+        start = stop
 
 
 def face_size(model: Model) -> np.ndarray:

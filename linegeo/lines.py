@@ -194,6 +194,19 @@ class Polylines:
         """Points per line."""
         return np.diff(self.offsets)
 
+    def segment_offsets(self) -> np.ndarray:
+        """CSR offsets ``(L + 1,)`` of every line's segments (in
+        ``segments()`` order)."""
+        nseg = np.maximum(self.counts() - 1 + self.closed.astype(np.int64), 0)
+        return np.concatenate([[0], np.cumsum(nseg)]).astype(np.int64)
+
+    def rows(self, start: int, stop: int) -> "Polylines":
+        """Lines ``start`` to ``stop - 1`` as their own ``Polylines``."""
+        a, b = self.offsets[start], self.offsets[stop]
+        so = self.segment_offsets()
+        return Polylines(self.points[a:b], self.offsets[start:stop + 1] - a, self.kinds[start:stop],
+                         self.closed[start:stop], self.point_ids[a:b], self.edge_index[so[start]:so[stop]])
+
     def segments(self) -> tuple[np.ndarray, np.ndarray]:
         """All segments as point-index pairs ``(S, 2)`` and their line ids."""
         counts = self.counts()
