@@ -69,8 +69,12 @@ class Camera:
     def _frame(eye, target, up):
         eye, target, up = _vec3(eye, "eye"), _vec3(target, "target"), _vec3(up, "up")
         forward = target - eye
-        dist = float(np.linalg.norm(forward))
-        if dist <= 1e-12 * max(1.0, float(np.linalg.norm(eye))):
+        with np.errstate(over="ignore"):
+            dist = float(np.linalg.norm(forward))
+            reach = float(np.linalg.norm(eye))
+        if not (np.isfinite(dist) and np.isfinite(reach)):
+            raise CameraError("eye and target are too far apart to compute with (their distance overflows)")
+        if dist <= 1e-12 * max(1.0, reach):
             raise CameraError("eye and target are the same point: the view direction is undefined")
         forward /= dist
         if np.linalg.norm(up) == 0:

@@ -129,7 +129,7 @@ def cmd_draw(args) -> int:
 
     if args.fov is not None and args.ortho is not None:
         raise CommandError("--fov and --ortho exclude each other")
-    progress = _Progress(5 if args.png else 4)
+    progress = _Progress(4)
     timings = {}
     t = time.perf_counter()
     progress.step("loading mesh")
@@ -143,6 +143,7 @@ def cmd_draw(args) -> int:
     drawing = draw(model, camera, lines=args.lines, crease_angle=args.crease_angle, smooth=args.smooth,
                    max_qi=1 if args.hidden == "omit" else None)
     timings.update({f"draw_{k}": v for k, v in drawing.timings.items()})
+    timings["draw"] = time.perf_counter() - t
     progress.step("svg")
     t = time.perf_counter()
     text, report = svg_document(drawing, hidden=args.hidden, join=args.join,

@@ -226,7 +226,7 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
     parts = []
     if len(mesh_lines):
         cut = on_occluder[mesh_lines.point_ids]
-        exclude = edges.faces[mesh_lines.edge_index]
+        exclude = incident_faces(model, edges.edge_ids)[mesh_lines.edge_index]
         for lines_k, cut_k, exclude_k, _ in _chunks(mesh_lines, cut, exclude, None):
             parts.append((classify(model, camera, lines_k, occluders, cut_k, exclude_k, max_qi=max_qi),
                           exclude_k, None))
@@ -245,6 +245,19 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
                               exclude_k, near_k))
     timings["visibility"] = time.perf_counter() - t1
     return _concat(parts, camera, model.name, timings)
+
+
+def incident_faces(model: Model, edge_ids: np.ndarray, k: int = 4) -> np.ndarray:
+    """The first ``k`` faces of each edge, -1 padded: the faces a ray from a
+    point on the edge must not count (a non-manifold edge has more than two)."""
+    t = model.topology
+    out = np.full((len(edge_ids), k), -1, np.int64)
+    out[:, :2] = t.edge_faces[edge_ids]
+    many = np.flatnonzero(t.edge_face_count[edge_ids] > 2)
+    for j in range(2, k):  # the third and fourth face of non-manifold edges
+        has = many[t.edge_face_count[edge_ids[many]] > j]
+        out[has, j] = t.edge_face_ids[t.edge_face_offsets[edge_ids[has]] + j]
+    return out
 
 
 #: segments per visibility batch: bounds the temporary arrays of a huge

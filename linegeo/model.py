@@ -84,7 +84,8 @@ class Model:
     vertex_map : (n_input,) int64
         The model vertex of every input vertex (welding).
     face_map : (m,) int64
-        The input face of every model face (after triangulation of the input).
+        The input face (polygon, before triangulation) of every model face;
+        for formats trimesh reads other than PLY, the triangle trimesh gives.
     topology : Topology
         Unique edges, edge-to-face CSR, normals, areas (see ``topology.py``).
     report : Report
@@ -182,6 +183,9 @@ def weld_vertices(vertices: np.ndarray, tolerance: float | None = None, bounds=N
         tolerance = 1e-9 * (float(np.linalg.norm(hi - lo)) or 1.0)
     if not (tolerance >= 0 and np.isfinite(tolerance)):
         raise MeshError(f"weld tolerance must be a finite number >= 0, got {tolerance!r}")
+    if tolerance > 0 and float(np.max(hi - lo)) / tolerance > 2.0**52:
+        raise MeshError(f"weld tolerance {tolerance!r} is too small for a mesh {float(np.max(hi - lo)):g} across "
+                        "(more than 2^52 cells); use weld=0 for exact duplicates only")
     return _kernels.weld(V, lo, tolerance)
 
 
@@ -193,11 +197,14 @@ def load(source, labels=None, weld=True, name=None) -> Model:
     source : path, trimesh.Trimesh, trimesh.Scene or (vertices, faces)
         Any format trimesh reads (OBJ, PLY, STL, OFF, GLB/glTF, ...).
         Faces of more than three corners are fan-triangulated.
-    labels : (m,) array of int or str, optional
-        A label per input face; overrides labels found in the file.
+    labels : array of int or str, optional
+        A label per input face (per polygon before triangulation for a
+        ``(vertices, faces)`` pair and for OBJ files; per triangle as trimesh
+        reads other formats); overrides labels found in the file.
     weld : bool or float
-        Merge coincident vertices (default).  A float is the weld
-        tolerance in model units.
+        Merge coincident vertices (default: within 1e-9 of the bounding-box
+        diagonal).  A number is the weld tolerance in model units (0: exact
+        duplicates only); False keeps every vertex.
     name : str, optional
 
     Returns
@@ -219,8 +226,14 @@ def load(source, labels=None, weld=True, name=None) -> Model:
 
     bounds = _kernels.bounds(V)[:2]
     vertex_map = np.arange(n_in, dtype=np.int64)
-    if weld is not False:
-        tol = None if weld is True else float(weld)
+    if isinstance(weld, (bool, np.bool_)):
+        tol = None if weld else False
+    else:
+        try:
+            tol = float(weld)
+        except (TypeError, ValueError):
+            raise MeshError(f"weld must be True, False or a tolerance in model units, got {weld!r}") from None
+    if tol is not False:
         inverse, first = weld_vertices(V, tol, bounds)
         if len(first) < n_in:  # else nothing merged and ids are unchanged
             vertex_map = inverse
@@ -229,7 +242,7 @@ def load(source, labels=None, weld=True, name=None) -> Model:
             F = vertex_map[F]
     # Faces with a repeated corner have no area and no edges of their own.
     keep = (F[:, 0] != F[:, 1]) & (F[:, 1] != F[:, 2]) & (F[:, 2] != F[:, 0])
-    face_map = np.flatnonzero(keep)
+    face_map = raw.polygon[keep]
     F = F[keep]
     face_labels = face_labels[keep]
     if len(F) == 0:

@@ -26,14 +26,16 @@ class RawMesh:
     labels: np.ndarray  # (m,) int64 into label_names
     label_names: list
     vertex_colors: np.ndarray | None = None  # (n, 4) uint8, when the source has them
+    polygon: np.ndarray | None = None  # (m,) int64: the input face of each triangle
 
 
 def read_source(source, labels=None) -> RawMesh:
     """Vertices, triangles and face labels of ``source`` (see ``load``)."""
     import trimesh
 
+    polygon = None
     if isinstance(source, (str, Path)):
-        V, F, lab, names, colors = _read_path(Path(source))
+        V, F, lab, names, colors, polygon = _read_path(Path(source))
     elif isinstance(source, trimesh.Scene):
         V, F, lab, names, colors = _from_scene(source)
     elif isinstance(source, trimesh.Trimesh):
@@ -45,15 +47,16 @@ def read_source(source, labels=None) -> RawMesh:
         if labels is not None:
             n_input = len(source[1])
             lab, names = _labels_from_array(labels, n_input, per_input)
-        return RawMesh(V, F, lab, names)
+        return RawMesh(V, F, lab, names, None, per_input)
     else:
         raise MeshError(
             f"cannot read a mesh from {type(source).__name__}; give a path, a trimesh.Trimesh, "
             "a trimesh.Scene or a (vertices, faces) pair"
         )
+    polygon = np.arange(len(F)) if polygon is None else polygon
     if labels is not None:
-        lab, names = _labels_from_array(labels, len(F), np.arange(len(F)))
-    return RawMesh(V, F, lab, names, colors)
+        lab, names = _labels_from_array(labels, int(polygon.max()) + 1, polygon)
+    return RawMesh(V, F, lab, names, colors, polygon)
 
 
 def _stack_colors(meshes, n):
@@ -81,6 +84,7 @@ def _read_path(path: Path):
         raise MeshError(f"{path} is a folder, not a mesh file")
     if path.suffix.lower() == ".obj":
         return _read_obj(path)
+    polygon = None
     try:
         loaded = trimesh.load(str(path), process=False)
     except Exception as exc:  # trimesh raises many types for bad files
@@ -91,12 +95,12 @@ def _read_path(path: Path):
         V, F, lab, names, colors = _from_trimesh(loaded)
         ply = _ply_faces_labels(loaded)
         if ply is not None:
-            F, lab, names = ply
+            F, lab, names, polygon = ply
     else:
         raise MeshError(f"{path} holds no triangle mesh (trimesh read a {type(loaded).__name__})")
     if len(F) == 0:
         raise MeshError(f"{path} holds no faces")
-    return V, F, lab, names, colors
+    return V, F, lab, names, colors, polygon
 
 
 def _read_obj(path: Path):
@@ -106,7 +110,7 @@ def _read_obj(path: Path):
         data = path.read_bytes()
     except OSError as exc:
         raise MeshError(f"cannot read {path}: {exc.strerror or exc}") from None
-    V, F, lab, _, names, error = _kernels.read_obj(data)
+    V, F, lab, polygon, names, error = _kernels.read_obj(data)
     if error:
         raise MeshError(f"cannot read {path}: {error}")
     if len(F) == 0:
@@ -118,7 +122,7 @@ def _read_obj(path: Path):
         names = list(names) + ["default"]
         lab = np.where(lab < 0, len(names) - 1, lab)
     used, lab = np.unique(lab, return_inverse=True)  # keep the materials faces use
-    return V, F, lab.astype(np.int64), [names[i] for i in used], None
+    return V, F, lab.astype(np.int64), [names[i] for i in used], None, polygon
 
 
 def _from_trimesh(mesh):
@@ -185,7 +189,7 @@ def _ply_faces_labels(mesh):
         F, per_input = _triangulate(list(polys), len(mesh.vertices))
     values = np.asarray(data[prop]).reshape(-1)
     lab, names = _labels_from_array(values, len(values), per_input)
-    return F, lab, names
+    return F, lab, names, per_input
 
 
 def _check_vertices(vertices) -> np.ndarray:
@@ -247,6 +251,9 @@ def _triangulate(faces, n_vertices):
         raise MeshError("mesh has no faces")
     F = tris[0] if len(tris) == 1 else np.concatenate(tris)
     per_input = src[0] if len(src) == 1 else np.concatenate(src)
+    if len(tris) > 1:  # polygons were grouped by size: back to input order
+        order = np.argsort(per_input, kind="stable")
+        F, per_input = F[order], per_input[order]
     if F.size and (F.min() < 0 or F.max() >= n_vertices):
         bad = (F < 0) | (F >= n_vertices)
         f = int(np.flatnonzero(bad.any(axis=1))[0])

@@ -53,6 +53,34 @@ static int get_f64(PyObject *obj, Py_buffer *view, int writable, const char *nam
     return 0;
 }
 
+
+/* (hi, half-edge) pairs of one large bucket, sorted by hi then half-edge */
+typedef struct { i64 hi, h; } hpair;
+
+static int hpair_cmp(const void *a, const void *b)
+{
+    const hpair *x = (const hpair *)a, *y = (const hpair *)b;
+    if (x->hi != y->hi) return x->hi < y->hi ? -1 : 1;
+    return (x->h > y->h) - (x->h < y->h);
+}
+
+static void bucket_sort_large(i64 *perm, i64 *hik, i64 n)
+{
+    hpair *tmp = (hpair *)malloc((size_t)n * sizeof(hpair));
+    if (!tmp) {  /* no memory: fall back to the insertion sort */
+        for (i64 j = 1; j < n; j++) {
+            i64 h = perm[j], key = hik[j], k = j - 1;
+            while (k >= 0 && hik[k] > key) { perm[k + 1] = perm[k]; hik[k + 1] = hik[k]; k--; }
+            perm[k + 1] = h; hik[k + 1] = key;
+        }
+        return;
+    }
+    for (i64 j = 0; j < n; j++) { tmp[j].hi = hik[j]; tmp[j].h = perm[j]; }
+    qsort(tmp, (size_t)n, sizeof(hpair), hpair_cmp);
+    for (i64 j = 0; j < n; j++) { hik[j] = tmp[j].hi; perm[j] = tmp[j].h; }
+    free(tmp);
+}
+
 /* edge_topology(faces, n_vertices, he_edge, perm, offsets, edges, edge_faces, flipped) -> E
  *
  * faces:   (3m,) vertex ids; half-edge h = 3f + i runs F[f,i] -> F[f,(i+1)%3].
@@ -137,8 +165,13 @@ static PyObject *edge_topology(PyObject *self, PyObject *args)
         i64 c = 0;
         for (i64 v = vb[t]; v < vb[t + 1]; v++) {
             i64 begin = v ? start[v - 1] : 0, end = start[v];
-            /* stable insertion sort of the (few) half-edges of bucket v by hi;
-             * placement left them in ascending half-edge order */
+            /* stable sort of the half-edges of bucket v by hi (placement left
+             * them in ascending half-edge order): insertion sort for the few
+             * of an ordinary vertex, qsort for a hub with many */
+            if (end - begin > 32) {
+                bucket_sort_large(perm + begin, hik + begin, end - begin);
+                goto counted;
+            }
             for (i64 j = begin + 1; j < end; j++) {
                 i64 h = perm[j], key = hik[j];
                 i64 k = j - 1;
@@ -150,6 +183,7 @@ static PyObject *edge_topology(PyObject *self, PyObject *args)
                 perm[k + 1] = h;
                 hik[k + 1] = key;
             }
+        counted:
             for (i64 j = begin; j < end; j++) c += (j == begin || hik[j] != hik[j - 1]);
         }
         cnt[t] = c;
@@ -775,7 +809,10 @@ static PyObject *read_obj(PyObject *self, PyObject *args)
             Py_ssize_t n = PyList_GET_SIZE(names), found = -1;
             for (Py_ssize_t i = 0; i < n; i++)  /* one entry per material, not per face */
                 if (PyUnicode_Compare(PyList_GET_ITEM(names, i), name) == 0) { found = i; break; }
-            if (found < 0) { PyList_Append(names, name); found = n; }
+            if (found < 0) {
+                if (PyList_Append(names, name) < 0) { Py_DECREF(name); goto done; }
+                found = n;
+            }
             Py_DECREF(name);
             mat = (i64)found;
         }
