@@ -308,7 +308,7 @@ def main(argv=None):
             continue
         keys = list(runs[0]["json"]["seconds"])
         stages = {k: statistics.median(r["json"]["seconds"][k] for r in runs) for k in keys}
-        total = sum(stages.values())
+        total = sum(v for k, v in stages.items() if k != "draw")  # "draw" is the sum of draw_*
         print(f"  {m}: " + ", ".join(f"{k} {v:.3f}" for k, v in stages.items()) +
               f"  (sum {total:.3f} s of {med(results[('linegeo', m)], 'wall_s'):.2f} s wall)")
         lines = runs[0]["json"].get("lines", {})
