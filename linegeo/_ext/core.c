@@ -270,48 +270,85 @@ static PyObject *weld(PyObject *self, PyObject *args)
     i64 n = (i64)(bv.len / 24);
     i64 *inv = (i64 *)binv.buf, *first = (i64 *)bfirst.buf;
     i64 U = -1;
-    uint64_t *table = NULL;  /* (vertex + 1) << 32 | fingerprint; 0 = empty */
-    uint64_t size = 16;
+    /* Partitioned hashing: the vertices go to NPART partitions by the top
+     * bits of their key's hash (sequential streams), then each partition is
+     * hashed in a table small enough for the cache.  Within a partition the
+     * vertices keep their input order, so a key's first vertex is its
+     * representative; new ids follow the representatives' input order. */
+    enum { NPART = 256 };
+    typedef struct { i64 k[3]; uint32_t idx, fp; } wentry;
+    wentry *ent = NULL;
+    uint32_t *table = NULL;
+    uint64_t *hash = NULL;
+    i64 *rep = NULL, pstart[NPART + 1];
     if (binv.len / 8 < n || bfirst.len / 8 < n || blo.len / 8 < 3 || n >= ((i64)1 << 31) || !(tol >= 0)) {
         PyErr_SetString(PyExc_ValueError, "weld: bad buffers or tolerance");
         goto done;
     }
-    while (size < (uint64_t)(2 * n)) size <<= 1;
-    table = (uint64_t *)calloc(size, sizeof(uint64_t));
-    if (!table) { PyErr_NoMemory(); goto done; }
+    hash = (uint64_t *)malloc((size_t)(n + 1) * sizeof(uint64_t));
+    ent = (wentry *)malloc((size_t)(n + 1) * sizeof(wentry));
+    rep = (i64 *)malloc((size_t)(n + 1) * sizeof(i64));
+    if (!hash || !ent || !rep) { PyErr_NoMemory(); goto done; }
 
     Py_BEGIN_ALLOW_THREADS
     int exact = tol == 0;
     double inv_tol = exact ? 0 : 1.0 / tol;
-    i64 u = 0;
-    uint64_t mask = size - 1;
+    memset(pstart, 0, sizeof pstart);
     for (i64 i = 0; i < n; i++) {
         i64 k[3];
         weld_key(V + 3 * i, lo, inv_tol, exact, k);
         uint64_t h = mix((uint64_t)k[0] * 0x9E3779B97F4A7C15ULL ^ mix((uint64_t)k[1] + 0x632BE59BD9B4E019ULL)
                          ^ mix((uint64_t)k[2] * 0x85EBCA77C2B2AE63ULL + 1));
-        uint64_t fp = h >> 32, s = h & mask;
-        for (;;) {
-            uint64_t slot = table[s];
-            if (slot == 0) {
-                table[s] = ((uint64_t)(i + 1) << 32) | fp;
-                first[u] = i;
-                inv[i] = u++;
-                break;
-            }
-            if ((slot & 0xffffffffULL) == fp) {
-                i64 j = (i64)(slot >> 32) - 1, o[3];
-                weld_key(V + 3 * j, lo, inv_tol, exact, o);
-                if (o[0] == k[0] && o[1] == k[1] && o[2] == k[2]) { inv[i] = inv[j]; break; }
-            }
-            s = (s + 1) & mask;
-        }
+        hash[i] = h;
+        pstart[(h >> 56) + 1]++;
     }
-    U = u;
+    for (int p = 0; p < NPART; p++) pstart[p + 1] += pstart[p];
+    i64 fill[NPART];
+    memcpy(fill, pstart, sizeof fill);
+    for (i64 i = 0; i < n; i++) {  /* keys travel with the vertex: pass 2 reads them in order */
+        wentry *e = ent + fill[hash[i] >> 56]++;
+        weld_key(V + 3 * i, lo, inv_tol, exact, e->k);
+        e->idx = (uint32_t)i;
+        e->fp = (uint32_t)(hash[i] >> 24);
+    }
+    i64 biggest = 0;
+    for (int p = 0; p < NPART; p++) biggest = pstart[p + 1] - pstart[p] > biggest ? pstart[p + 1] - pstart[p] : biggest;
+    uint64_t size = 16;
+    while (size < (uint64_t)(2 * biggest)) size <<= 1;
+    table = (uint32_t *)malloc(size * sizeof(uint32_t));  /* local entry + 1; 0 = empty */
+    if (table) {
+        uint64_t mask = size - 1;
+        for (int p = 0; p < NPART; p++) {
+            wentry *E0 = ent + pstart[p];
+            i64 cnt = pstart[p + 1] - pstart[p];
+            memset(table, 0, size * sizeof(uint32_t));
+            for (i64 q = 0; q < cnt; q++) {
+                const wentry *e = E0 + q;
+                uint64_t sl = e->fp & mask;
+                for (;;) {
+                    uint32_t slot = table[sl];
+                    if (slot == 0) { table[sl] = (uint32_t)(q + 1); rep[e->idx] = e->idx; break; }
+                    const wentry *o = E0 + (slot - 1);
+                    if (o->fp == e->fp && o->k[0] == e->k[0] && o->k[1] == e->k[1] && o->k[2] == e->k[2]) {
+                        rep[e->idx] = o->idx;
+                        break;
+                    }
+                    sl = (sl + 1) & mask;
+                }
+            }
+        }
+        i64 u = 0;
+        for (i64 i = 0; i < n; i++) {
+            if (rep[i] == i) { first[u] = i; inv[i] = u++; }
+            else inv[i] = inv[rep[i]];  /* rep[i] < i: already numbered */
+        }
+        U = u;
+    }
     Py_END_ALLOW_THREADS
+    if (U < 0 && !PyErr_Occurred()) PyErr_NoMemory();
 
 done:
-    free(table);
+    free(hash); free(ent); free(rep); free(table);
     PyBuffer_Release(&bv); PyBuffer_Release(&blo); PyBuffer_Release(&binv); PyBuffer_Release(&bfirst);
     if (U < 0) return NULL;
     return PyLong_FromLongLong(U);
