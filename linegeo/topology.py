@@ -126,7 +126,9 @@ def build_topology(V: np.ndarray, F: np.ndarray, scale: float) -> tuple[Topology
     # badly wound one, or if on a non-manifold edge it does not have exactly
     # two of the faces (a cube with a fin glued to an edge is still closed).
     open_comp = np.zeros(ncomp, bool)
-    open_comp[labels[((count == 1) | bad)[face_edges].any(axis=1)]] = True
+    opening = (count == 1) | bad
+    if opening.any():  # a closed, well-wound mesh skips the (m, 3) gather
+        open_comp[labels[opening[face_edges].any(axis=1)]] = True
     many = np.flatnonzero(count >= 3)
     if len(many):
         sizes = off[many + 1] - off[many]
