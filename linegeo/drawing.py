@@ -200,7 +200,7 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
         raise LinegeoError(f"draw needs a linegeo.Camera, got {type(camera).__name__}")
     wanted = _wanted(lines)
     angle = check_crease_angle(crease_angle)
-    if max_qi is not None and (not isinstance(max_qi, (int, np.integer)) or max_qi < 1):
+    if max_qi is not None and (isinstance(max_qi, bool) or not isinstance(max_qi, (int, np.integer)) or max_qi < 1):
         raise LinegeoError(f"max_qi must be a whole number >= 1 or None, got {max_qi!r}")
     timings = {}
     t0 = time.perf_counter()
