@@ -23,6 +23,8 @@ test: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_features.py
+	$(BIN)/python benchmarks/bench_views.py --mesh noisy
+	$(BIN)/python benchmarks/bench_hull.py
 
 clean:
 	rm -rf $(VENV) build *.egg-info
