@@ -48,10 +48,10 @@ class Drawing:
     chain : (L,) int64
         Pieces of the same chain share this id; pieces of a chain follow one
         another along it.
-    exclude : (P, 4) int64
+    exclude : (P, 4) int32
         For the segment from each point to the next: the faces a ray from
         it does not count (the faces the line lies on), -1 padded...
-    min_dist : (P,) float64
+    min_dist : (P,) float32
         ...and the distance within which hits do not count (smooth
         contours).  ``rays.occluder_count`` with these recomputes the QI of
         any point of a piece, which is how the tests check ``draw``.
@@ -142,27 +142,34 @@ def _wanted(lines) -> set:
 
 
 def _concat(parts, camera, name, timings) -> Drawing:
-    """One ``Drawing`` from ``(pieces, exclude, min_dist)`` of each line set."""
+    """One ``Drawing`` from ``(pieces, exclude, min_dist)`` of each batch.
+
+    The arrays are allocated once at their final size and each batch is
+    dropped as soon as it is copied, so a huge drawing is held about once.
+    """
     parts = [p for p in parts if len(p[0].qi)]
-    if not parts:
-        z = np.zeros(0, np.int64)
-        return Drawing(np.zeros((0, 3)), np.zeros((0, 2)), np.zeros(0), np.zeros(1, np.int64), np.zeros(0, np.int8),
-                       z, np.zeros(0, bool), z, np.zeros((0, 4), np.int64), np.zeros(0), camera, name, timings)
-    offsets, base, chain_base, chains, excl, near = [np.zeros(1, np.int64)], 0, 0, [], [], []
-    for p, exclude, min_dist in parts:
-        offsets.append(p.offsets[1:] + base)
-        base += p.offsets[-1]
-        chains.append(p.chain + chain_base)
-        chain_base += int(p.chain.max()) + 1
-        ex = np.full((len(p.segment), 4), -1, np.int64)
-        ex[:, : exclude.shape[1]] = exclude[p.segment]
-        excl.append(ex)
-        near.append(np.zeros(len(p.segment)) if min_dist is None else min_dist[p.segment])
-    cat = np.concatenate
-    ps = [p for p, _, _ in parts]
-    return Drawing(cat([p.points for p in ps]), cat([p.pixels for p in ps]), cat([p.depth for p in ps]),
-                   cat(offsets), cat([p.kinds for p in ps]), cat([p.qi for p in ps]),
-                   cat([p.closed for p in ps]), cat(chains), cat(excl), cat(near), camera, name, timings)
+    P = sum(len(p[0].points) for p in parts)
+    L = sum(len(p[0].qi) for p in parts)
+    points, pixels, depth = np.empty((P, 3)), np.empty((P, 2)), np.empty(P)
+    exclude, near = np.full((P, 4), -1, np.int32), np.zeros(P, np.float32)
+    offsets = np.zeros(L + 1, np.int64)
+    kinds, qi = np.empty(L, np.int8), np.empty(L, np.int64)
+    closed, chains = np.empty(L, bool), np.empty(L, np.int64)
+    p0 = l0 = chain_base = 0
+    while parts:
+        pc, ex, md = parts.pop(0)
+        p1, l1 = p0 + len(pc.points), l0 + len(pc.qi)
+        points[p0:p1], pixels[p0:p1], depth[p0:p1] = pc.points, pc.pixels, pc.depth
+        exclude[p0:p1, : ex.shape[1]] = ex[pc.segment]
+        if md is not None:
+            near[p0:p1] = md[pc.segment]
+        offsets[l0 + 1:l1 + 1] = pc.offsets[1:] + p0
+        kinds[l0:l1], qi[l0:l1], closed[l0:l1] = pc.kinds, pc.qi, pc.closed
+        chains[l0:l1] = pc.chain + chain_base
+        chain_base += int(pc.chain.max()) + 1
+        p0, l0 = p1, l1
+        del pc, ex, md
+    return Drawing(points, pixels, depth, offsets, kinds, qi, closed, chains, exclude, near, camera, name, timings)
 
 
 def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 30.0,
