@@ -183,3 +183,11 @@ def contour_edges(normals, offsets, view, perspective, tol, edge_faces, counts):
                             np.ascontiguousarray(view, np.float64).reshape(3), bool(perspective), float(tol),
                             _i64(edge_faces).reshape(-1), _i64(counts), front, ids)
     return front.astype(bool), ids[:K].copy()
+
+
+def repeated_corners(faces):
+    """``(m,)`` bool: the triangles that use one vertex twice."""
+    F = _i64(faces)
+    out = np.empty(len(F), np.bool_)
+    _core.repeated_corners(F.reshape(-1), out)
+    return out

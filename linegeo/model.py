@@ -241,10 +241,11 @@ def load(source, labels=None, weld=True, name=None) -> Model:
             colors = None if colors is None else colors[first]
             F = vertex_map[F]
     # Faces with a repeated corner have no area and no edges of their own.
-    keep = (F[:, 0] != F[:, 1]) & (F[:, 1] != F[:, 2]) & (F[:, 2] != F[:, 0])
-    face_map = raw.polygon[keep]
-    F = F[keep]
-    face_labels = face_labels[keep]
+    repeated = _kernels.repeated_corners(F)
+    face_map = raw.polygon
+    if repeated.any():
+        keep = ~repeated
+        face_map, F, face_labels = face_map[keep], F[keep], face_labels[keep]
     if len(F) == 0:
         raise MeshError("mesh has no non-degenerate faces")
 

@@ -1031,10 +1031,38 @@ rel:
     return result;
 }
 
+
+/* repeated_corners(F, out) -> count: out (m,) 1 where a triangle uses one
+ * vertex twice (one pass; numpy's three strided compares cost 10 ms) */
+static PyObject *repeated_corners(PyObject *self, PyObject *args)
+{
+    PyObject *of, *oo;
+    if (!PyArg_ParseTuple(args, "OO", &of, &oo)) return NULL;
+    Py_buffer bf, bo;
+    if (get_i64(of, &bf, 0, "F") < 0) return NULL;
+    if (PyObject_GetBuffer(oo, &bo, PyBUF_C_CONTIGUOUS | PyBUF_WRITABLE) < 0) { PyBuffer_Release(&bf); return NULL; }
+    const i64 *F = (const i64 *)bf.buf;
+    unsigned char *out = (unsigned char *)bo.buf;
+    i64 m = (i64)(bf.len / 24), count = 0;
+    if (bo.len < m) {
+        PyErr_SetString(PyExc_ValueError, "repeated_corners: out too small");
+        PyBuffer_Release(&bf); PyBuffer_Release(&bo);
+        return NULL;
+    }
+    for (i64 f = 0; f < m; f++) {
+        i64 a = F[3 * f], b = F[3 * f + 1], c = F[3 * f + 2];
+        out[f] = (a == b) | (b == c) | (c == a);
+        count += out[f];
+    }
+    PyBuffer_Release(&bf); PyBuffer_Release(&bo);
+    return PyLong_FromLongLong(count);
+}
+
 static PyMethodDef methods[] = {
     {"edge_topology", edge_topology, METH_VARARGS, "Group half-edges into unique edges (counting sort)."},
     {"weld", weld, METH_VARARGS, "Merge vertices in the same grid cell (hash), first-seen order."},
     {"face_geometry", face_geometry, METH_VARARGS, "Face cross products, double areas, signed volumes."},
+    {"repeated_corners", repeated_corners, METH_VARARGS, "Triangles that use a vertex twice."},
     {"contour_edges", contour_edges, METH_VARARGS, "Front-facing faces and two-face contour edges of a view."},
     {"order_paths", order_paths, METH_VARARGS, "Greedy nearest-neighbour path order with reversal."},
     {"read_obj", read_obj, METH_VARARGS, "Vertices, triangles and materials of OBJ text."},
