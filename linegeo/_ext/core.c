@@ -126,22 +126,64 @@ static PyObject *edge_topology(PyObject *self, PyObject *args)
     if (!start || !hik) { PyErr_NoMemory(); goto done; }
 
     Py_BEGIN_ALLOW_THREADS
-    /* counting sort of half-edges by their lower vertex */
-    for (i64 h = 0; h < H; h += 3) {
-        i64 a = F[h], b = F[h + 1], c = F[h + 2];
-        start[(a < b ? a : b) + 1]++;
-        start[(b < c ? b : c) + 1]++;
-        start[(c < a ? c : a) + 1]++;
-    }
-    for (i64 v = 0; v < n; v++) start[v + 1] += start[v];
-    for (i64 h = 0; h < H; h += 3) {
-        i64 x[4] = {F[h], F[h + 1], F[h + 2], F[h]};
-        for (int i = 0; i < 3; i++) {
-            i64 a = x[i], b = x[i + 1];
-            i64 pos = start[a < b ? a : b]++;
-            perm[pos] = h + i;
-            hik[pos] = a > b ? a : b;
+    /* Counting sort of the half-edges by their lower vertex.  With two
+     * threads, each counts and places the half-edges of one half of the
+     * faces; the first half's go first in every bucket, so each bucket stays
+     * in ascending half-edge order either way. */
+    int two_halves = 0;
+#ifdef _OPENMP
+    two_halves = H >= 600000 && omp_get_max_threads() >= 2;
+#endif
+    i64 *c1 = two_halves ? (i64 *)calloc((size_t)n + 1, sizeof(i64)) : NULL;
+    if (!c1) two_halves = 0;
+    i64 mid = two_halves ? (H / 6) * 3 : H;
+#pragma omp parallel num_threads(two_halves ? 2 : 1)
+    {
+        int me = 0;
+#ifdef _OPENMP
+        me = omp_get_thread_num();
+#endif
+        i64 *cnt = me ? c1 : start;
+        for (i64 h = me ? mid : 0; h < (me ? H : mid); h += 3) {
+            i64 a = F[h], b = F[h + 1], c = F[h + 2];
+            cnt[(a < b ? a : b) + 1]++;
+            cnt[(b < c ? b : c) + 1]++;
+            cnt[(c < a ? c : a) + 1]++;
         }
+    }
+    if (two_halves) {
+        /* begin of bucket v for the first half, and after its share for the
+         * second; each entry is read (as a count) before it is overwritten */
+        i64 run = 0;
+        for (i64 v = 0; v < n; v++) {
+            i64 k0 = start[v + 1], k1 = c1[v + 1];
+            start[v] = run;
+            c1[v] = run + k0;
+            run += k0 + k1;
+        }
+    } else {
+        for (i64 v = 0; v < n; v++) start[v + 1] += start[v];
+    }
+#pragma omp parallel num_threads(two_halves ? 2 : 1)
+    {
+        int me = 0;
+#ifdef _OPENMP
+        me = omp_get_thread_num();
+#endif
+        i64 *at = me ? c1 : start;
+        for (i64 h = me ? mid : 0; h < (me ? H : mid); h += 3) {
+            i64 x[4] = {F[h], F[h + 1], F[h + 2], F[h]};
+            for (int i = 0; i < 3; i++) {
+                i64 a2 = x[i], b2 = x[i + 1];
+                i64 pos = at[a2 < b2 ? a2 : b2]++;
+                perm[pos] = h + i;
+                hik[pos] = a2 > b2 ? a2 : b2;
+            }
+        }
+    }
+    if (two_halves) {  /* the second half's pointers ended at each bucket's end */
+        memcpy(start, c1, (size_t)n * sizeof(i64));
+        free(c1);
     }
     /* start[v] now holds the end of bucket v; bucket v begins at start[v-1].
      * The buckets are split into T ranges of about equal size: each thread
