@@ -23,6 +23,9 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))  # the checkout's linegeo, also when it is not installed
 
 import linegeo  # noqa: E402
+
+sys.path.insert(0, str(ROOT / "tests"))
+import meshes  # noqa: E402  (the tests' mesh builders)
 from linegeo.cli import BUNDLED, main  # noqa: E402
 from linegeo.svg import svg_document, svg_to_png  # noqa: E402
 
@@ -92,21 +95,8 @@ def hidden(model, camera):
 
 
 def torus(R=1.0, r=0.4, n_major=24, n_minor=12):
-    """A coarse torus around the z axis (tube radius ``r`` about the circle of
-    radius ``R``), wound outwards."""
-    u = 2 * np.pi * np.arange(n_major) / n_major
-    v = 2 * np.pi * np.arange(n_minor) / n_minor
-    U, Vv = np.meshgrid(u, v, indexing="ij")
-    rad = R + r * np.cos(Vv)
-    P = np.stack([rad * np.cos(U), rad * np.sin(U), r * np.sin(Vv)], -1).reshape(-1, 3)
-    i, j = np.meshgrid(np.arange(n_major), np.arange(n_minor), indexing="ij")
-    a = i * n_minor + j
-    b = ((i + 1) % n_major) * n_minor + j
-    c = ((i + 1) % n_major) * n_minor + (j + 1) % n_minor
-    d = i * n_minor + (j + 1) % n_minor
-    F = np.vstack([np.column_stack([a.ravel(), b.ravel(), c.ravel()]),
-                   np.column_stack([a.ravel(), c.ravel(), d.ravel()])])
-    return linegeo.load((P, F), name="coarse torus")
+    """A coarse torus around the z axis, the tests' own builder."""
+    return linegeo.load(meshes.torus(R, r, n_major, n_minor), name="coarse torus")
 
 
 def contours():

@@ -61,6 +61,18 @@ def count(value, least=0):
     return n
 
 
+def add_line_options(parser, hidden_help="hidden lines: leave out (default), or draw dashed or thin"):
+    """The options that say which lines a drawing has and how they are
+    written: --lines, --crease-angle, --smooth, --hidden, --join."""
+    parser.add_argument("--lines", default="silhouette,boundary,crease,material",
+                        help="kinds to draw, comma-separated (default silhouette,boundary,crease,material)")
+    parser.add_argument("--crease-angle", type=number, default=30.0, metavar="DEG",
+                        help="angle between face normals that makes a crease (default 30)")
+    parser.add_argument("--smooth", action="store_true", help="interpolated (smooth) contours instead of mesh contours")
+    parser.add_argument("--hidden", choices=("omit", "dashed", "thin"), default="omit", help=hidden_help)
+    parser.add_argument("--join", type=float, metavar="PX", help="join paths that meet end to end within PX pixels")
+
+
 def glue_negative_vectors(argv, options=("--eye", "--target", "--up")):
     """``--eye -2,3,1`` reads as an unknown option to argparse; glue such
     values to their option (``--eye=-2,3,1``) before parsing."""
@@ -76,14 +88,14 @@ def glue_negative_vectors(argv, options=("--eye", "--target", "--up")):
     return out
 
 
-def run_command(func, args, prog="linegeo", errors=()) -> int:
-    """Run ``func(args)``; bad input (``LinegeoError`` and ``errors``) and
-    OS errors print one line on stderr and give 2, Ctrl-C gives 130."""
+def run_command(func, args, prog="linegeo") -> int:
+    """Run ``func(args)``; bad input (``LinegeoError``) and OS errors print
+    one line on stderr and give 2, Ctrl-C gives 130."""
     from .errors import LinegeoError
 
     try:
         return func(args)
-    except (LinegeoError, *errors) as exc:
+    except LinegeoError as exc:
         print(f"{prog}: error: {exc}", file=sys.stderr)
         return 2
     except OSError as exc:

@@ -47,7 +47,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .arguments import OneLineParser, count, number, run_command
+from .arguments import OneLineParser, add_line_options, count, number, run_command
 from .arguments import size as size_arg
 from .errors import LinegeoError
 from .files import savez, sweep_temps, write_all, write_text
@@ -969,14 +969,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
                    help="N cameras spread evenly around each mesh, each framing it (default 3)")
     v.add_argument("--cameras", metavar="FILE",
                    help='cameras.json: a list of {"eye", "target", "up", "fov" or "ortho", "size"}')
-    parser.add_argument("--lines", default="silhouette,boundary,crease,material",
-                        help="kinds to draw, comma-separated (default silhouette,boundary,crease,material)")
-    parser.add_argument("--crease-angle", type=number, default=30.0, metavar="DEG",
-                        help="angle between face normals that makes a crease (default 30)")
-    parser.add_argument("--smooth", action="store_true", help="interpolated (smooth) contours")
-    parser.add_argument("--hidden", choices=("omit", "dashed", "thin"), default="omit",
-                        help="hidden lines: leave out (default), or draw dashed or thin")
-    parser.add_argument("--join", type=float, metavar="PX", help="join paths that meet end to end within PX pixels")
+    add_line_options(parser)
     parser.add_argument("--size", type=size_arg, default=(800, 600), metavar="WxH",
                         help="image size (default 800x600)")
     parser.add_argument("--fov", type=number, default=35.0, metavar="DEG",

@@ -15,7 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .arguments import OneLineParser, glue_negative_vectors, non_negative, number, run_command, vector
+from .arguments import (OneLineParser, add_line_options, glue_negative_vectors, non_negative, number, run_command,
+                        vector)
 from .arguments import size as size_arg
 from .errors import LinegeoError
 from .files import savez, write_all, write_text
@@ -227,12 +228,12 @@ def cmd_compare(args) -> int:
         gb = gbuffer(model, camera, ctx)
     finally:
         ctx.release()
-    results, panels = {}, [("object-space", lines > 0)]
+    results, panels, found = {}, [("object-space", lines > 0)], {}
     for name, detector in DETECTORS.items():
-        edges, _ = detector(gb)
-        results[name] = compare_detector(edges, lines, args.tolerance)
-        panels.append((name, edges))
-    over = overlay(DETECTORS["combined"](gb)[0], lines, args.tolerance)
+        found[name], _ = detector(gb)
+        results[name] = compare_detector(found[name], lines, args.tolerance)
+        panels.append((name, found[name]))
+    over = overlay(found["combined"], lines, args.tolerance)
     tiles = [np.where(img[..., None], 0, 255).astype(np.uint8).repeat(3, axis=2) for _, img in panels] + [over]
     sheet = np.concatenate(tiles, axis=1)
     meta = {"mesh": str(_mesh_arg(args.mesh)), "camera": camera.describe(), "crease_angle": args.crease_angle,
@@ -275,14 +276,7 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--fov", type=number, metavar="DEG", help="vertical field of view (default 35)")
     d.add_argument("--ortho", type=number, metavar="HEIGHT", help="orthographic, view HEIGHT world units tall")
     d.add_argument("--size", type=size_arg, default=(800, 600), metavar="WxH", help="image size (default 800x600)")
-    d.add_argument("--lines", default="silhouette,boundary,crease,material",
-                   help="kinds to draw, comma-separated (default silhouette,boundary,crease,material)")
-    d.add_argument("--crease-angle", type=number, default=30.0, metavar="DEG",
-                   help="angle between face normals that makes a crease (default 30)")
-    d.add_argument("--smooth", action="store_true", help="interpolated (smooth) contours instead of mesh contours")
-    d.add_argument("--hidden", choices=("omit", "dashed", "thin"), default="omit",
-                   help="hidden lines: leave out (default), or draw dashed or thin in layers of their own")
-    d.add_argument("--join", type=float, metavar="PX", help="join paths that meet end to end within PX pixels")
+    add_line_options(d, "hidden lines: leave out (default), or draw dashed or thin in layers of their own")
     d.add_argument("--json", metavar="FILE", help="write a summary (sizes, lengths, timings) as JSON")
     d.set_defaults(func=cmd_draw)
 

@@ -22,14 +22,21 @@ def rasterize(drawing: Drawing, visible_only: bool = True, step: float = 0.25) -
     each sample is set.  Where lines overlap the lower kind code wins."""
     W, H = drawing.camera.width, drawing.camera.height
     d = drawing.select(drawing.visible) if visible_only else drawing
-    img = np.zeros((H, W), np.int8)
     seg, line = d.polylines().segments()
-    if len(seg) == 0:
-        return img
-    a, b = d.pixels[seg[:, 0]], d.pixels[seg[:, 1]]
+    return rasterize_segments(d.pixels[seg[:, 0]], d.pixels[seg[:, 1]], d.kinds[line], W, H, step)
+
+
+def rasterize_segments(a, b, codes, W, H, step: float = 0.25) -> np.ndarray:
+    """Pixel segments ``a -> b`` (``(S, 2)`` each) as an ``(H, W)`` int8
+    image of their ``codes`` (0 = none): each segment, clipped to the image,
+    is sampled every ``step`` px (ends included) and the pixel
+    ``floor(x), floor(y)`` under each sample set.  Where segments overlap
+    the lower code wins.  Non-finite segments are skipped."""
+    img = np.zeros((H, W), np.int8)
+    a, b = np.asarray(a, np.float64).reshape(-1, 2), np.asarray(b, np.float64).reshape(-1, 2)
+    codes = np.broadcast_to(np.asarray(codes, np.int8), (len(a),))
     ok = np.isfinite(a).all(axis=1) & np.isfinite(b).all(axis=1)
-    a, b, line = a[ok], b[ok], line[ok]
-    a, b, line = _clip_to_image(a, b, line, W, H)
+    a, b, code = _clip_to_image(a[ok], b[ok], codes[ok], W, H)
     L = np.linalg.norm(b - a, axis=1)
     n = np.maximum(np.ceil(L / step).astype(np.int64), 1) + 1
     sid = np.repeat(np.arange(len(a)), n)
@@ -37,7 +44,7 @@ def rasterize(drawing: Drawing, visible_only: bool = True, step: float = 0.25) -
     p = a[sid] + t[:, None] * (b[sid] - a[sid])
     col, row = np.floor(p[:, 0]).astype(np.int64), np.floor(p[:, 1]).astype(np.int64)
     inside = (col >= 0) & (col < W) & (row >= 0) & (row < H)
-    kind = d.kinds[line[sid]][inside]
+    kind = code[sid][inside]
     order = np.argsort(-kind, kind="stable")  # lower codes written last, so they win
     img[row[inside][order], col[inside][order]] = kind[order]
     return img

@@ -35,19 +35,25 @@ def _facing_test(model: Model, camera: Camera):
     return camera.forward, False, EDGE_ON
 
 
-def front_and_contour(model: Model, camera: Camera):
-    """Front-facing faces and contour edges of a view, in one pass (C).
-
-    Returns ``(front (m,) bool, contour (E,) bool)``; see ``front_facing``
-    and ``contour_mask`` for the rules."""
+def contour_ids(model: Model, camera: Camera):
+    """Front-facing faces and the ids (ascending) of the contour edges of a
+    view, in one C pass plus the model's few non-manifold edges; see
+    ``front_facing`` and ``contour_mask`` for the rules."""
     t = model.topology
     view, persp, tol = _facing_test(model, camera)
     front, ids = _kernels.contour_edges(t.face_normals, face_offsets(model), view, persp, tol,
                                         t.edge_faces, t.edge_face_count)
-    mask = np.zeros(len(t.edges), bool)
+    if len(_edges_with_many_faces(model)):
+        ids = np.union1d(ids, np.flatnonzero(_nonmanifold_contours(model, front)))
+    return front, ids
+
+
+def front_and_contour(model: Model, camera: Camera):
+    """``(front (m,) bool, contour (E,) bool)`` of a view (``contour_ids``
+    as a mask over the model's edges)."""
+    front, ids = contour_ids(model, camera)
+    mask = np.zeros(len(model.topology.edges), bool)
     mask[ids] = True
-    if (t.edge_face_count >= 3).any():
-        mask |= _nonmanifold_contours(model, front)
     return front, mask
 
 
@@ -66,11 +72,19 @@ def front_facing(model: Model, camera: Camera) -> np.ndarray:
     return s > tol
 
 
+def _edges_with_many_faces(model: Model) -> np.ndarray:
+    """Ids of the non-manifold edges (three faces or more), cached."""
+    many = model.cache.get("nonmanifold_edges")
+    if many is None:
+        many = model.cache["nonmanifold_edges"] = np.flatnonzero(model.topology.edge_face_count >= 3)
+    return many
+
+
 def _nonmanifold_contours(model: Model, front: np.ndarray) -> np.ndarray:
     """Non-manifold edges with both front- and back-facing faces."""
     t = model.topology
     mask = np.zeros(len(t.edges), bool)
-    many = np.flatnonzero(t.edge_face_count >= 3)
+    many = _edges_with_many_faces(model)
     off = t.edge_face_offsets
     sizes = off[many + 1] - off[many]
     rows = np.repeat(np.arange(len(many)), sizes)
@@ -87,7 +101,7 @@ def contour_mask(model: Model, front: np.ndarray) -> np.ndarray:
     count = t.edge_face_count
     f0, f1 = t.edge_faces[:, 0], t.edge_faces[:, 1]
     mask = (count == 2) & (front[f0] != front[np.maximum(f1, 0)])
-    if (count >= 3).any():
+    if len(_edges_with_many_faces(model)):
         mask |= _nonmanifold_contours(model, front)
     return mask
 
@@ -106,12 +120,7 @@ def silhouette_edges(model: Model, camera: Camera, boundary: bool = True) -> Edg
     -------
     Edges
     """
-    t = model.topology
-    view, persp, tol = _facing_test(model, camera)
-    front, ids = _kernels.contour_edges(t.face_normals, face_offsets(model), view, persp, tol,
-                                        t.edge_faces, t.edge_face_count)
-    if (t.edge_face_count >= 3).any():
-        ids = np.union1d(ids, np.flatnonzero(_nonmanifold_contours(model, front)))
+    _, ids = contour_ids(model, camera)
     flags = np.full(len(ids), Kind.SILHOUETTE.flag, np.uint8)
     if boundary:
         b = boundary_edges(model)

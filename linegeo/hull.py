@@ -114,6 +114,16 @@ def _label_factor(model, per_label):
     return g, colours
 
 
+def _number_at_least(value, least, name) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise LinegeoError(f"{name} must be a number >= {least:g}, got {value!r}") from None
+    if not (math.isfinite(v) and v >= least):
+        raise LinegeoError(f"{name} must be finite and >= {least:g}, got {value!r}")
+    return v
+
+
 def inverted_hull(model: Model, thickness: float, normals="smooth", per_vertex=None, per_label=None,
                   crease_angle: float = 30.0, max_miter: float = MAX_MITER):
     """The inverted hull of a model.
@@ -165,18 +175,8 @@ def inverted_hull(model: Model, thickness: float, normals="smooth", per_vertex=N
 
     if not isinstance(model, Model):
         raise LinegeoError(f"inverted_hull needs a linegeo.Model, got {type(model).__name__}")
-    try:
-        t = float(thickness)
-    except (TypeError, ValueError):
-        raise LinegeoError(f"thickness must be a number, got {thickness!r}") from None
-    if not (math.isfinite(t) and t >= 0):
-        raise LinegeoError(f"thickness must be finite and >= 0, got {thickness!r}")
-    try:
-        max_miter = float(max_miter)
-    except (TypeError, ValueError):
-        raise LinegeoError(f"max_miter must be a number >= 1, got {max_miter!r}") from None
-    if not (math.isfinite(max_miter) and max_miter >= 1):
-        raise LinegeoError(f"max_miter must be >= 1, got {max_miter!r}")
+    t = _number_at_least(thickness, 0.0, "thickness")
+    max_miter = _number_at_least(max_miter, 1.0, "max_miter")
     crease_angle = check_crease_angle(crease_angle)
     V, F = model.vertices, model.faces
     n = len(V)

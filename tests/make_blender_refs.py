@@ -224,23 +224,14 @@ def read_freestyle_svg(path):
 
 def rasterize_polylines(polys, W, H, step=STEP):
     """Boolean ``(H, W)`` image of polylines, sampled exactly as
-    ``linegeo.compare.rasterize`` samples a drawing: every ``step`` px along
-    each segment, ends included, setting the pixel ``floor(x), floor(y)``."""
-    img = np.zeros((H, W), bool)
+    ``linegeo.compare.rasterize`` samples a drawing (it is the same code)."""
+    from linegeo.compare import rasterize_segments
+
     segs = [np.stack([p[:-1], p[1:]], axis=1) for p in polys if len(p) >= 2]
     if not segs:
-        return img
+        return np.zeros((H, W), bool)
     s = np.concatenate(segs)
-    a, b = s[:, 0], s[:, 1]
-    L = np.linalg.norm(b - a, axis=1)
-    n = np.maximum(np.ceil(L / step).astype(np.int64), 1) + 1
-    sid = np.repeat(np.arange(len(a)), n)
-    t = (np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n)) / np.maximum(n[sid] - 1, 1)
-    p = a[sid] + t[:, None] * (b[sid] - a[sid])
-    col, row = np.floor(p[:, 0]).astype(np.int64), np.floor(p[:, 1]).astype(np.int64)
-    ok = (col >= 0) & (col < W) & (row >= 0) & (row < H)
-    img[row[ok], col[ok]] = True
-    return img
+    return rasterize_segments(s[:, 0], s[:, 1], 1, W, H, step) > 0
 
 
 def camera(case):

@@ -19,6 +19,7 @@ from linegeo import Kind, Polylines
 from linegeo.cli import BUNDLED
 
 import meshes
+from clitools import assert_clean_failure
 
 SCRIPT = Path(sys.executable).with_name("linegeo")
 
@@ -27,17 +28,6 @@ def run_cli(*args, console=True, cwd=None):
     """Run the console script (or ``python -m linegeo.cli``) with ``args``."""
     cmd = [str(SCRIPT)] if console and SCRIPT.exists() else [sys.executable, "-m", "linegeo.cli"]
     return subprocess.run(cmd + [str(a) for a in args], capture_output=True, text=True, cwd=cwd, timeout=120)
-
-
-def assert_clean_failure(proc):
-    """Non-zero status, exactly one stderr line 'linegeo: error: ...', no
-    traceback anywhere."""
-    assert proc.returncode != 0
-    lines = proc.stderr.splitlines()
-    assert len(lines) == 1, proc.stderr
-    assert lines[0].startswith("linegeo: error: ")
-    assert len(lines[0]) > len("linegeo: error: ") + 3
-    assert "Traceback" not in proc.stderr + proc.stdout
 
 
 def outputs(tmp_path):

@@ -19,6 +19,7 @@ import linegeo
 from linegeo.cli import BUNDLED
 
 import meshes
+from clitools import assert_clean_failure, files_under
 from test_svg import ink_mask, read_svg, sample_lines
 
 SCRIPT = Path(sys.executable).with_name("linegeo")
@@ -42,20 +43,6 @@ def run_main(argv, capfd):
         rc = exc.code
     out, err = capfd.readouterr()
     return subprocess.CompletedProcess(argv, rc, out, err)
-
-
-def assert_clean_failure(proc):
-    """Non-zero status (2), one stderr line 'linegeo: error: ...', no traceback."""
-    assert proc.returncode == 2, (proc.returncode, proc.stderr)
-    lines = proc.stderr.splitlines()
-    assert len(lines) == 1, proc.stderr
-    assert lines[0].startswith("linegeo: error: ") and len(lines[0]) > len("linegeo: error: ") + 3
-    assert "Traceback" not in proc.stderr + proc.stdout
-
-
-def files_under(folder):
-    folder = Path(folder)
-    return sorted(str(p.relative_to(folder)) for p in folder.rglob("*") if p.is_file()) if folder.exists() else []
 
 
 @pytest.fixture(scope="module")
@@ -285,7 +272,7 @@ def failure_args(case, tmp_path, cube_obj):
 @pytest.mark.parametrize("case", list(FAILURES))
 def test_bad_input_fails_cleanly_and_writes_nothing(tmp_path, cube_obj, capfd, case):
     proc = run_main(failure_args(case, tmp_path, cube_obj), capfd)
-    assert_clean_failure(proc)
+    assert_clean_failure(proc, status=2)
     if case == "missing mesh":
         assert "nope.obj" in proc.stderr
     assert files_under(tmp_path) == []  # no output, no temporary file, nothing beside them
@@ -294,14 +281,14 @@ def test_bad_input_fails_cleanly_and_writes_nothing(tmp_path, cube_obj, capfd, c
 @pytest.mark.parametrize("case", ["bogus line kind", "hidden bogus", "size 0x10"])
 def test_bad_input_fails_cleanly_from_the_console_script(tmp_path, cube_obj, case):
     proc = run_draw(*failure_args(case, tmp_path, cube_obj)[1:], cwd=tmp_path)
-    assert_clean_failure(proc)
+    assert_clean_failure(proc, status=2)
     assert files_under(tmp_path) == []
 
 
 def test_missing_mesh_writes_no_default_svg(tmp_path):
     """Without -o the SVG would be drawing.svg in the working folder."""
     proc = run_draw("nope.obj", cwd=tmp_path)
-    assert_clean_failure(proc)
+    assert_clean_failure(proc, status=2)
     assert files_under(tmp_path) == []
 
 
@@ -314,13 +301,13 @@ def test_unwritable_second_output_leaves_no_first_output(tmp_path, cube_obj, cap
     blocker.write_text("x")
     proc = run_main(["draw", cube_obj, "-o", out / "c.svg", "--png", blocker / "c.png", "--json", out / "c.json"],
                     capfd)
-    assert_clean_failure(proc)
+    assert_clean_failure(proc, status=2)
     assert files_under(tmp_path / "out") == ["not-a-folder"]  # only what was there before
 
 
 def test_output_onto_a_folder_fails_cleanly(tmp_path, cube_obj, capfd):
     (tmp_path / "out" / "c.svg").mkdir(parents=True)
     proc = run_main(["draw", cube_obj, "-o", tmp_path / "out/c.svg", "--json", tmp_path / "out/c.json"], capfd)
-    assert_clean_failure(proc)
+    assert_clean_failure(proc, status=2)
     assert files_under(tmp_path / "out") == []
     assert [p.name for p in (tmp_path / "out").iterdir()] == ["c.svg"]  # the folder, untouched

@@ -29,6 +29,7 @@ from linegeo.screen import (DETECTORS, GBuffer, combined_edges, create_context, 
                             label_edges, normal_edges)
 
 import meshes
+from clitools import assert_clean_failure, files_under
 
 SIZE = (320, 240)
 SCRIPT = Path(sys.executable).with_name("linegeo")
@@ -627,19 +628,6 @@ def run_cli(*args, cwd=None):
     cmd = [str(SCRIPT)] if SCRIPT.exists() else [sys.executable, "-m", "linegeo.cli"]
     return subprocess.run(cmd + ["compare"] + [str(a) for a in args], capture_output=True, text=True,
                           cwd=cwd, timeout=120)
-
-
-def assert_clean_failure(proc):
-    assert proc.returncode != 0, proc.stdout
-    lines = proc.stderr.splitlines()
-    assert len(lines) == 1, proc.stderr
-    assert lines[0].startswith("linegeo: error: ") and len(lines[0]) > len("linegeo: error: ") + 3
-    assert "Traceback" not in proc.stderr + proc.stdout
-
-
-def files_under(folder):
-    folder = Path(folder)
-    return sorted(str(p.relative_to(folder)) for p in folder.rglob("*") if p.is_file()) if folder.exists() else []
 
 
 @pytest.fixture(scope="module")

@@ -14,8 +14,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from linegeo import Camera, LinegeoError
-from linegeo.arguments import OneLineParser, count, glue_negative_vectors, size, vector
+from linegeo import Camera
+from linegeo.arguments import OneLineParser, count, glue_negative_vectors, run_command, size, vector
 from linegeo.files import write_all
 
 from .controls import key_help
@@ -253,36 +253,30 @@ def run_window(args, scene, settings, camera) -> int:
     return 0
 
 
-def main(argv=None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(glue_negative_vectors(list(sys.argv[1:] if argv is None else argv), VECTOR_OPTIONS))
-    try:
-        from .scene import Scene
+def _run(args) -> int:
+    from .scene import Scene
 
-        settings = settings_from_args(args)
-        scene = Scene.from_path(args.mesh, settings)
-        check_labels(scene, settings)
-        camera = make_camera(args, scene.model)
+    settings = settings_from_args(args)
+    scene = Scene.from_path(args.mesh, settings)
+    check_labels(scene, settings)
+    camera = make_camera(args, scene.model)
+    try:
         if args.headless:
             return run_headless(args, scene, settings, camera)
         return run_window(args, scene, settings, camera)
-    except LinegeoError as exc:
-        print(f"{PROG}: error: {exc}", file=sys.stderr)
-        return 2
-    except OSError as exc:
-        print(f"{PROG}: error: {exc.strerror or exc}: {exc.filename or ''}".rstrip(": "), file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print(f"{PROG}: interrupted", file=sys.stderr)
-        return 130
-    except Exception as exc:  # GL failures (no context, shader errors) and the like: still one line
+    except Exception as exc:  # GL failures (no context, shader errors): still one line
         import moderngl
 
         if isinstance(exc, moderngl.Error):
             first = str(exc).strip().splitlines()[0] if str(exc).strip() else "OpenGL error"
-            print(f"{PROG}: error: OpenGL: {first}", file=sys.stderr)
-            return 2
+            raise ViewerError(f"OpenGL: {first}") from None
         raise
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(glue_negative_vectors(list(sys.argv[1:] if argv is None else argv), VECTOR_OPTIONS))
+    return run_command(_run, args, PROG)
 
 
 if __name__ == "__main__":
