@@ -7,7 +7,7 @@ STAMP  := $(VENV)/.installed
 
 .PHONY: draw test bench venv clean
 
-$(STAMP): pyproject.toml setup.py linegeo/_ext/core.c
+$(STAMP): pyproject.toml setup.py $(wildcard linegeo/_ext/*.c linegeo/_ext/*.h)
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e '.[test,viewer,vtk,plot]'

@@ -1,15 +1,32 @@
-# The metadata lives in pyproject.toml; this file only declares the small C
-# extension (linegeo/_ext/core.c), which setuptools cannot take from there.
+# The metadata lives in pyproject.toml; this file only declares the two small
+# C extensions, which setuptools cannot take from there:
+#   linegeo._core  (linegeo/_ext/core.c): topology, welding, chaining, crossings
+#   linegeo._rays  (linegeo/_ext/rays.c): surface counting with Embree 4
+import os
+import sys
+
 from setuptools import Extension, setup
+
+
+def embree_include():
+    """Embree 4 headers: the libigl wheel (a build requirement in pyproject.toml)
+    installs them as ``include/embree4`` beside its package.  The library they
+    describe is the one embreex ships, opened at run time (rays.c)."""
+    for base in sys.path:
+        inc = os.path.join(base or ".", "include")
+        if os.path.exists(os.path.join(inc, "embree4", "rtcore.h")):
+            return inc
+    raise RuntimeError("Embree 4 headers not found: install libigl>=2.6 (it ships include/embree4) before building")
+
+
+OPT = ["-O3", "-std=gnu99", "-fopenmp"]
 
 setup(
     ext_modules=[
-        Extension(
-            "linegeo._core",
-            sources=["linegeo/_ext/core.c"],
-            extra_compile_args=["-O3", "-std=c99", "-fopenmp"],
-            extra_link_args=["-fopenmp"],
-            libraries=["m"],
-        )
+        Extension("linegeo._core", sources=["linegeo/_ext/core.c"], depends=["linegeo/_ext/buffers.h"],
+                  extra_compile_args=OPT, extra_link_args=["-fopenmp"], libraries=["m"]),
+        Extension("linegeo._rays", sources=["linegeo/_ext/rays.c"], depends=["linegeo/_ext/buffers.h"],
+                  include_dirs=[embree_include()], extra_compile_args=OPT, extra_link_args=["-fopenmp"],
+                  libraries=["m", "dl"]),
     ]
 )

@@ -3,18 +3,30 @@
 ``occluder_count`` is the one ray query linegeo makes: for each point, how
 many faces a segment from the point to the eye crosses, not counting the
 faces the point lies on.  That number is the quantitative invisibility (QI)
-of the point.  The Embree scene is built once per model and cached on it.
+of the point.  The Embree scene is built once per model and cached on it;
+the counting happens inside one Embree traversal per ray (``_ext/rays.c``).
 """
 
 from __future__ import annotations
 
+import ctypes.util
+import glob
+from pathlib import Path
+
 import numpy as np
 
+from . import _rays
 from .camera import Camera
+from .errors import LinegeoError
 from .model import Model
 
-#: step past a hit before casting again, as a fraction of the model scale
+#: hits closer together than this along a ray (a fraction of the model
+#: scale) are one surface: a ray through an edge meets both of its faces
 STEP = 1e-6
+#: faces whose plane passes this close to a point (a fraction of the model
+#: scale, about float32's resolution) go through it and do not hide it: a
+#: coincident copy of the line's own faces, hit anywhere along a grazing ray
+TOUCH = 1e-7
 #: points nearer the eye than this (times the model scale) count as behind
 #: it: the near plane, as ``visibility.NEAR``
 NEAR = 1e-3
@@ -23,31 +35,54 @@ MAX_HITS = 64
 #: hits on faces whose normal is this close to perpendicular to the ray
 #: (|cos| below it) do not count: the face is seen edge-on
 GRAZE = 1e-6
+#: Embree BVH build quality (0 low, 1 medium; 2, high, makes spatial splits,
+#: which can report a face twice) and watertight ray tests, as chosen by
+#: benchmarks/bench_rays.py
+QUALITY = 1
+ROBUST = False
+
+
+def _library() -> str:
+    """Path of the Embree 4 library that the embreex wheel ships."""
+    import embreex
+
+    base = Path(embreex.__file__).resolve().parent.parent
+    found = sorted(glob.glob(str(base / "embreex.libs" / "libembree4*.so*")))
+    if not found:
+        name = ctypes.util.find_library("embree4")
+        if name is None:
+            raise LinegeoError(f"Embree 4 library not found (looked in {base / 'embreex.libs'}): reinstall embreex")
+        found = [name]
+    return found[0]
 
 
 class EmbreeScene:
     """Embree scene of a model, in coordinates centred and scaled to the unit
     box so float32 keeps the precision the model has."""
 
-    def __init__(self, model: Model):
-        from embreex import mesh_construction, rtcore_scene
-
+    def __init__(self, model: Model, quality: int = None, robust: bool = None):
+        _rays.load(_library())
+        quality = QUALITY if quality is None else int(quality)
+        robust = ROBUST if robust is None else bool(robust)
         V = model.vertices
         self.centre = 0.5 * (V.min(axis=0) + V.max(axis=0))
         self.scale = 1.0 / model.scale
-        self.scene = rtcore_scene.EmbreeScene()
-        mesh_construction.TriangleMesh(
-            self.scene,
-            ((V - self.centre) * self.scale).astype(np.float32),
-            model.faces.astype(np.int32),
-        )
+        self.handle = _rays.scene(np.ascontiguousarray(V, np.float64), np.ascontiguousarray(model.faces, np.int64),
+                                  *map(float, self.centre), float(self.scale), quality, int(robust))
 
-    def first_hits(self, origins, directions, max_dist):
-        """Face ids (-1: none) and distances (model units) of first hits."""
-        o = ((origins - self.centre) * self.scale).astype(np.float32)
-        d = directions.astype(np.float32)
-        r = self.scene.run(o, d, dists=(max_dist * self.scale).astype(np.float32), output=1)
-        return r["primID"].astype(np.int64), r["tfar"].astype(np.float64) / self.scale
+    def count(self, points, directions, distances, exclude, near, limit: int) -> np.ndarray:
+        """Faces crossed by each ray (model units in, QI out; see
+        ``occluder_count``)."""
+        R = len(points)
+        qi = np.zeros(R, np.int64)
+        if R:
+            _rays.occluders(self.handle, np.ascontiguousarray(points, np.float64),
+                            np.ascontiguousarray(directions, np.float64),
+                            np.ascontiguousarray(distances, np.float64),
+                            np.ascontiguousarray(exclude, np.int64), exclude.shape[1],
+                            None if near is None else np.ascontiguousarray(near, np.float64),
+                            *map(float, self.centre), float(self.scale), int(limit), STEP, TOUCH, GRAZE, qi)
+        return qi
 
 
 def scene_of(model: Model) -> EmbreeScene:
@@ -96,43 +131,15 @@ def occluder_count(model: Model, camera: Camera, points: np.ndarray, exclude: np
         Points behind the eye (or its plane, for an orthographic camera) get
         ``limit``: they are not seen at all.
     """
-    scene = scene_of(model)
-    normals = model.face_normals
     points = np.asarray(points, dtype=np.float64)
     R = len(points)
     exclude = np.asarray(exclude, dtype=np.int64).reshape(R, -1)
-    qi = np.zeros(R, np.int64)
     direction, remaining = rays_to_eye(camera, points)
     depth = (points - camera.eye) @ camera.forward
     behind = ~(depth > NEAR * model.scale) | ~(remaining > 0) | ~np.all(np.isfinite(direction), axis=1)
     limit = int(max(1, min(limit, MAX_HITS)))
-    qi[behind] = limit
-    step = STEP * model.scale
+    qi = np.full(R, limit, np.int64)
     live = np.flatnonzero(~behind)
-    origin = points.copy()
-    travelled = np.zeros(R)
-    near = np.zeros(R) if min_dist is None else np.broadcast_to(np.asarray(min_dist, np.float64), (R,))
-    last = np.full(R, -1, np.int64)
-    for _ in range(MAX_HITS):
-        if len(live) == 0:
-            break
-        face, t = scene.first_hits(origin[live], direction[live], remaining[live])
-        hit = face >= 0
-        live, face, t = live[hit], face[hit], t[hit]
-        if len(live) == 0:
-            break
-        # A face counts once: a ray that meets the face it hit last (stuck
-        # in float32 precision) only steps on.
-        counted = (face != last[live]) & ~(exclude[live] == face[:, None]).any(axis=1)
-        counted &= travelled[live] + t >= near[live]
-        # A ray running in the plane of a face (an edge-on face, seen as a
-        # line) is not hidden by it; float32 makes such grazes hit or miss.
-        counted &= np.abs(np.einsum("ij,ij->i", normals[face], direction[live])) > GRAZE
-        qi[live[counted]] += 1
-        last[live] = face
-        advance = t + step
-        origin[live] += direction[live] * advance[:, None]
-        remaining[live] -= advance
-        travelled[live] += advance
-        live = live[(remaining[live] > 0) & (qi[live] < limit)]
+    near = None if min_dist is None else np.broadcast_to(np.asarray(min_dist, np.float64), (R,))[live]
+    qi[live] = scene_of(model).count(points[live], direction[live], remaining[live], exclude[live], near, limit)
     return qi

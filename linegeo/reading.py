@@ -7,6 +7,7 @@ rejects what cannot be used with an error that names the problem.
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -31,14 +32,12 @@ class RawMesh:
 
 def read_source(source, labels=None) -> RawMesh:
     """Vertices, triangles and face labels of ``source`` (see ``load``)."""
-    import trimesh
-
     polygon = None
     if isinstance(source, (str, Path)):
         V, F, lab, names, colors, polygon = _read_path(Path(source))
-    elif isinstance(source, trimesh.Scene):
+    elif _is_trimesh(source, "Scene"):
         V, F, lab, names, colors = _from_scene(source)
-    elif isinstance(source, trimesh.Trimesh):
+    elif _is_trimesh(source, "Trimesh"):
         V, F, lab, names, colors = _from_trimesh(source)
     elif isinstance(source, (tuple, list)) and len(source) == 2:
         V, F = _check_vertices(source[0]), source[1]
@@ -59,6 +58,13 @@ def read_source(source, labels=None) -> RawMesh:
     return RawMesh(V, F, lab, names, colors, polygon)
 
 
+def _is_trimesh(obj, cls: str) -> bool:
+    """``isinstance(obj, trimesh.<cls>)`` without importing trimesh (half a
+    second) when nothing has: then obj cannot be one."""
+    tm = sys.modules.get("trimesh")
+    return tm is not None and isinstance(obj, getattr(tm, cls))
+
+
 def _stack_colors(meshes, n):
     """Vertex colours ``(n, 4)`` uint8 of trimesh meshes, else None."""
     cols = []
@@ -72,18 +78,15 @@ def _stack_colors(meshes, n):
     return c if len(c) == n else None
 
 
-
-
-
 def _read_path(path: Path):
-    import trimesh
-
     if not path.exists():
         raise MeshError(f"no such file: {path}")
     if path.is_dir():
         raise MeshError(f"{path} is a folder, not a mesh file")
     if path.suffix.lower() == ".obj":
         return _read_obj(path)
+    import trimesh
+
     polygon = None
     try:
         loaded = trimesh.load(str(path), process=False)

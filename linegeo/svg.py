@@ -21,7 +21,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from . import _kernels
 from .drawing import Drawing
@@ -113,6 +112,8 @@ def _dedupe(pixels, offsets, closed, rank):
 def _join(paths, closed, pixels, tol):
     """Join open paths whose ends meet within ``tol`` px (one layer, one QI);
     a path whose own ends then meet is closed."""
+    from scipy.spatial import cKDTree
+
     joined = 0
     while True:
         open_ids = [i for i, c in enumerate(closed) if not c and len(paths[i]) >= 2]

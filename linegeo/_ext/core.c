@@ -11,48 +11,13 @@
  * int64 / float64 buffers, output arrays preallocated at their upper bound,
  * and slices the result.  That keeps the build free of numpy headers.
  */
-#define PY_SSIZE_T_CLEAN
-#include <Python.h>
-#include <stdint.h>
+#include "buffers.h"
 #include <stdlib.h>
 #include <string.h>
 #include <math.h>
 #ifdef _OPENMP
 #include <omp.h>
 #endif
-
-typedef int64_t i64;
-
-static int get_i64(PyObject *obj, Py_buffer *view, int writable, const char *name)
-{
-    int flags = PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | (writable ? PyBUF_WRITABLE : 0);
-    if (PyObject_GetBuffer(obj, view, flags) < 0)
-        return -1;
-    const char *f = view->format ? view->format : "B";
-    if (*f == '<' || *f == '=' || *f == '@') f++;
-    if (view->itemsize != 8 || !(f[0] == 'l' || f[0] == 'q') || f[1] != '\0') {
-        PyErr_Format(PyExc_TypeError, "%s must be a contiguous int64 buffer", name);
-        PyBuffer_Release(view);
-        return -1;
-    }
-    return 0;
-}
-
-static int get_f64(PyObject *obj, Py_buffer *view, int writable, const char *name)
-{
-    int flags = PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | (writable ? PyBUF_WRITABLE : 0);
-    if (PyObject_GetBuffer(obj, view, flags) < 0)
-        return -1;
-    const char *f = view->format ? view->format : "B";
-    if (*f == '<' || *f == '=' || *f == '@') f++;
-    if (view->itemsize != 8 || f[0] != 'd' || f[1] != '\0') {
-        PyErr_Format(PyExc_TypeError, "%s must be a contiguous float64 buffer", name);
-        PyBuffer_Release(view);
-        return -1;
-    }
-    return 0;
-}
-
 
 /* (hi, half-edge) pairs of one large bucket, sorted by hi then half-edge */
 typedef struct { i64 hi, h; } hpair;
