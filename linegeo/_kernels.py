@@ -128,21 +128,27 @@ def bounds(vertices):
     return out[:3], out[3:], bad
 
 
-_HIT = np.dtype([("ia", np.int64), ("t", np.float64), ("ib", np.int64), ("u", np.float64)])
+_HIT = np.dtype([("ia", np.int64), ("t", np.float64)])
 
 
-def crossings(A, B, origin, cell, shape):
-    """Crossings of pixel segments ``A (N, 2, 2)`` with ``B (M, 2, 2)`` on a
-    grid of ``shape = (gx, gy)`` cells of size ``cell`` from ``origin``.
+def crossing_grid(B, zb, origin, cell, shape):
+    """Uniform grid of pixel segments ``B (M, 2, 2)`` with end depths ``zb
+    (M, 2)``: ``shape = (gx, gy)`` cells of size ``cell`` from ``origin``."""
+    f = lambda a: np.ascontiguousarray(a, dtype=np.float64).reshape(-1)  # noqa: E731
+    return _core.crossing_grid(f(B), f(zb), float(origin[0]), float(origin[1]), float(cell), int(shape[0]),
+                               int(shape[1]))
 
-    Returns ``(ia, t, ib, u)`` sorted by ``ia``: the segment of A, the
-    parameter along it, the segment of B and the parameter along that.
+
+def crossings(grid, A, za, near, perspective):
+    """Where pixel segments ``A (N, 2, 2)`` with end depths ``za (N, 2)``
+    pass behind the segments of ``grid``; ``near (N,)`` (or None) lets
+    those lie that far behind A and still count.  Returns ``(ia, t)``
+    sorted by ``ia``: the segment of A and the 3D parameter along it.
     """
-    A = np.ascontiguousarray(A, dtype=np.float64).reshape(-1)
-    B = np.ascontiguousarray(B, dtype=np.float64).reshape(-1)
-    raw = _core.crossings(A, B, float(origin[0]), float(origin[1]), float(cell), int(shape[0]), int(shape[1]))
+    f = lambda a: np.ascontiguousarray(a, dtype=np.float64).reshape(-1)  # noqa: E731
+    raw = _core.crossings(grid, f(A), f(za), None if near is None else f(near), int(bool(perspective)))
     hits = np.frombuffer(raw, dtype=_HIT)
-    return hits["ia"].copy(), hits["t"].copy(), hits["ib"].copy(), hits["u"].copy()
+    return hits["ia"].copy(), hits["t"].copy()
 
 
 def read_obj(data: bytes):
@@ -150,8 +156,8 @@ def read_obj(data: bytes):
     polygon (m,), material names, error or None)``; labels are -1 before
     any ``usemtl``, polygon is the face line each triangle comes from."""
     V, F, L, P, names, error = _core.read_obj(data)
-    return (np.frombuffer(V, np.float64).reshape(-1, 3).copy(), np.frombuffer(F, np.int64).reshape(-1, 3).copy(),
-            np.frombuffer(L, np.int64).copy(), np.frombuffer(P, np.int64).copy(), names, error)
+    return (np.frombuffer(V, np.float64).reshape(-1, 3), np.frombuffer(F, np.int64).reshape(-1, 3),
+            np.frombuffer(L, np.int64), np.frombuffer(P, np.int64), names, error)
 
 
 def order_paths(heads, tails, closed, start):

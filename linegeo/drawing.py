@@ -18,7 +18,8 @@ from .errors import LinegeoError
 from .features import check_crease_angle, edge_flags, edges_record
 from .lines import Kind, Polylines, kind_code
 from .model import Model
-from .visibility import classify
+from .rays import build_scene
+from .visibility import classify, project_segments
 
 DRAW_KINDS = ("silhouette", "boundary", "crease", "material")
 
@@ -144,31 +145,35 @@ def _wanted(lines) -> set:
 def _concat(parts, camera, name, timings) -> Drawing:
     """One ``Drawing`` from ``(pieces, exclude, min_dist)`` of each batch.
 
-    The arrays are allocated once at their final size and each batch is
-    dropped as soon as it is copied, so a huge drawing is held about once.
+    The batches are emptied into the result one array at a time, each
+    batch's copy dropped as soon as it is joined, so a huge drawing is held
+    little more than once (the rough benchmark mesh keeps 10M points).
     """
-    parts = [p for p in parts if len(p[0].qi)]
-    P = sum(len(p[0].points) for p in parts)
-    L = sum(len(p[0].qi) for p in parts)
-    points, pixels, depth = np.empty((P, 3)), np.empty((P, 2)), np.empty(P)
-    exclude, near = np.full((P, 4), -1, np.int32), np.zeros(P, np.float32)
-    offsets = np.zeros(L + 1, np.int64)
-    kinds, qi = np.empty(L, np.int8), np.empty(L, np.int64)
-    closed, chains = np.empty(L, bool), np.empty(L, np.int64)
-    p0 = l0 = chain_base = 0
+    cols = []
+    p0 = chain_base = 0
     while parts:
         pc, ex, md = parts.pop(0)
-        p1, l1 = p0 + len(pc.points), l0 + len(pc.qi)
-        points[p0:p1], pixels[p0:p1], depth[p0:p1] = pc.points, pc.pixels, pc.depth
-        exclude[p0:p1, : ex.shape[1]] = ex[pc.segment]
-        if md is not None:
-            near[p0:p1] = md[pc.segment]
-        offsets[l0 + 1:l1 + 1] = pc.offsets[1:] + p0
-        kinds[l0:l1], qi[l0:l1], closed[l0:l1] = pc.kinds, pc.qi, pc.closed
-        chains[l0:l1] = pc.chain + chain_base
+        if not len(pc.qi):
+            continue
+        exclude = np.full((len(pc.points), 4), -1, np.int32)
+        exclude[:, : ex.shape[1]] = ex[pc.segment]
+        near = np.zeros(len(pc.points), np.float32) if md is None else md[pc.segment].astype(np.float32)
+        cols.append({"points": pc.points, "pixels": pc.pixels, "depth": pc.depth, "exclude": exclude, "near": near,
+                     "offsets": pc.offsets[1:] + p0, "kinds": pc.kinds, "qi": pc.qi, "closed": pc.closed,
+                     "chain": pc.chain + chain_base})
+        p0 += len(pc.points)
         chain_base += int(pc.chain.max()) + 1
-        p0, l0 = p1, l1
         del pc, ex, md
+
+    def join(key, empty):
+        arrays = [c.pop(key) for c in cols]
+        return np.concatenate(arrays) if arrays else empty
+
+    points, pixels, depth = join("points", np.zeros((0, 3))), join("pixels", np.zeros((0, 2))), join("depth", np.zeros(0))
+    exclude, near = join("exclude", np.zeros((0, 4), np.int32)), join("near", np.zeros(0, np.float32))
+    offsets = np.concatenate([[0], join("offsets", np.zeros(0, np.int64))]).astype(np.int64)
+    kinds, qi = join("kinds", np.zeros(0, np.int8)), join("qi", np.zeros(0, np.int64))
+    closed, chains = join("closed", np.zeros(0, bool)), join("chain", np.zeros(0, np.int64))
     return Drawing(points, pixels, depth, offsets, kinds, qi, closed, chains, exclude, near, camera, name, timings)
 
 
@@ -211,6 +216,7 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
         raise LinegeoError(f"max_qi must be a whole number >= 1 or None, got {max_qi!r}")
     timings = {}
     t0 = time.perf_counter()
+    build_scene(model)  # on another thread, while the lines are found
     t = model.topology
     front, contour = front_and_contour(model, camera)
     boundary = t.edge_face_count == 1
@@ -226,7 +232,7 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
     t1 = time.perf_counter()
     occ = np.flatnonzero(contour | boundary)
     occ_v = t.edges[occ]
-    occluders = model.vertices[occ_v]
+    occluders = project_segments(camera, model.vertices[occ_v])
     on_occluder = np.zeros(len(model.vertices), bool)
     on_occluder[occ_v.reshape(-1)] = True
 
@@ -246,7 +252,7 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
             # The interpolated contour runs through faces that may face away;
             # hits within two edge lengths of it are the mesh near the contour.
             near = 2.0 * face_size(model)[sc.faces[sl.edge_index]]
-            occ_all = np.concatenate([occluders, sc.points[sc.pairs]])
+            occ_all = project_segments(camera, np.concatenate([model.vertices[occ_v], sc.points[sc.pairs]]))
             for lines_k, cut_k, exclude_k, near_k in _chunks(sl, np.zeros(len(sl.points), bool), exclude, near):
                 parts.append((classify(model, camera, lines_k, occ_all, cut_k, exclude_k, near_k, max_qi=max_qi),
                               exclude_k, near_k))
@@ -268,8 +274,10 @@ def incident_faces(model: Model, edge_ids: np.ndarray, k: int = 4) -> np.ndarray
 
 
 #: segments per visibility batch: bounds the temporary arrays of a huge
-#: drawing (a rough 1.3M-face mesh has 10M pieces before merging)
-CHUNK = 200_000
+#: drawing (a rough 1.3M-face mesh has 10M pieces before merging, about 16
+#: per segment, and a batch's temporaries take some 100 bytes per piece
+#: point); small batches cost little, as the occluders are projected once
+CHUNK = 50_000
 
 
 def _chunks(lines: Polylines, cut, exclude, near):

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import ctypes.util
 import glob
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -85,11 +86,38 @@ class EmbreeScene:
         return qi
 
 
+def build_scene(model: Model) -> None:
+    """Start building the model's Embree scene on a background thread.
+
+    The build releases the GIL (``_rays.scene``), so ``draw`` starts it
+    first and finds the lines and their image crossings meanwhile;
+    ``scene_of`` waits for it.  Does nothing when the scene exists or is
+    being built.
+    """
+    if "embree" in model.cache:
+        return
+    job = {}
+
+    def run():
+        try:
+            job["scene"] = EmbreeScene(model)
+        except BaseException as exc:  # handed to the caller of scene_of
+            job["error"] = exc
+
+    job["thread"] = threading.Thread(target=run, name="linegeo-embree", daemon=True)
+    model.cache["embree"] = job
+    job["thread"].start()
+
+
 def scene_of(model: Model) -> EmbreeScene:
-    scene = model.cache.get("embree")
-    if scene is None:
-        scene = model.cache["embree"] = EmbreeScene(model)
-    return scene
+    """The model's Embree scene, built once (or waited for) and cached."""
+    build_scene(model)
+    job = model.cache["embree"]
+    job["thread"].join()
+    if "error" in job:
+        model.cache.pop("embree", None)
+        raise job["error"]
+    return job["scene"]
 
 
 def rays_to_eye(camera: Camera, points: np.ndarray):

@@ -124,8 +124,10 @@ def _read_obj(path: Path):
     if (lab < 0).any() or not names:
         names = list(names) + ["default"]
         lab = np.where(lab < 0, len(names) - 1, lab)
-    used, lab = np.unique(lab, return_inverse=True)  # keep the materials faces use
-    return V, F, lab.astype(np.int64), [names[i] for i in used], None, polygon
+    used = np.flatnonzero(np.bincount(lab, minlength=len(names)))  # keep the materials faces use
+    remap = np.zeros(len(names), np.int64)
+    remap[used] = np.arange(len(used))
+    return V, F, remap[lab], [names[i] for i in used], None, polygon
 
 
 def _from_trimesh(mesh):

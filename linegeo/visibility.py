@@ -29,49 +29,77 @@ CUT_TOL = 1e-9
 NEAR = 1e-3
 
 
-def crossings(A: np.ndarray, B: np.ndarray):
-    """Where segments ``B`` cross segments ``A`` in the image.
+@dataclass(frozen=True, eq=False)
+class Occluders:
+    """The occluding contours and boundaries of a view, in the image.
+
+    Attributes
+    ----------
+    pixels : (M, 2, 2) float64
+        End points of every segment, in pixels.
+    depth : (M, 2) float64
+        Their camera depths.
+    grid : object
+        The segments in a uniform grid (``_core.crossing_grid``), built once
+        per view for every batch of lines: cells about twice the median
+        segment length and about as many cells as segments, so a query
+        costs the nearby pairs, not N x M.
+    """
+
+    pixels: np.ndarray
+    depth: np.ndarray
+    grid: object
+
+
+def project_segments(camera: Camera, segments: np.ndarray) -> Occluders:
+    """``Occluders`` of 3D segments ``(M, 2, 3)`` seen by ``camera``."""
+    px, z = camera.project(np.asarray(segments, np.float64).reshape(-1, 3))
+    px, z = px.reshape(-1, 2, 2), z.reshape(-1, 2)
+    ok = np.isfinite(px).all(axis=(1, 2))
+    if ok.any():
+        lo, hi = px[ok].reshape(-1, 2).min(axis=0), px[ok].reshape(-1, 2).max(axis=0)
+        median = float(np.median(np.linalg.norm(px[ok, 1] - px[ok, 0], axis=1)))
+    else:
+        lo, hi, median = np.zeros(2), np.ones(2), 1.0
+    span = float(max(hi[0] - lo[0], hi[1] - lo[1], 1e-9))
+    cell = max(2.0 * median, span / 4096.0, 1e-9,
+               float(np.sqrt((hi[0] - lo[0] + 1e-9) * (hi[1] - lo[1] + 1e-9) / max(int(ok.sum()), 1))))
+    shape = (int(np.floor((hi[0] - lo[0]) / cell)) + 1, int(np.floor((hi[1] - lo[1]) / cell)) + 1)
+    return Occluders(px, z, _kernels.crossing_grid(px, z, lo, cell, shape))
+
+
+def crossings(A: np.ndarray, za: np.ndarray, occluders: Occluders, perspective: bool, near=None):
+    """Where, in the image, segments ``A`` pass behind the occluders.
 
     Parameters
     ----------
     A : (N, 2, 2) float
         Segments to cut (pixel end points).
-    B : (M, 2, 2) float
-        Cutting segments.
+    za : (N, 2) float
+        Camera depth of their end points.
+    occluders : Occluders
+        The cutting segments.
+    perspective : bool
+        Image parameters map to 3D ones through the depths (perspective
+        division); in an orthographic image they are the same.
+    near : (N,) float, optional
+        An occluder still counts as in front when it lies less than this
+        behind A.
 
     Returns
     -------
     ia : (K,) int64
         Segment of ``A`` crossed (ascending).
     t : (K,) float64
-        Parameter of the crossing along it, in [0, 1].
-    ib : (K,) int64
-        The crossing segment of ``B``.
-    u : (K,) float64
-        The parameter along it.
+        The 3D parameter of the crossing along it, in [0, 1].
 
-    A uniform grid (cells about twice the median segment length, about as
-    many cells as segments) gives the candidate pairs, so the cost follows
-    the number of nearby pairs rather than N x M; the pair tests run in C
-    (``linegeo._core.crossings``), as numpy spent seconds on the candidate
-    arrays of a 1.3M-face mesh.  Parallel (and collinear) pairs do not cross.
+    The pair tests and the depth test run in C (``linegeo._core.crossings``)
+    on all cores: numpy spent seconds and gigabytes on the candidate arrays
+    of a 1.3M-face mesh.  Parallel (and collinear) pairs do not cross.
     """
-    A = np.asarray(A, np.float64).reshape(-1, 2, 2)
-    B = np.asarray(B, np.float64).reshape(-1, 2, 2)
-    empty = (np.zeros(0, np.int64), np.zeros(0), np.zeros(0, np.int64), np.zeros(0))
-    fa, fb = np.isfinite(A).all(axis=(1, 2)), np.isfinite(B).all(axis=(1, 2))
-    if not fa.any() or not fb.any():
-        return empty
-    pts = np.concatenate([A[fa].reshape(-1, 2), B[fb].reshape(-1, 2)])
-    lo, hi = pts.min(axis=0), pts.max(axis=0)
-    lens = np.linalg.norm(B[fb, 1] - B[fb, 0], axis=1)
-    span = float(max(hi[0] - lo[0], hi[1] - lo[1], 1e-9))
-    cell = max(2.0 * float(np.median(lens)), span / 4096.0, 1e-9)
-    # about as many cells as segments, so the grid stays small
-    cell = max(cell, float(np.sqrt((hi[0] - lo[0] + 1e-9) * (hi[1] - lo[1] + 1e-9) / (len(A) + len(B)))))
-    gx = int(np.floor((hi[0] - lo[0]) / cell)) + 1
-    gy = int(np.floor((hi[1] - lo[1]) / cell)) + 1
-    return _kernels.crossings(A, B, lo, cell, (gx, gy))
+    if len(A) == 0 or len(occluders.depth) == 0:
+        return np.zeros(0, np.int64), np.zeros(0)
+    return _kernels.crossings(occluders.grid, A, za, near, perspective)
 
 
 @dataclass(frozen=True, eq=False)
@@ -125,8 +153,9 @@ def classify(
     ----------
     lines : Polylines
         Chains; their segments, in ``lines.segments()`` order, are cut.
-    occluders : (M, 2, 3) float
-        3D segments of every occluding contour and boundary.
+    occluders : Occluders
+        Every occluding contour and boundary segment in the image, from
+        ``project_segments`` (once for all batches).
     cut_points : (P,) bool
         Points of ``lines`` to cut at (vertices of occluding lines).
     exclude : (S, k) int64
@@ -149,26 +178,11 @@ def classify(
                       np.zeros(0, np.int8), np.zeros(0, bool), z, z)
 
     px, z = camera.project(lines.points)
-    occ_px, occ_z = camera.project(occluders.reshape(-1, 3))
-    occ_px, occ_z = occ_px.reshape(-1, 2, 2), occ_z.reshape(-1, 2)
-    ia, t, ib, u = crossings(px[seg], occ_px)
-    # Image parameters to 3D ones (perspective divides by depth), and the
-    # depth of both lines where they cross.
-    z0, z1 = z[seg[ia, 0]], z[seg[ia, 1]]
-    w0, w1 = occ_z[ib, 0], occ_z[ib, 1]
-    if camera.perspective:
-        t = t * z0 / ((1 - t) * z1 + t * z0)
-        u = u * w0 / ((1 - u) * w1 + u * w0)
-    za = (1 - t) * z0 + t * z1
-    zb = (1 - u) * w0 + u * w1
-    # QI changes only where the occluding line passes in front; a crossing
-    # at a segment's end is a cut at that vertex.
-    front = zb < za
-    if min_dist is not None:
-        # A smooth contour lies off the surface that hides it: within its
-        # near distance an occluder counts as in front.
-        front |= zb < za + min_dist[ia]
-    ia, t = ia[front], t[front]
+    # QI changes only where the occluding line passes in front (a smooth
+    # contour lies off the surface that hides it: within its near distance
+    # an occluder counts as in front); a crossing at a segment's end is a
+    # cut at that vertex.
+    ia, t = crossings(px[seg], z[seg], occluders, camera.perspective, min_dist)
     t = np.where(t < 1e-7, 0.0, np.where(t > 1 - 1e-7, 1.0, t))
 
     # Cut positions: segment index + parameter along it, global over chains.
@@ -239,10 +253,17 @@ def classify(
 
 def _at(points, seg, seg_start, line, s):
     """3D points at positions ``s`` of chains ``line``, and their segments."""
-    i = np.clip(np.floor(s).astype(np.int64), seg_start[line], seg_start[line + 1] - 1)
+    i = np.floor(s).astype(np.int64)
+    np.maximum(i, seg_start[line], out=i)
+    np.minimum(i, seg_start[line + 1] - 1, out=i)
     t = (s - i)[:, None]
-    a, b = points[seg[i, 0]], points[seg[i, 1]]
-    return a + t * (b - a), i
+    ends = seg[i]
+    a = points[ends[:, 0]]
+    out = points[ends[:, 1]]
+    out -= a
+    out *= t
+    out += a
+    return out, i
 
 
 def _merge(lines, pc, qi, npts, P3, pix, depth, si):

@@ -647,16 +647,38 @@ static PyObject *bounds(PyObject *self, PyObject *args)
 }
 
 
-/* crossings(A, B, x0, y0, cell, gx, gy) -> bytes of (i64 ia, f64 t, i64 ib, f64 u)
+/* Image-space crossings, in two calls: crossing_grid(B, zb, x0, y0, cell,
+ * gx, gy) puts the cutting segments B (M x 4 pixels: ax ay bx by, with end
+ * depths zb, M x 2) into a uniform grid of gx x gy cells of size `cell` from
+ * (x0, y0), once per view; crossings(grid, A, za, near, perspective) then
+ * finds where segments A pass behind them, batch by batch.
  *
- * Image-space crossings of segments A (N x 4: ax ay bx by) with segments B
- * (M x 4).  B goes into a uniform grid of gx x gy cells of size `cell` from
- * (x0, y0); each A visits the cells of its box, and a pair is tested only in
- * the cell holding the lower corner of the overlap of the two boxes, so each
- * pair is tested once.  Parallel pairs never cross; t and u must lie in
- * [0, 1].  Non-finite segments are skipped.
+ * Each A visits the cells of its box, and a pair is tested only in the cell
+ * holding the lower corner of the overlap of the two boxes, so each pair is
+ * tested once (cells clamp at the grid's edges, consistently).  Parallel
+ * pairs never cross; both image parameters must lie in [0, 1]; non-finite
+ * segments are skipped.  The image parameters become 3D ones (a perspective
+ * image divides by depth), and a crossing is kept only where B lies in
+ * front of A there (or less than near[i] behind it).  Output: bytes of
+ * (i64 ia, f64 t), t the 3D parameter along A, ordered by ia: the A
+ * segments are split between OpenMP threads in contiguous blocks, so their
+ * outputs join in order.
  */
-typedef struct { i64 ia; double t; i64 ib; double u; } hit_t;
+typedef struct { i64 ia; double t; } hit_t;
+
+/* A grid entry: the box of segment j, stored in cell order so that a
+ * query reads its cell's boxes one after another (the dense contours of a
+ * noisy mesh put ~40 of them in a cell, and a random read of each was most
+ * of the query's time). */
+typedef struct { double xl, xh, yl, yh; i64 j; } item_t;
+
+typedef struct {
+    double *B, *ZB;        /* copies: the grid outlives the caller's arrays */
+    i64 M, gx, gy;
+    double x0, y0, cell;
+    i64 *start;            /* start[c] is the end of cell c; its begin start[c-1] */
+    item_t *items;
+} grid_t;
 
 static inline i64 cell_of(double v, double v0, double cell, i64 n)
 {
@@ -666,101 +688,191 @@ static inline i64 cell_of(double v, double v0, double cell, i64 n)
     return (i64)c;
 }
 
-static PyObject *crossings(PyObject *self, PyObject *args)
+static void grid_free(PyObject *capsule)
 {
-    PyObject *oa, *ob;
+    grid_t *g = (grid_t *)PyCapsule_GetPointer(capsule, "linegeo.grid");
+    if (!g) return;
+    free(g->B); free(g->ZB); free(g->start); free(g->items); free(g);
+}
+
+static PyObject *crossing_grid(PyObject *self, PyObject *args)
+{
+    PyObject *ob, *ozb;
     double x0, y0, cell;
     Py_ssize_t gx, gy;
-    if (!PyArg_ParseTuple(args, "OOdddnn", &oa, &ob, &x0, &y0, &cell, &gx, &gy)) return NULL;
-    Py_buffer ba, bb;
-    if (get_f64(oa, &ba, 0, "A") < 0) return NULL;
-    if (get_f64(ob, &bb, 0, "B") < 0) { PyBuffer_Release(&ba); return NULL; }
-    const double *A = (const double *)ba.buf, *B = (const double *)bb.buf;
-    i64 N = (i64)(ba.len / 32), M = (i64)(bb.len / 32);
-    i64 ncell = (i64)gx * (i64)gy;
-    i64 *start = NULL, *items = NULL;
-    hit_t *out = NULL;
-    i64 nout = 0, cap = 0;
-    PyObject *result = NULL;
-    int nomem = 0;
-    if (gx <= 0 || gy <= 0 || !(cell > 0)) { PyErr_SetString(PyExc_ValueError, "crossings: bad grid"); goto done; }
-    start = (i64 *)calloc((size_t)ncell + 1, sizeof(i64));
-    if (!start) { PyErr_NoMemory(); goto done; }
-
+    if (!PyArg_ParseTuple(args, "OOdddnn", &ob, &ozb, &x0, &y0, &cell, &gx, &gy)) return NULL;
+    if (gx <= 0 || gy <= 0 || !(cell > 0)) { PyErr_SetString(PyExc_ValueError, "crossing_grid: bad grid"); return NULL; }
+    Py_buffer bb, bzb;
+    if (get_f64(ob, &bb, 0, "B") < 0) return NULL;
+    if (get_f64(ozb, &bzb, 0, "zb") < 0) { PyBuffer_Release(&bb); return NULL; }
+    i64 M = (i64)(bb.len / 32), ncell = (i64)gx * (i64)gy;
+    grid_t *g = (grid_t *)calloc(1, sizeof(grid_t));
+    int nomem = !g;
+    if (g) {
+        g->M = M; g->gx = gx; g->gy = gy; g->x0 = x0; g->y0 = y0; g->cell = cell;
+        g->B = (double *)malloc((size_t)(4 * M + 1) * sizeof(double));
+        g->ZB = (double *)malloc((size_t)(2 * M + 1) * sizeof(double));
+        g->start = (i64 *)calloc((size_t)ncell + 1, sizeof(i64));
+        nomem = !g->B || !g->ZB || !g->start;
+    }
     Py_BEGIN_ALLOW_THREADS
-    /* grid of B: count, prefix, fill (cells of each box) */
-    i64 total = 0;
-    for (int pass = 0; pass < 2 && !nomem; pass++) {
-        for (i64 j = 0; j < M; j++) {
-            const double *s = B + 4 * j;
-            if (!(isfinite(s[0]) && isfinite(s[1]) && isfinite(s[2]) && isfinite(s[3]))) continue;
-            i64 cx0 = cell_of(s[0] < s[2] ? s[0] : s[2], x0, cell, gx), cx1 = cell_of(s[0] < s[2] ? s[2] : s[0], x0, cell, gx);
-            i64 cy0 = cell_of(s[1] < s[3] ? s[1] : s[3], y0, cell, gy), cy1 = cell_of(s[1] < s[3] ? s[3] : s[1], y0, cell, gy);
-            for (i64 cy = cy0; cy <= cy1; cy++)
-                for (i64 cx = cx0; cx <= cx1; cx++) {
-                    i64 c = cy * gx + cx;
-                    if (pass == 0) start[c + 1]++;
-                    else items[start[c]++] = j;
-                }
-        }
-        if (pass == 0) {
-            for (i64 c = 0; c < ncell; c++) start[c + 1] += start[c];
-            total = start[ncell];
-            items = (i64 *)malloc((size_t)(total + 1) * sizeof(i64));
-            if (!items) nomem = 1;
+    if (!nomem) {
+        memcpy(g->B, bb.buf, (size_t)M * 4 * sizeof(double));
+        memcpy(g->ZB, bzb.buf, (size_t)M * 2 * sizeof(double));
+        i64 *start = g->start;
+        for (int pass = 0; pass < 2 && !nomem; pass++) {
+            for (i64 j = 0; j < M; j++) {
+                const double *s = g->B + 4 * j;
+                if (!(isfinite(s[0]) && isfinite(s[1]) && isfinite(s[2]) && isfinite(s[3]))) continue;
+                i64 cx0 = cell_of(s[0] < s[2] ? s[0] : s[2], x0, cell, gx), cx1 = cell_of(s[0] < s[2] ? s[2] : s[0], x0, cell, gx);
+                i64 cy0 = cell_of(s[1] < s[3] ? s[1] : s[3], y0, cell, gy), cy1 = cell_of(s[1] < s[3] ? s[3] : s[1], y0, cell, gy);
+                for (i64 cy = cy0; cy <= cy1; cy++)
+                    for (i64 cx = cx0; cx <= cx1; cx++) {
+                        i64 c = cy * gx + cx;
+                        if (pass == 0) { start[c + 1]++; continue; }
+                        item_t *it = g->items + start[c]++;
+                        it->xl = s[0] < s[2] ? s[0] : s[2]; it->xh = s[0] < s[2] ? s[2] : s[0];
+                        it->yl = s[1] < s[3] ? s[1] : s[3]; it->yh = s[1] < s[3] ? s[3] : s[1];
+                        it->j = j;
+                    }
+            }
+            if (pass == 0) {
+                for (i64 c = 0; c < ncell; c++) start[c + 1] += start[c];
+                g->items = (item_t *)malloc((size_t)(start[ncell] + 1) * sizeof(item_t));
+                if (!g->items) nomem = 1;
+            }
         }
     }
-    /* after the fill, start[c] is the end of cell c; its begin is start[c-1] */
-    for (i64 i = 0; i < N && !nomem; i++) {
-        const double *a = A + 4 * i;
-        if (!(isfinite(a[0]) && isfinite(a[1]) && isfinite(a[2]) && isfinite(a[3]))) continue;
-        double axl = a[0] < a[2] ? a[0] : a[2], axh = a[0] < a[2] ? a[2] : a[0];
-        double ayl = a[1] < a[3] ? a[1] : a[3], ayh = a[1] < a[3] ? a[3] : a[1];
-        i64 cx0 = cell_of(axl, x0, cell, gx), cx1 = cell_of(axh, x0, cell, gx);
-        i64 cy0 = cell_of(ayl, y0, cell, gy), cy1 = cell_of(ayh, y0, cell, gy);
-        double rx = a[2] - a[0], ry = a[3] - a[1];
-        for (i64 cy = cy0; cy <= cy1; cy++)
-            for (i64 cx = cx0; cx <= cx1; cx++) {
-                i64 c = cy * gx + cx;
-                for (i64 k = c ? start[c - 1] : 0; k < start[c]; k++) {
-                    i64 j = items[k];
-                    const double *b = B + 4 * j;
-                    double bxl = b[0] < b[2] ? b[0] : b[2], bxh = b[0] < b[2] ? b[2] : b[0];
-                    double byl = b[1] < b[3] ? b[1] : b[3], byh = b[1] < b[3] ? b[3] : b[1];
-                    if (bxl > axh || bxh < axl || byl > ayh || byh < ayl) continue;
-                    /* test the pair only in the cell of the overlap's lower corner */
-                    if (cell_of(axl > bxl ? axl : bxl, x0, cell, gx) != cx) continue;
-                    if (cell_of(ayl > byl ? ayl : byl, y0, cell, gy) != cy) continue;
-                    double sx = b[2] - b[0], sy = b[3] - b[1];
-                    double den = rx * sy - ry * sx;
-                    double scale = sqrt((rx * rx + ry * ry) * (sx * sx + sy * sy));
-                    if (!(fabs(den) > 1e-12 * scale)) continue;
-                    double qx = b[0] - a[0], qy = b[1] - a[1];
-                    double t = (qx * sy - qy * sx) / den, u = (qx * ry - qy * rx) / den;
-                    if (t < 0 || t > 1 || u < 0 || u > 1) continue;
-                    if (nout == cap) {
-                        i64 ncap = cap ? 2 * cap : 1024;
-                        hit_t *grown = (hit_t *)realloc(out, (size_t)ncap * sizeof(hit_t));
-                        if (!grown) { nomem = 1; break; }
-                        out = grown; cap = ncap;
+    Py_END_ALLOW_THREADS
+    PyBuffer_Release(&bb); PyBuffer_Release(&bzb);
+    if (nomem) {
+        if (g) { free(g->B); free(g->ZB); free(g->start); free(g->items); free(g); }
+        return PyErr_NoMemory();
+    }
+    PyObject *cap = PyCapsule_New(g, "linegeo.grid", grid_free);
+    if (!cap) { free(g->B); free(g->ZB); free(g->start); free(g->items); free(g); }
+    return cap;
+}
+
+static PyObject *crossings(PyObject *self, PyObject *args)
+{
+    PyObject *og, *oa, *oza, *onear;
+    int perspective;
+    if (!PyArg_ParseTuple(args, "OOOOi", &og, &oa, &oza, &onear, &perspective)) return NULL;
+    const grid_t *g = (const grid_t *)PyCapsule_GetPointer(og, "linegeo.grid");
+    if (!g) return NULL;
+    Py_buffer ba, bza, bn;
+    int have_near = onear != Py_None;
+    if (get_f64(oa, &ba, 0, "A") < 0) return NULL;
+    if (get_f64(oza, &bza, 0, "za") < 0) { PyBuffer_Release(&ba); return NULL; }
+    if (have_near && get_f64(onear, &bn, 0, "near") < 0) { PyBuffer_Release(&ba); PyBuffer_Release(&bza); return NULL; }
+    const double *A = (const double *)ba.buf, *ZA = (const double *)bza.buf;
+    const double *NEAR = have_near ? (const double *)bn.buf : NULL;
+    const double *B = g->B, *ZB = g->ZB, x0 = g->x0, y0 = g->y0, cell = g->cell;
+    const i64 *start = g->start, gx = g->gx, gy = g->gy;
+    const item_t *items = g->items;
+    i64 N = (i64)(ba.len / 32);
+    int nthreads = 1;
+#ifdef _OPENMP
+    nthreads = omp_get_max_threads();
+#endif
+    hit_t **outs = (hit_t **)calloc((size_t)nthreads, sizeof(hit_t *));
+    i64 *nouts = (i64 *)calloc((size_t)nthreads, sizeof(i64));
+    PyObject *result = NULL;
+    int nomem = !outs || !nouts;
+
+    Py_BEGIN_ALLOW_THREADS
+    if (!nomem) {
+        #pragma omp parallel
+        {
+            int tid = 0;
+#ifdef _OPENMP
+            tid = omp_get_thread_num();
+#endif
+            hit_t *out = NULL;
+            i64 nout = 0, cap = 0;
+            int failed = 0;
+            #pragma omp for schedule(static)
+            for (i64 i = 0; i < N; i++) {
+                if (failed) continue;
+                const double *a = A + 4 * i;
+                if (!(isfinite(a[0]) && isfinite(a[1]) && isfinite(a[2]) && isfinite(a[3]))) continue;
+                double axl = a[0] < a[2] ? a[0] : a[2], axh = a[0] < a[2] ? a[2] : a[0];
+                double ayl = a[1] < a[3] ? a[1] : a[3], ayh = a[1] < a[3] ? a[3] : a[1];
+                i64 cx0 = cell_of(axl, x0, cell, gx), cx1 = cell_of(axh, x0, cell, gx);
+                i64 cy0 = cell_of(ayl, y0, cell, gy), cy1 = cell_of(ayh, y0, cell, gy);
+                double rx = a[2] - a[0], ry = a[3] - a[1];
+                double z0 = ZA[2 * i], z1 = ZA[2 * i + 1], slack = NEAR ? NEAR[i] : 0.0;
+                for (i64 cy = cy0; cy <= cy1; cy++)
+                    for (i64 cx = cx0; cx <= cx1; cx++) {
+                        i64 c = cy * gx + cx;
+                        for (i64 k = c ? start[c - 1] : 0; k < start[c]; k++) {
+                            const item_t *it = items + k;
+                            double bxl = it->xl, bxh = it->xh, byl = it->yl, byh = it->yh;
+                            if (bxl > axh || bxh < axl || byl > ayh || byh < ayl) continue;
+                            i64 j = it->j;
+                            const double *b = B + 4 * j;
+                            /* test the pair only in the cell of the overlap's lower corner */
+                            if (cell_of(axl > bxl ? axl : bxl, x0, cell, gx) != cx) continue;
+                            if (cell_of(ayl > byl ? ayl : byl, y0, cell, gy) != cy) continue;
+                            double sx = b[2] - b[0], sy = b[3] - b[1];
+                            double den = rx * sy - ry * sx;
+                            double scale = sqrt((rx * rx + ry * ry) * (sx * sx + sy * sy));
+                            if (!(fabs(den) > 1e-12 * scale)) continue;
+                            double qx = b[0] - a[0], qy = b[1] - a[1];
+                            double t = (qx * sy - qy * sx) / den, u = (qx * ry - qy * rx) / den;
+                            if (t < 0 || t > 1 || u < 0 || u > 1) continue;
+                            double w0 = ZB[2 * j], w1 = ZB[2 * j + 1];
+                            if (perspective) {
+                                t = t * z0 / ((1 - t) * z1 + t * z0);
+                                u = u * w0 / ((1 - u) * w1 + u * w0);
+                            }
+                            /* QI changes only where B passes in front */
+                            if (!((1 - u) * w0 + u * w1 < (1 - t) * z0 + t * z1 + slack)) continue;
+                            if (nout == cap) {
+                                i64 ncap = cap ? 2 * cap : 1024;
+                                hit_t *grown = (hit_t *)realloc(out, (size_t)ncap * sizeof(hit_t));
+                                if (!grown) { failed = 1; break; }
+                                out = grown; cap = ncap;
+                            }
+                            out[nout].ia = i; out[nout].t = t;
+                            nout++;
+                        }
                     }
-                    out[nout].ia = i; out[nout].t = t; out[nout].ib = j; out[nout].u = u;
-                    nout++;
-                }
             }
+            outs[tid] = out;
+            nouts[tid] = nout;
+            if (failed) {
+                #pragma omp atomic write
+                nomem = 1;
+            }
+        }
     }
     Py_END_ALLOW_THREADS
     if (nomem) { PyErr_NoMemory(); goto done; }
-    result = PyBytes_FromStringAndSize((const char *)out, (Py_ssize_t)(nout * (i64)sizeof(hit_t)));
+    {
+        i64 n = 0;
+        for (int k = 0; k < nthreads; k++) n += nouts[k];
+        result = PyBytes_FromStringAndSize(NULL, (Py_ssize_t)(n * (i64)sizeof(hit_t)));
+        if (result) {
+            char *dst = PyBytes_AS_STRING(result);
+            for (int k = 0; k < nthreads; k++) {
+                if (nouts[k]) memcpy(dst, outs[k], (size_t)nouts[k] * sizeof(hit_t));
+                dst += nouts[k] * (i64)sizeof(hit_t);
+            }
+        }
+    }
 
 done:
-    free(start); free(items); free(out);
-    PyBuffer_Release(&ba); PyBuffer_Release(&bb);
+    if (outs) for (int k = 0; k < nthreads; k++) free(outs[k]);
+    free(outs); free(nouts);
+    PyBuffer_Release(&ba); PyBuffer_Release(&bza);
+    if (have_near) PyBuffer_Release(&bn);
     return result;
 }
 
 
-/* read_obj(bytes) -> (V bytes, F bytes, labels bytes, polygon bytes, names list, error str or None)
+/* read_obj(bytes) -> (V, F, labels, polygon as bytearrays, names list, error str or None)
  *
  * A fast reader for the geometry of Wavefront OBJ text: 'v' lines (the
  * first three numbers), 'f' lines (i, i/j, i//k, i/j/k; negative indices
@@ -788,6 +900,57 @@ static int gb_push(growbuf *g, const void *data, size_t n)
     return 0;
 }
 
+/* The number at q: a decimal with at most 19 significant digits and a
+ * power of ten within 22 (the form every mesh exporter writes) is exact as
+ * m * 10^e or m / 10^-e in double arithmetic (Clinger's fast path), which is
+ * several times faster than strtod; anything else goes to strtod. */
+static const double POW10[23] = {1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11,
+                                 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+
+static double parse_double(const char *q, char **stop)
+{
+    const char *s = q;
+    while (*s == ' ' || *s == '\t') s++;
+    int neg = 0;
+    if (*s == '-' || *s == '+') neg = *s++ == '-';
+    uint64_t m = 0;
+    int digits = 0, e = 0, any = 0;
+    while (*s >= '0' && *s <= '9') {
+        if (digits < 19) { m = m * 10 + (uint64_t)(*s - '0'); if (m) digits++; }
+        else e++;
+        s++; any = 1;
+    }
+    if (*s == '.') {
+        s++;
+        while (*s >= '0' && *s <= '9') {
+            if (digits < 19) { m = m * 10 + (uint64_t)(*s - '0'); if (m) digits++; e--; }
+            s++; any = 1;
+        }
+    }
+    int ends = *s == ' ' || *s == '\t' || *s == '\r' || *s == '\n' || *s == '\0';
+    if (!any || !ends || m >= (1ULL << 53) || e < -22 || e > 22)  /* exponents, nan, inf, hex... */
+        return strtod(q, stop);
+    *stop = (char *)s;
+    double v = (double)m;
+    v = e < 0 ? v / POW10[-e] : v * POW10[e];
+    return neg ? -v : v;
+}
+
+/* A decimal integer at q (strtoll's job, without its locale and base work). */
+static long long parse_int(const char *q, char **stop)
+{
+    const char *s = q;
+    while (*s == ' ' || *s == '\t') s++;
+    int neg = 0;
+    if (*s == '-' || *s == '+') neg = *s++ == '-';
+    if (!(*s >= '0' && *s <= '9')) { *stop = (char *)q; return 0; }
+    long long v = 0;
+    int n = 0;
+    while (*s >= '0' && *s <= '9') { v = v * 10 + (*s++ - '0'); if (++n > 17) return strtoll(q, stop, 10); }
+    *stop = (char *)s;
+    return neg ? -v : v;
+}
+
 static PyObject *read_obj(PyObject *self, PyObject *args)
 {
     Py_buffer text;
@@ -810,7 +973,7 @@ static PyObject *read_obj(PyObject *self, PyObject *args)
             const char *q = p + 2;
             for (int k = 0; k < 3; k++) {
                 char *stop;
-                xyz[k] = strtod(q, &stop);
+                xyz[k] = parse_double(q, &stop);
                 if (stop == q || stop > eol) { snprintf(err, sizeof err, "line %lld: a vertex needs three numbers", (long long)line); break; }
                 q = stop;
             }
@@ -823,7 +986,7 @@ static PyObject *read_obj(PyObject *self, PyObject *args)
                 while (q < eol && (*q == ' ' || *q == '\t' || *q == '\r')) q++;
                 if (q >= eol) break;
                 char *stop;
-                long long idx = strtoll(q, &stop, 10);
+                long long idx = parse_int(q, &stop);
                 if (stop == q) { snprintf(err, sizeof err, "line %lld: bad face index", (long long)line); break; }
                 if (idx == 0) { snprintf(err, sizeof err, "line %lld: face index 0 (OBJ counts from 1)", (long long)line); break; }
                 i64 v = idx > 0 ? (i64)idx - 1 : nv + (i64)idx;
@@ -864,8 +1027,11 @@ static PyObject *read_obj(PyObject *self, PyObject *args)
     }
     {
         PyObject *err_obj = err[0] ? PyUnicode_FromString(err) : (Py_INCREF(Py_None), Py_None);
-        result = Py_BuildValue("(y#y#y#y#ON)", V.buf ? V.buf : "", (Py_ssize_t)V.len, F.buf ? F.buf : "", (Py_ssize_t)F.len,
-                               L.buf ? L.buf : "", (Py_ssize_t)L.len, P.buf ? P.buf : "", (Py_ssize_t)P.len, names, err_obj);
+        /* bytearrays: numpy wraps them writable, with no second copy */
+        result = Py_BuildValue("(NNNNON)", PyByteArray_FromStringAndSize(V.buf ? V.buf : "", (Py_ssize_t)V.len),
+                               PyByteArray_FromStringAndSize(F.buf ? F.buf : "", (Py_ssize_t)F.len),
+                               PyByteArray_FromStringAndSize(L.buf ? L.buf : "", (Py_ssize_t)L.len),
+                               PyByteArray_FromStringAndSize(P.buf ? P.buf : "", (Py_ssize_t)P.len), names, err_obj);
     }
 done:
     free(V.buf); free(F.buf); free(L.buf); free(P.buf); free(poly);
@@ -1073,7 +1239,8 @@ static PyMethodDef methods[] = {
     {"contour_edges", contour_edges, METH_VARARGS, "Front-facing faces and two-face contour edges of a view."},
     {"order_paths", order_paths, METH_VARARGS, "Greedy nearest-neighbour path order with reversal."},
     {"read_obj", read_obj, METH_VARARGS, "Vertices, triangles and materials of OBJ text."},
-    {"crossings", crossings, METH_VARARGS, "Image-space segment crossings on a uniform grid."},
+    {"crossing_grid", crossing_grid, METH_VARARGS, "Uniform grid of the cutting segments of a view."},
+    {"crossings", crossings, METH_VARARGS, "Where segments pass behind the grid's segments in the image."},
     {"bounds", bounds, METH_VARARGS, "Bounding box and count of non-finite vertices."},
     {"edge_cos", edge_cos, METH_VARARGS, "Cosine between the two face normals of each edge."},
     {"components", components, METH_VARARGS, "Union-find connected components."},
