@@ -140,9 +140,11 @@ def cmd_draw(args) -> int:
     progress.step("lines and visibility")
     t = time.perf_counter()
     # Hidden lines left out: visible-or-hidden is all the SVG needs (the
-    # cheapest ray count); drawn, they keep their full QI in data-qi.
+    # cheapest ray count), and the hidden pieces need not be kept; drawn,
+    # they keep their full QI in data-qi.
+    omit = args.hidden == "omit"
     drawing = draw(model, camera, lines=args.lines, crease_angle=args.crease_angle, smooth=args.smooth,
-                   max_qi=1 if args.hidden == "omit" else None)
+                   max_qi=1 if omit else None, hidden=not omit)
     timings.update({f"draw_{k}": v for k, v in drawing.timings.items()})
     timings["draw"] = time.perf_counter() - t
     progress.step("svg")

@@ -60,6 +60,10 @@ class Drawing:
     model_name : str
     timings : dict
         Seconds spent in each stage.
+    omitted : dict or None
+        With ``draw(..., hidden=False)``, the hidden pieces left out, as
+        arrays per piece (``kinds``, ``chain``, ``segments``, ``length_px``)
+        so that ``summary()`` still counts them; None otherwise.
     """
 
     points: np.ndarray
@@ -75,6 +79,7 @@ class Drawing:
     camera: Camera
     model_name: str = "mesh"
     timings: dict = field(default_factory=dict)
+    omitted: dict | None = None
 
     def __len__(self) -> int:
         return len(self.offsets) - 1
@@ -93,7 +98,8 @@ class Drawing:
         return Polylines(pts, self.offsets, self.kinds, self.closed)
 
     def select(self, mask) -> "Drawing":
-        """The pieces where ``mask`` (boolean per piece) holds."""
+        """The pieces where ``mask`` (boolean per piece) holds (and nothing
+        of ``omitted``)."""
         mask = np.asarray(mask, bool)
         counts = self.counts()
         keep = np.repeat(mask, counts)
@@ -105,25 +111,26 @@ class Drawing:
     def lengths(self, pixels: bool = True) -> np.ndarray:
         """Length of each piece, in pixels (default) or model units.  Parts
         behind the eye have no pixels and add nothing."""
-        pts = self.pixels if pixels else self.points
-        seg, line = Polylines(pts, self.offsets, self.kinds, self.closed).segments()
-        d = np.linalg.norm(pts[seg[:, 1]] - pts[seg[:, 0]], axis=1)
-        return np.bincount(line, weights=np.nan_to_num(d, nan=0.0, posinf=0.0), minlength=len(self))
+        return piece_lengths(self.pixels if pixels else self.points, self.offsets, self.kinds, self.closed)
 
     def summary(self) -> dict:
-        """Per kind: pieces, points, visible and hidden length in pixels."""
+        """Per kind: pieces, chains, segments, visible and hidden length in
+        pixels (hidden pieces left out by ``draw`` included)."""
         lengths = self.lengths()
+        segments = self.counts() - 1 + self.closed
+        o = self.omitted or {"kinds": np.zeros(0, np.int8), "chain": np.zeros(0, np.int64),
+                             "segments": np.zeros(0, np.int64), "length_px": np.zeros(0)}
         out = {}
         for k in Kind:
-            sel = self.kinds == k
-            if not sel.any():
+            sel, osel = self.kinds == k, o["kinds"] == k
+            if not sel.any() and not osel.any():
                 continue
             out[k.label] = {
-                "pieces": int(sel.sum()),
-                "chains": int(len(np.unique(self.chain[sel]))),
-                "segments": int((self.counts()[sel] - 1 + self.closed[sel]).sum()),
+                "pieces": int(sel.sum() + osel.sum()),
+                "chains": int(len(np.unique(np.concatenate([self.chain[sel], o["chain"][osel]])))),
+                "segments": int(segments[sel].sum() + o["segments"][osel].sum()),
                 "visible_px": float(lengths[sel & self.visible].sum()),
-                "hidden_px": float(lengths[sel & ~self.visible].sum()),
+                "hidden_px": float(lengths[sel & ~self.visible].sum() + o["length_px"][osel].sum()),
             }
         return out
 
@@ -131,6 +138,14 @@ class Drawing:
         """The arrays, named, for ``np.savez``."""
         return {"points": self.points, "pixels": self.pixels, "depth": self.depth, "offsets": self.offsets,
                 "kinds": self.kinds, "qi": self.qi, "closed": self.closed, "chain": self.chain}
+
+
+def piece_lengths(points, offsets, kinds, closed) -> np.ndarray:
+    """Length of each CSR piece (a closed one with its closing segment);
+    non-finite segments (behind the eye) count 0."""
+    seg, line = Polylines(points, offsets, kinds, closed).segments()
+    d = np.linalg.norm(points[seg[:, 1]] - points[seg[:, 0]], axis=1)
+    return np.bincount(line, weights=np.nan_to_num(d, nan=0.0, posinf=0.0), minlength=len(offsets) - 1)
 
 
 def _wanted(lines) -> set:
@@ -142,28 +157,34 @@ def _wanted(lines) -> set:
     return wanted
 
 
-def _concat(parts, camera, name, timings) -> Drawing:
-    """One ``Drawing`` from ``(pieces, exclude, min_dist)`` of each batch.
+def _columns(pieces, exclude, min_dist, hidden: bool, left_out: list) -> dict:
+    """A batch's ``Pieces`` as the arrays of a ``Drawing``, taken as soon as
+    the batch is decided; ``hidden=False`` keeps only its visible pieces and
+    puts the summary figures of the others in ``left_out``."""
+    ex = np.full((len(pieces.points), 4), -1, np.int32)
+    ex[:, : exclude.shape[1]] = exclude[pieces.segment]
+    near = np.zeros(len(pieces.points), np.float32) if min_dist is None else min_dist[pieces.segment].astype(np.float32)
+    c = {"points": pieces.points, "pixels": pieces.pixels, "depth": pieces.depth, "exclude": ex, "near": near,
+         "offsets": pieces.offsets, "kinds": pieces.kinds, "qi": pieces.qi, "closed": pieces.closed,
+         "chain": pieces.chain, "chains": int(pieces.chain.max()) + 1 if len(pieces.chain) else 0}
+    return c if hidden else _visible_only(c, left_out)
+
+
+def _concat(cols, left_out, hidden, camera, name, timings) -> Drawing:
+    """One ``Drawing`` from the ``_columns`` of each batch.
 
     The batches are emptied into the result one array at a time, each
     batch's copy dropped as soon as it is joined, so a huge drawing is held
     little more than once (the rough benchmark mesh keeps 10M points).
     """
-    cols = []
     p0 = chain_base = 0
-    while parts:
-        pc, ex, md = parts.pop(0)
-        if not len(pc.qi):
-            continue
-        exclude = np.full((len(pc.points), 4), -1, np.int32)
-        exclude[:, : ex.shape[1]] = ex[pc.segment]
-        near = np.zeros(len(pc.points), np.float32) if md is None else md[pc.segment].astype(np.float32)
-        cols.append({"points": pc.points, "pixels": pc.pixels, "depth": pc.depth, "exclude": exclude, "near": near,
-                     "offsets": pc.offsets[1:] + p0, "kinds": pc.kinds, "qi": pc.qi, "closed": pc.closed,
-                     "chain": pc.chain + chain_base})
-        p0 += len(pc.points)
-        chain_base += int(pc.chain.max()) + 1
-        del pc, ex, md
+    for i, c in enumerate(cols):  # batch-local point and chain ids to global ones
+        c["offsets"] = c["offsets"][1:] + p0
+        p0 += len(c["points"])
+        c["chain"] = c["chain"] + chain_base
+        if left_out:  # one entry per batch
+            left_out[i]["chain"] = left_out[i]["chain"] + chain_base
+        chain_base += c.pop("chains")
 
     def join(key, empty):
         arrays = [c.pop(key) for c in cols]
@@ -174,11 +195,34 @@ def _concat(parts, camera, name, timings) -> Drawing:
     offsets = np.concatenate([[0], join("offsets", np.zeros(0, np.int64))]).astype(np.int64)
     kinds, qi = join("kinds", np.zeros(0, np.int8)), join("qi", np.zeros(0, np.int64))
     closed, chains = join("closed", np.zeros(0, bool)), join("chain", np.zeros(0, np.int64))
-    return Drawing(points, pixels, depth, offsets, kinds, qi, closed, chains, exclude, near, camera, name, timings)
+    omitted = None
+    if not hidden:
+        omitted = {key: np.concatenate([o[key] for o in left_out]) if left_out else np.zeros(0, dtype)
+                   for key, dtype in [("kinds", np.int8), ("chain", np.int64), ("segments", np.int64),
+                                      ("length_px", np.float64)]}
+    return Drawing(points, pixels, depth, offsets, kinds, qi, closed, chains, exclude, near, camera, name, timings,
+                   omitted)
+
+
+def _visible_only(c: dict, left_out: list) -> dict:
+    """The visible pieces of one batch's columns; the summary figures of the
+    hidden ones go to ``left_out``."""
+    visible = c["qi"] == 0
+    counts = np.diff(c["offsets"])
+    lengths = piece_lengths(c["pixels"], c["offsets"], c["kinds"], c["closed"])
+    h = ~visible
+    left_out.append({"kinds": c["kinds"][h], "chain": c["chain"][h],
+                     "segments": (counts - 1 + c["closed"])[h], "length_px": lengths[h]})
+    keep = np.repeat(visible, counts)
+    out = {key: c[key][keep] for key in ("points", "pixels", "depth", "exclude", "near")}
+    out.update({key: c[key][visible] for key in ("kinds", "qi", "closed", "chain")})
+    out["chains"] = c["chains"]
+    out["offsets"] = np.concatenate([[0], np.cumsum(counts[visible])]).astype(np.int64)
+    return out
 
 
 def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 30.0,
-         smooth: bool = False, max_qi=None) -> Drawing:
+         smooth: bool = False, max_qi=None, hidden: bool = True) -> Drawing:
     """The line drawing of ``model`` seen by ``camera``.
 
     Parameters
@@ -198,6 +242,11 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
         max_qi`` is behind at least that many.  ``1`` gives visible (0) or
         hidden (1) at the least cost; None (default) counts them all (up to
         ``rays.MAX_HITS``).
+    hidden : bool
+        Keep the hidden pieces (default).  False leaves them out as each
+        batch of lines is decided, for a drawing of what is seen: on a noisy
+        mesh most pieces are hidden, and this holds a fraction of the
+        memory.  ``Drawing.summary()`` still counts them.
 
     Returns
     -------
@@ -211,6 +260,7 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
     if not isinstance(camera, Camera):
         raise LinegeoError(f"draw needs a linegeo.Camera, got {type(camera).__name__}")
     wanted = _wanted(lines)
+    hidden = bool(hidden)
     angle = check_crease_angle(crease_angle)
     if max_qi is not None and (isinstance(max_qi, bool) or not isinstance(max_qi, (int, np.integer)) or max_qi < 1):
         raise LinegeoError(f"max_qi must be a whole number >= 1 or None, got {max_qi!r}")
@@ -236,13 +286,13 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
     on_occluder = np.zeros(len(model.vertices), bool)
     on_occluder[occ_v.reshape(-1)] = True
 
-    parts = []
+    cols, left_out = [], []
     if len(mesh_lines):
         cut = on_occluder[mesh_lines.point_ids]
         exclude = incident_faces(model, edges.edge_ids)[mesh_lines.edge_index]
         for lines_k, cut_k, exclude_k, _ in _chunks(mesh_lines, cut, exclude, None):
-            parts.append((classify(model, camera, lines_k, occluders, cut_k, exclude_k, max_qi=max_qi),
-                          exclude_k, None))
+            pieces = classify(model, camera, lines_k, occluders, cut_k, exclude_k, max_qi=max_qi)
+            cols.append(_columns(pieces, exclude_k, None, hidden, left_out))
     if smooth and Kind.SILHOUETTE in wanted:
         sc = smooth_contours(model, camera)
         if len(sc):
@@ -254,10 +304,10 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
             near = 2.0 * face_size(model)[sc.faces[sl.edge_index]]
             occ_all = project_segments(camera, np.concatenate([model.vertices[occ_v], sc.points[sc.pairs]]))
             for lines_k, cut_k, exclude_k, near_k in _chunks(sl, np.zeros(len(sl.points), bool), exclude, near):
-                parts.append((classify(model, camera, lines_k, occ_all, cut_k, exclude_k, near_k, max_qi=max_qi),
-                              exclude_k, near_k))
+                pieces = classify(model, camera, lines_k, occ_all, cut_k, exclude_k, near_k, max_qi=max_qi)
+                cols.append(_columns(pieces, exclude_k, near_k, hidden, left_out))
     timings["visibility"] = time.perf_counter() - t1
-    return _concat(parts, camera, model.name, timings)
+    return _concat(cols, left_out, hidden, camera, model.name, timings)
 
 
 def incident_faces(model: Model, edge_ids: np.ndarray, k: int = 4) -> np.ndarray:

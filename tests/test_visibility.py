@@ -366,6 +366,30 @@ def test_drawing_select_keeps_pieces():
     np.testing.assert_array_equal(vis.counts(), d.counts()[d.visible])
 
 
+@pytest.mark.parametrize("name, cam_index, max_qi", [("holed cube", 5, None), ("character", 3, 1), ("torus", 11, None)])
+def test_draw_without_hidden_pieces_is_the_visible_part(monkeypatch, name, cam_index, max_qi):
+    """``hidden=False`` keeps exactly the visible pieces of the full drawing
+    (same points, chains and order), batch by batch, and its summary still
+    counts the hidden ones."""
+    import linegeo.drawing
+
+    monkeypatch.setattr(linegeo.drawing, "CHUNK", 40)  # many batches
+    model = model_of(name)
+    cam = oracle.cameras(6.0 if name != "character" else 4.0)[cam_index]
+    full = linegeo.draw(model, cam, max_qi=max_qi)
+    seen = linegeo.draw(model, cam, max_qi=max_qi, hidden=False)
+    assert 0 < len(seen) < len(full) and full.omitted is None
+    want = full.select(full.visible)
+    for key in ("points", "pixels", "depth", "offsets", "kinds", "qi", "closed", "chain", "exclude", "min_dist"):
+        np.testing.assert_array_equal(getattr(seen, key), getattr(want, key), err_msg=key)
+    assert len(seen.omitted["kinds"]) == int((~full.visible).sum())
+    got, exact = seen.summary(), full.summary()
+    assert set(got) == set(exact)
+    for kind, row in exact.items():
+        for key, value in row.items():
+            assert got[kind][key] == pytest.approx(value, rel=1e-12), (kind, key)
+
+
 # ------------------------------------------------------------ bad input
 
 
