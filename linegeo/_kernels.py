@@ -160,6 +160,17 @@ def read_obj(data: bytes):
             np.frombuffer(L, np.int64), np.frombuffer(P, np.int64), names, error)
 
 
+def path_data(pixels, paths, closed):
+    """SVG path data ``"Mx y Lx y ... [Z]"`` (three decimals) of each path, a
+    point-id array into ``pixels (P, 2)``; ``closed`` adds the ``Z``."""
+    if not len(paths):
+        return []
+    lengths = np.fromiter((len(p) for p in paths), np.int64, len(paths))
+    offsets = np.concatenate([[0], np.cumsum(lengths)])
+    return _core.path_data(np.ascontiguousarray(pixels, np.float64).reshape(-1), _i64(np.concatenate(paths)),
+                           offsets, _i64(np.asarray(closed, bool)))
+
+
 def order_paths(heads, tails, closed, start):
     """Greedy nearest-neighbour order of paths with reversal.
 
@@ -176,19 +187,16 @@ def order_paths(heads, tails, closed, start):
     return order, rev.astype(bool), travel
 
 
-def contour_edges(normals, offsets, view, perspective, tol, edge_faces, counts):
-    """Front-facing faces and the two-face edges between a front- and a
-    back-facing face (see ``contours.front_facing``).  Returns
-    ``(front (m,) bool, ids (K,) int64)``."""
-    m = len(offsets)
-    E = len(counts)
-    front = np.empty(m, np.int64)
-    ids = np.empty(E, np.int64)
-    K = _core.contour_edges(np.ascontiguousarray(normals, np.float64).reshape(-1),
-                            np.ascontiguousarray(offsets, np.float64),
-                            np.ascontiguousarray(view, np.float64).reshape(3), bool(perspective), float(tol),
-                            _i64(edge_faces).reshape(-1), _i64(counts), front, ids)
-    return front.astype(bool), ids[:K].copy()
+def contour_edges(normals, offsets, view, perspective, tol, pairs, pair_ids):
+    """Front-facing faces, and the edges among ``pair_ids`` whose two faces
+    ``pairs (K, 2) int32`` differ in facing (see ``contours.front_facing``).
+    Returns ``(front (m,) bool, ids (ascending) int64)``."""
+    front = np.empty(len(offsets), np.bool_)
+    raw = _core.contour_edges(np.ascontiguousarray(normals, np.float64).reshape(-1),
+                              np.ascontiguousarray(offsets, np.float64),
+                              np.ascontiguousarray(view, np.float64).reshape(3), bool(perspective), float(tol),
+                              pairs.reshape(-1), pair_ids, front)
+    return front, np.frombuffer(raw, np.int64)
 
 
 def repeated_corners(faces):

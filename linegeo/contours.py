@@ -9,6 +9,7 @@ import numpy as np
 
 from . import _kernels
 from .camera import Camera
+from .errors import MeshError
 from .features import edges_record
 from .lines import Edges, Kind
 from .model import Model
@@ -41,8 +42,8 @@ def contour_ids(model: Model, camera: Camera):
     ``front_facing`` and ``contour_mask`` for the rules."""
     t = model.topology
     view, persp, tol = _facing_test(model, camera)
-    front, ids = _kernels.contour_edges(t.face_normals, face_offsets(model), view, persp, tol,
-                                        t.edge_faces, t.edge_face_count)
+    pairs, pair_ids = _two_face_pairs(model)
+    front, ids = _kernels.contour_edges(t.face_normals, face_offsets(model), view, persp, tol, pairs, pair_ids)
     if len(_edges_with_many_faces(model)):
         ids = np.union1d(ids, np.flatnonzero(_nonmanifold_contours(model, front)))
     return front, ids
@@ -70,6 +71,19 @@ def front_facing(model: Model, camera: Camera) -> np.ndarray:
     view, persp, tol = _facing_test(model, camera)
     s = N @ view - face_offsets(model) if persp else -(N @ view)
     return s > tol
+
+
+def _two_face_pairs(model: Model):
+    """The two faces (int32) and the ids of every two-face edge, cached: the
+    per-view pass streams these instead of the model's int64 edge_faces."""
+    got = model.cache.get("two_face_pairs")
+    if got is None:
+        t = model.topology
+        if len(model.faces) >= 2**31:
+            raise MeshError(f"{len(model.faces)} faces: more than the 2**31 the contour pass indexes")
+        ids = np.flatnonzero(t.edge_face_count == 2)
+        got = model.cache["two_face_pairs"] = (np.ascontiguousarray(t.edge_faces[ids], np.int32), ids)
+    return got
 
 
 def _edges_with_many_faces(model: Model) -> np.ndarray:
@@ -122,8 +136,8 @@ def silhouette_edges(model: Model, camera: Camera, boundary: bool = True) -> Edg
     """
     _, ids = contour_ids(model, camera)
     flags = np.full(len(ids), Kind.SILHOUETTE.flag, np.uint8)
-    if boundary:
-        b = boundary_edges(model)
+    b = boundary_edges(model) if boundary else ids[:0]
+    if len(b):
         ids = np.concatenate([ids, b])
         flags = np.concatenate([flags, np.full(len(b), Kind.BOUNDARY.flag, np.uint8)])
         order = np.argsort(ids, kind="stable")

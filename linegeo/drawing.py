@@ -104,9 +104,11 @@ class Drawing:
         counts = self.counts()
         keep = np.repeat(mask, counts)
         offsets = np.concatenate([[0], np.cumsum(counts[mask])]).astype(np.int64)
-        return Drawing(self.points[keep], self.pixels[keep], self.depth[keep], offsets,
+        rows = np.flatnonzero(keep)
+        return Drawing(np.take(self.points, rows, axis=0), np.take(self.pixels, rows, axis=0), self.depth[rows], offsets,
                        self.kinds[mask], self.qi[mask], self.closed[mask], self.chain[mask],
-                       self.exclude[keep], self.min_dist[keep], self.camera, self.model_name, dict(self.timings))
+                       np.take(self.exclude, rows, axis=0), self.min_dist[rows], self.camera, self.model_name,
+                       dict(self.timings))
 
     def lengths(self, pixels: bool = True) -> np.ndarray:
         """Length of each piece, in pixels (default) or model units.  Parts
@@ -144,7 +146,7 @@ def piece_lengths(points, offsets, kinds, closed) -> np.ndarray:
     """Length of each CSR piece (a closed one with its closing segment);
     non-finite segments (behind the eye) count 0."""
     seg, line = Polylines(points, offsets, kinds, closed).segments()
-    d = np.linalg.norm(points[seg[:, 1]] - points[seg[:, 0]], axis=1)
+    d = np.linalg.norm(np.take(points, seg[:, 1], axis=0) - np.take(points, seg[:, 0], axis=0), axis=1)
     return np.bincount(line, weights=np.nan_to_num(d, nan=0.0, posinf=0.0), minlength=len(offsets) - 1)
 
 
@@ -162,7 +164,7 @@ def _columns(pieces, exclude, min_dist, hidden: bool, left_out: list) -> dict:
     the batch is decided; ``hidden=False`` keeps only its visible pieces and
     puts the summary figures of the others in ``left_out``."""
     ex = np.full((len(pieces.points), 4), -1, np.int32)
-    ex[:, : exclude.shape[1]] = exclude[pieces.segment]
+    ex[:, : exclude.shape[1]] = np.take(exclude, pieces.segment, axis=0)
     near = np.zeros(len(pieces.points), np.float32) if min_dist is None else min_dist[pieces.segment].astype(np.float32)
     c = {"points": pieces.points, "pixels": pieces.pixels, "depth": pieces.depth, "exclude": ex, "near": near,
          "offsets": pieces.offsets, "kinds": pieces.kinds, "qi": pieces.qi, "closed": pieces.closed,
@@ -214,7 +216,8 @@ def _visible_only(c: dict, left_out: list) -> dict:
     left_out.append({"kinds": c["kinds"][h], "chain": c["chain"][h],
                      "segments": (counts - 1 + c["closed"])[h], "length_px": lengths[h]})
     keep = np.repeat(visible, counts)
-    out = {key: c[key][keep] for key in ("points", "pixels", "depth", "exclude", "near")}
+    rows = np.flatnonzero(keep)
+    out = {key: np.take(c[key], rows, axis=0) for key in ("points", "pixels", "depth", "exclude", "near")}
     out.update({key: c[key][visible] for key in ("kinds", "qi", "closed", "chain")})
     out["chains"] = c["chains"]
     out["offsets"] = np.concatenate([[0], np.cumsum(counts[visible])]).astype(np.int64)
@@ -282,14 +285,14 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
     t1 = time.perf_counter()
     occ = np.flatnonzero(contour | boundary)
     occ_v = t.edges[occ]
-    occluders = project_segments(camera, model.vertices[occ_v])
+    occluders = project_segments(camera, np.take(model.vertices, occ_v, axis=0))
     on_occluder = np.zeros(len(model.vertices), bool)
     on_occluder[occ_v.reshape(-1)] = True
 
     cols, left_out = [], []
     if len(mesh_lines):
         cut = on_occluder[mesh_lines.point_ids]
-        exclude = incident_faces(model, edges.edge_ids)[mesh_lines.edge_index]
+        exclude = np.take(incident_faces(model, edges.edge_ids), mesh_lines.edge_index, axis=0)
         for lines_k, cut_k, exclude_k, _ in _chunks(mesh_lines, cut, exclude, None):
             pieces = classify(model, camera, lines_k, occluders, cut_k, exclude_k, max_qi=max_qi)
             cols.append(_columns(pieces, exclude_k, None, hidden, left_out))
@@ -315,7 +318,7 @@ def incident_faces(model: Model, edge_ids: np.ndarray, k: int = 4) -> np.ndarray
     point on the edge must not count (a non-manifold edge has more than two)."""
     t = model.topology
     out = np.full((len(edge_ids), k), -1, np.int64)
-    out[:, :2] = t.edge_faces[edge_ids]
+    out[:, :2] = np.take(t.edge_faces, edge_ids, axis=0)
     many = np.flatnonzero(t.edge_face_count[edge_ids] > 2)
     for j in range(2, k):  # the third and fourth face of non-manifold edges
         has = many[t.edge_face_count[edge_ids[many]] > j]

@@ -81,11 +81,11 @@ def edges_record(model: Model, edge_ids: np.ndarray, flags: np.ndarray) -> Edges
     convex[is_crease] = t.convex_of(edge_ids[is_crease])
     return Edges(
         vertices=model.vertices,
-        pairs=t.edges[edge_ids],
+        pairs=np.take(t.edges, edge_ids, axis=0),
         kinds=kinds_from_flags(flags),
         flags=flags,
         edge_ids=edge_ids,
-        faces=t.edge_faces[edge_ids],
+        faces=np.take(t.edge_faces, edge_ids, axis=0),
         dihedral=dihedral,
         convex=convex,
     )

@@ -221,7 +221,7 @@ class Polylines:
     def lengths(self) -> np.ndarray:
         """Length of every line (closing segment included)."""
         seg, line = self.segments()
-        d = np.linalg.norm(self.points[seg[:, 1]] - self.points[seg[:, 0]], axis=1)
+        d = np.linalg.norm(np.take(self.points, seg[:, 1], axis=0) - np.take(self.points, seg[:, 0], axis=0), axis=1)
         return np.bincount(line, weights=d, minlength=len(self))
 
     def to_pyvista(self):

@@ -63,6 +63,22 @@ def _style(style):
     return out
 
 
+def _first_of_each(lo, hi):
+    """Index of the first row of each distinct ``(lo, hi)`` pair of integer
+    points.  Coordinates within 32 bits pack into two int64 keys and one
+    lexsort (five times faster than ``np.unique(axis=0)``, which sorts rows
+    as structured values); wider ones take ``np.unique``."""
+    if len(lo) and max(np.abs(lo).max(), np.abs(hi).max()) < 2**31:
+        k1 = (lo[:, 0] << 32) | (lo[:, 1] & 0xFFFFFFFF)
+        k2 = (hi[:, 0] << 32) | (hi[:, 1] & 0xFFFFFFFF)
+        srt = np.lexsort((np.arange(len(k1)), k2, k1))
+        k1, k2 = k1[srt], k2[srt]
+        new = np.ones(len(srt), bool)
+        new[1:] = (k1[1:] != k1[:-1]) | (k2[1:] != k2[:-1])
+        return srt[new]
+    return np.unique(np.column_stack([lo, hi]), axis=0, return_index=True)[1]
+
+
 def _dedupe(pixels, offsets, closed, rank):
     """Drop segments drawn before (same end points to 1e-3 px, either way),
     earlier ``rank`` first; lines split where a segment is dropped.
@@ -77,15 +93,13 @@ def _dedupe(pixels, offsets, closed, rank):
     a = offsets[line] + local
     b = np.where(local + 1 < counts[line], a + 1, offsets[line])
     q = np.round(pixels * 1000).astype(np.int64)
-    qa, qb = q[a], q[b]
+    qa, qb = np.take(q, a, axis=0), np.take(q, b, axis=0)
     swap = (qa[:, 0] > qb[:, 0]) | ((qa[:, 0] == qb[:, 0]) & (qa[:, 1] > qb[:, 1]))
     lo = np.where(swap[:, None], qb, qa)
     hi = np.where(swap[:, None], qa, qb)
-    key = np.column_stack([lo, hi])
     order = np.lexsort((np.arange(len(line)), rank[line]))
-    _, first = np.unique(key[order], axis=0, return_index=True)
     keep = np.zeros(len(line), bool)
-    keep[order[first]] = True
+    keep[order[_first_of_each(lo[order], hi[order])]] = True
     keep &= ~np.all(lo == hi, axis=1)  # zero-length in the image
     removed = int((~keep).sum())
     # Runs of kept segments become lines; a closed line with every segment
@@ -160,11 +174,6 @@ def _order(paths, closed, pixels, start=(0.0, 0.0)):
     return order.tolist(), rev.tolist(), before, after
 
 
-def _path_d(pts, closed):
-    xy = " L".join(f"{x:.3f} {y:.3f}" for x, y in pts)
-    return f"M{xy}{' Z' if closed else ''}"
-
-
 def svg_document(drawing: Drawing, style=None, hidden="omit", mm_per_px=0.25, join=None, order=True,
                  metadata=None) -> tuple[str, SvgReport]:
     """The SVG text of ``drawing`` and a report (see ``write_svg``)."""
@@ -236,8 +245,8 @@ def svg_document(drawing: Drawing, style=None, hidden="omit", mm_per_px=0.25, jo
                         f'stroke-opacity="{h["opacity"]:g}"'
         body.append(f'  <g inkscape:groupmode="layer" inkscape:label="{label}" id="layer{number}" '
                     f'fill="none" {attrs} stroke-linecap="round" stroke-linejoin="round">')
-        for p, c, q in zip(ps, cs, qs):
-            body.append(f'    <path data-kind="{kind.label}" data-qi="{q}" d="{_path_d(d.pixels[p], c)}"/>')
+        for p, c, q, data in zip(ps, cs, qs, _kernels.path_data(d.pixels, ps, cs)):
+            body.append(f'    <path data-kind="{kind.label}" data-qi="{q}" d="{data}"/>')
             report.segments += len(p) - 1 + int(c)
         body.append("  </g>")
         report.layers[label] = len(ps)

@@ -182,7 +182,7 @@ def classify(
     # contour lies off the surface that hides it: within its near distance
     # an occluder counts as in front); a crossing at a segment's end is a
     # cut at that vertex.
-    ia, t = crossings(px[seg], z[seg], occluders, camera.perspective, min_dist)
+    ia, t = crossings(np.take(px, seg, axis=0), np.take(z, seg), occluders, camera.perspective, min_dist)
     t = np.where(t < 1e-7, 0.0, np.where(t > 1 - 1e-7, 1.0, t))
 
     # Cut positions: segment index + parameter along it, global over chains.
@@ -237,8 +237,8 @@ def classify(
     # One ray per piece, from the middle of its longest sub-segment (pixels).
     sub = np.flatnonzero(~ends)  # sub-segment from point i to i + 1
     sub_piece = piece_of_pt[sub]
-    sub_len = np.linalg.norm(np.nan_to_num(pix[sub + 1] - pix[sub], nan=0.0), axis=1)
-    sub_len += 1e-9 * np.linalg.norm(P3[sub + 1] - P3[sub], axis=1)
+    sub_len = np.linalg.norm(np.nan_to_num(np.take(pix, sub + 1, axis=0) - np.take(pix, sub, axis=0), nan=0.0), axis=1)
+    sub_len += 1e-9 * np.linalg.norm(np.take(P3, sub + 1, axis=0) - np.take(P3, sub, axis=0), axis=1)
     best = np.lexsort((-sub_len, sub_piece))
     first_of_piece = np.ones(len(best), bool)
     first_of_piece[1:] = sub_piece[best][1:] != sub_piece[best][:-1]
@@ -257,9 +257,9 @@ def _at(points, seg, seg_start, line, s):
     np.maximum(i, seg_start[line], out=i)
     np.minimum(i, seg_start[line + 1] - 1, out=i)
     t = (s - i)[:, None]
-    ends = seg[i]
-    a = points[ends[:, 0]]
-    out = points[ends[:, 1]]
+    ends = np.take(seg, i, axis=0)
+    a = np.take(points, ends[:, 0], axis=0)
+    out = np.take(points, ends[:, 1], axis=0)
     out -= a
     out *= t
     out += a
@@ -317,6 +317,6 @@ def _merge(lines, pc, qi, npts, P3, pix, depth, si):
     pt_run = run[pt_piece[keep]]
     offsets = np.concatenate([[0], np.cumsum(np.bincount(pt_run, minlength=nrun))])
     return Pieces(
-        points=P3[src], pixels=pix[src], depth=depth[src], offsets=offsets.astype(np.int64),
+        points=np.take(P3, src, axis=0), pixels=np.take(pix, src, axis=0), depth=depth[src], offsets=offsets.astype(np.int64),
         qi=run_qi, kinds=lines.kinds[run_chain], closed=run_closed, chain=run_chain, segment=si[src],
     )

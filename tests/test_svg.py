@@ -22,6 +22,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.spatial import cKDTree
 
 import linegeo
@@ -806,3 +808,18 @@ def test_lines_partly_behind_the_camera_keep_their_part_in_front(n):
     assert front.sum() >= n
     got = match_segments(segs[front], svg.segments())
     assert (got >= 0).all(), f"{(got < 0).sum()} of {front.sum()} visible segments in front of the eye are missing"
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(1, 300), st.integers(0, 2**40), st.sampled_from([3, 1000, 2**33]))
+def test_first_of_each_is_numpy_unique(n, seed, span):
+    """The packed-key dedupe finds the same first rows as np.unique(axis=0),
+    also past 32-bit coordinates (where it falls back)."""
+    from linegeo.svg import _first_of_each
+
+    rng = np.random.default_rng(seed)
+    lo, hi = rng.integers(-span, span, (n, 2)), rng.integers(-span, span, (n, 2))
+    dup = rng.integers(0, n, n // 2)
+    lo[: len(dup)], hi[: len(dup)] = lo[dup], hi[dup]
+    want = np.unique(np.column_stack([lo, hi]), axis=0, return_index=True)[1]
+    np.testing.assert_array_equal(np.sort(_first_of_each(lo, hi)), np.sort(want))

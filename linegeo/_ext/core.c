@@ -1134,21 +1134,25 @@ fin:
 }
 
 
-/* contour_edges(normals, offsets, view, perspective, tol, edge_faces, counts, front, ids) -> K
+/* contour_edges(normals (3m,) f64, offsets (m,) f64, view (3,) f64, persp, tol,
+ *               pairs (2K,) i32, pair_ids (K,) i64, front out (m,) u8) -> bytes of i64 ids
  *
- * One view's mesh contour in two passes.  A face is front-facing when
- * n . eye - offset > tol (perspective; view = eye) or -n . view > tol
- * (orthographic; view = forward).  ids: out, the two-face edges whose faces
- * differ in facing, ascending; front: out (m,) 0/1.  (numpy needs five
- * passes and 20-30 ms on 1.3M faces.)
+ * The per-view pass.  A face is front-facing when n . eye - d > tol
+ * (perspective: d = n . v0 is its plane offset) or -n . view > tol
+ * (orthographic).  pairs lists the two faces of every two-face edge, once
+ * per model (int32: a quarter of the bytes of the int64 edge_faces, which
+ * the edge pass would otherwise stream), pair_ids their edge ids; an edge
+ * whose faces differ is a contour.  Both passes run on OpenMP threads in
+ * contiguous blocks, so the ids come out ascending.  The caller checks the
+ * face ids once, when it builds pairs.
  */
 static PyObject *contour_edges(PyObject *self, PyObject *args)
 {
-    PyObject *on, *od, *ov, *oef, *ocnt, *ofr, *oid;
+    PyObject *on, *od, *ov, *op, *oi, *ofr;
     int persp;
     double tol;
-    if (!PyArg_ParseTuple(args, "OOOpdOOOO", &on, &od, &ov, &persp, &tol, &oef, &ocnt, &ofr, &oid)) return NULL;
-    Py_buffer bn, bd, bv, bef, bcnt, bfr, bid;
+    if (!PyArg_ParseTuple(args, "OOOpdOOO", &on, &od, &ov, &persp, &tol, &op, &oi, &ofr)) return NULL;
+    Py_buffer bn, bd, bv, bp, bi, bfr;
     int got = 0;
     PyObject *result = NULL;
     if (get_f64(on, &bn, 0, "normals") < 0) return NULL;
@@ -1157,50 +1161,90 @@ static PyObject *contour_edges(PyObject *self, PyObject *args)
     got = 2;
     if (get_f64(ov, &bv, 0, "view") < 0) goto rel;
     got = 3;
-    if (get_i64(oef, &bef, 0, "edge_faces") < 0) goto rel;
+    if (get_i32(op, &bp, 0, "pairs") < 0) goto rel;
     got = 4;
-    if (get_i64(ocnt, &bcnt, 0, "counts") < 0) goto rel;
+    if (get_i64(oi, &bi, 0, "pair_ids") < 0) goto rel;
     got = 5;
-    if (get_i64(ofr, &bfr, 1, "front") < 0) goto rel;
+    if (get_u8(ofr, &bfr, 1, "front") < 0) goto rel;
     got = 6;
-    if (get_i64(oid, &bid, 1, "ids") < 0) goto rel;
-    got = 7;
     {
         const double *N = (const double *)bn.buf, *D = (const double *)bd.buf, *v = (const double *)bv.buf;
-        const i64 *EF = (const i64 *)bef.buf, *CNT = (const i64 *)bcnt.buf;
-        i64 *FR = (i64 *)bfr.buf, *ID = (i64 *)bid.buf;
-        i64 m = (i64)(bd.len / 8), E = (i64)(bcnt.len / 8);
-        if (bn.len / 8 < 3 * m || bv.len / 8 < 3 || bef.len / 8 < 2 * E || bfr.len / 8 < m || bid.len / 8 < E) {
+        const int32_t *PR = (const int32_t *)bp.buf;
+        const i64 *PID = (const i64 *)bi.buf;
+        unsigned char *FR = (unsigned char *)bfr.buf;
+        i64 m = (i64)(bd.len / 8), K = (i64)(bi.len / 8);
+        if (bn.len / 8 < 3 * m || bv.len / 8 < 3 || bp.len / 4 < 2 * K || bfr.len < m) {
             PyErr_SetString(PyExc_ValueError, "contour_edges: buffers too small");
             goto rel;
         }
-        for (i64 k = 0; k < 2 * E; k++)
-            if (EF[k] >= m) { PyErr_SetString(PyExc_ValueError, "contour_edges: face id out of range"); goto rel; }
-        i64 K = 0;
+        int T = 1;
+#ifdef _OPENMP
+        T = omp_get_max_threads();
+#endif
+        i64 **outs = (i64 **)calloc((size_t)T, sizeof(i64 *));
+        i64 *nouts = (i64 *)calloc((size_t)T, sizeof(i64));
+        int nomem = !outs || !nouts;
         Py_BEGIN_ALLOW_THREADS
         double vx = v[0], vy = v[1], vz = v[2];
-#pragma omp parallel for schedule(static) if (m > 100000)
-        for (i64 f = 0; f < m; f++) {
-            const double *n = N + 3 * f;
-            double sgn = n[0] * vx + n[1] * vy + n[2] * vz;
-            sgn = persp ? sgn - D[f] : -sgn;
-            FR[f] = sgn > tol;
-        }
-        for (i64 k = 0; k < E; k++) {
-            if (CNT[k] != 2) continue;
-            if (FR[EF[2 * k]] != FR[EF[2 * k + 1]]) ID[K++] = k;
+        if (!nomem) {
+#pragma omp parallel num_threads(T)
+            {
+#pragma omp for schedule(static)
+                for (i64 f = 0; f < m; f++) {
+                    const double *n = N + 3 * f;
+                    double sgn = n[0] * vx + n[1] * vy + n[2] * vz;
+                    sgn = persp ? sgn - D[f] : -sgn;
+                    FR[f] = sgn > tol;
+                }
+                int tid = 0;
+#ifdef _OPENMP
+                tid = omp_get_thread_num();
+#endif
+                /* each thread's block of pairs, found into its own list */
+                i64 lo = K * tid / T, hi = K * (tid + 1) / T, cap = 1024, n = 0;
+                i64 *out = (i64 *)malloc((size_t)cap * sizeof(i64));
+                for (i64 k = lo; out && k < hi; k++) {
+                    if (FR[PR[2 * k]] == FR[PR[2 * k + 1]]) continue;
+                    if (n == cap) {
+                        i64 *grown = (i64 *)realloc(out, (size_t)(2 * cap) * sizeof(i64));
+                        if (!grown) { free(out); out = NULL; break; }
+                        out = grown; cap *= 2;
+                    }
+                    out[n++] = PID[k];
+                }
+                outs[tid] = out;
+                nouts[tid] = n;
+                if (!out) {
+#pragma omp atomic write
+                    nomem = 1;
+                }
+            }
         }
         Py_END_ALLOW_THREADS
-        result = PyLong_FromLongLong(K);
+        if (nomem) {
+            PyErr_NoMemory();
+        } else {
+            i64 total = 0;
+            for (int t = 0; t < T; t++) total += nouts[t];
+            result = PyBytes_FromStringAndSize(NULL, (Py_ssize_t)(total * 8));
+            if (result) {
+                char *dst = PyBytes_AS_STRING(result);
+                for (int t = 0; t < T; t++) {
+                    if (nouts[t]) memcpy(dst, outs[t], (size_t)nouts[t] * 8);
+                    dst += nouts[t] * 8;
+                }
+            }
+        }
+        if (outs) for (int t = 0; t < T; t++) free(outs[t]);
+        free(outs); free(nouts);
     }
 rel:
     if (got > 0) PyBuffer_Release(&bn);
     if (got > 1) PyBuffer_Release(&bd);
     if (got > 2) PyBuffer_Release(&bv);
-    if (got > 3) PyBuffer_Release(&bef);
-    if (got > 4) PyBuffer_Release(&bcnt);
+    if (got > 3) PyBuffer_Release(&bp);
+    if (got > 4) PyBuffer_Release(&bi);
     if (got > 5) PyBuffer_Release(&bfr);
-    if (got > 6) PyBuffer_Release(&bid);
     return result;
 }
 
@@ -1231,12 +1275,62 @@ static PyObject *repeated_corners(PyObject *self, PyObject *args)
     return PyLong_FromLongLong(count);
 }
 
+/* path_data(pixels (2P,) f64, ids (K,) i64, offsets (n+1,) i64, closed (n,) i64) -> list of str
+ *
+ * The SVG path data of n paths, path i being the points ids[offsets[i]:
+ * offsets[i+1]]: "Mx y Lx y ... [Z]", coordinates with three decimals
+ * (printf's correctly rounded %.3f, the text Python's format gives).
+ * Formatting was most of the SVG writer's time in Python.
+ */
+static PyObject *path_data(PyObject *self, PyObject *args)
+{
+    PyObject *op, *oi, *oo, *oc;
+    if (!PyArg_ParseTuple(args, "OOOO", &op, &oi, &oo, &oc)) return NULL;
+    Py_buffer bp, bi, bo, bc;
+    if (get_f64(op, &bp, 0, "pixels") < 0) return NULL;
+    if (get_i64(oi, &bi, 0, "ids") < 0) { PyBuffer_Release(&bp); return NULL; }
+    if (get_i64(oo, &bo, 0, "offsets") < 0) { PyBuffer_Release(&bp); PyBuffer_Release(&bi); return NULL; }
+    if (get_i64(oc, &bc, 0, "closed") < 0) {
+        PyBuffer_Release(&bp); PyBuffer_Release(&bi); PyBuffer_Release(&bo); return NULL;
+    }
+    const double *P = (const double *)bp.buf;
+    const i64 *ids = (const i64 *)bi.buf, *off = (const i64 *)bo.buf, *cl = (const i64 *)bc.buf;
+    i64 n = bo.len / 8 - 1, np_ = bp.len / 16;
+    PyObject *out = PyList_New(n > 0 ? n : 0);
+    char *buf = NULL;
+    size_t cap = 0;
+    for (i64 i = 0; out && i < n; i++) {
+        i64 a = off[i], b = off[i + 1];
+        size_t need = (size_t)(b - a) * 64 + 8;
+        if (need > cap) {
+            char *grown = (char *)realloc(buf, need);
+            if (!grown) { Py_CLEAR(out); PyErr_NoMemory(); break; }
+            buf = grown; cap = need;
+        }
+        size_t len = 0;
+        for (i64 k = a; k < b; k++) {
+            i64 v = ids[k];
+            if (v < 0 || v >= np_) { Py_CLEAR(out); PyErr_SetString(PyExc_IndexError, "path_data: point id out of range"); break; }
+            len += (size_t)snprintf(buf + len, cap - len, "%s%.3f %.3f", k == a ? "M" : " L", P[2 * v], P[2 * v + 1]);
+        }
+        if (!out) break;
+        if (cl[i]) { memcpy(buf + len, " Z", 2); len += 2; }
+        PyObject *str = PyUnicode_FromStringAndSize(buf, (Py_ssize_t)len);
+        if (!str) { Py_CLEAR(out); break; }
+        PyList_SET_ITEM(out, i, str);
+    }
+    free(buf);
+    PyBuffer_Release(&bp); PyBuffer_Release(&bi); PyBuffer_Release(&bo); PyBuffer_Release(&bc);
+    return out;
+}
+
 static PyMethodDef methods[] = {
     {"edge_topology", edge_topology, METH_VARARGS, "Group half-edges into unique edges (counting sort)."},
     {"weld", weld, METH_VARARGS, "Merge vertices in the same grid cell (hash), first-seen order."},
     {"face_geometry", face_geometry, METH_VARARGS, "Face cross products, double areas, signed volumes."},
     {"repeated_corners", repeated_corners, METH_VARARGS, "Triangles that use a vertex twice."},
     {"contour_edges", contour_edges, METH_VARARGS, "Front-facing faces and two-face contour edges of a view."},
+    {"path_data", path_data, METH_VARARGS, "SVG path data of point-id paths."},
     {"order_paths", order_paths, METH_VARARGS, "Greedy nearest-neighbour path order with reversal."},
     {"read_obj", read_obj, METH_VARARGS, "Vertices, triangles and materials of OBJ text."},
     {"crossing_grid", crossing_grid, METH_VARARGS, "Uniform grid of the cutting segments of a view."},
