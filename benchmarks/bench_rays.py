@@ -84,6 +84,7 @@ def main(argv=None):
     t_embreex_build = time.perf_counter() - t
 
     rows = []
+    EmbreeScene(model)  # the first build also starts Embree's threads: not counted
     for quality, robust in [(0, False), (1, False), (1, True)]:
         tb, sc = median_time(lambda: EmbreeScene(model, quality, robust), args.repeat)
         t1, q1 = median_time(lambda: sc.count(X, direction, dist, exclude, None, 1), args.repeat)
@@ -96,7 +97,7 @@ def main(argv=None):
     for name, tb, t1, tn, dn, d1 in rows:
         print(f"| {name} | {tb:.3f} | {t1:.3f} | {tn:.3f} | {dn} / {d1} |")
     print(f"| trimesh intersects_id(multiple_hits) on embreex | {t_embreex_build:.3f} (embreex) | - | {t_trimesh:.3f} | - |")
-    best = min(rows, key=lambda r: r[1] + r[3])
+    best = min(rows, key=lambda r: r[1] + r[2])
     print(f"\nratios, trimesh / {best[0]}: build {t_embreex_build / best[1]:.1f}x, "
           f"count {t_trimesh / best[3]:.1f}x")
 

@@ -11,7 +11,8 @@ The whole public API::
     sil = linegeo.silhouette_edges(model, camera)             # Edges: mesh contours (+ boundaries)
     sc = linegeo.smooth_contours(model, camera)               # ContourSegments (Hertzmann-Zorin)
     drawing = linegeo.draw(model, camera, lines=("silhouette", "boundary", "crease", "material"),
-                           crease_angle=30.0, smooth=False)   # Drawing: pieces with kind and QI
+                           crease_angle=30.0, smooth=False,
+                           max_qi=None, hidden=True)          # Drawing: pieces with kind and QI
     linegeo.write_svg(drawing, "drawing.svg", hidden="omit")  # plotter-ready SVG (svg_to_png for PNG)
     hull = linegeo.inverted_hull(model, thickness=0.02)       # trimesh.Trimesh outline shell
 

@@ -95,20 +95,18 @@ def tune_process() -> None:
     numpy asks the kernel for transparent huge pages on every array of 4 MB
     or more.  Where the kernel grants them only on request (``madvise``)
     and cannot find free 2 MB pages, each such request stalls in memory
-    compaction: on the 1.3M-face benchmark mesh that made ``linegeo draw``
-    about 20 % slower (2.4 s against 1.95 s for the command bench_draw.py
-    times).  A
-    user's own ``NUMPY_MADVISE_HUGEPAGE`` is left alone.  Library calls
-    never change this: only the commands do.
+    compaction: on this project's VM that made the 1.3M-face ``linegeo
+    draw`` of bench_draw.py about 0.3 s slower (medians of alternating runs,
+    2.2 s against 1.85 s).  A user's own ``NUMPY_MADVISE_HUGEPAGE`` is left
+    alone.  Library calls never change this: only the commands do.
     """
-    if "NUMPY_MADVISE_HUGEPAGE" in os.environ:
-        return
-    import numpy as np
+    if "NUMPY_MADVISE_HUGEPAGE" not in os.environ:
+        import numpy as np
 
-    core = getattr(np, "_core", None) or getattr(np, "core", None)
-    setter = getattr(getattr(core, "multiarray", None), "_set_madvise_hugepage", None)
-    if setter is not None:
-        setter(False)
+        core = getattr(np, "_core", None) or getattr(np, "core", None)
+        setter = getattr(getattr(core, "multiarray", None), "_set_madvise_hugepage", None)
+        if setter is not None:
+            setter(False)
 
 
 def run_command(func, args, prog="linegeo") -> int:

@@ -7,6 +7,7 @@ interrupt never leaves a partial file behind.
 
 from __future__ import annotations
 
+import io
 import os
 import tempfile
 from pathlib import Path
@@ -45,10 +46,18 @@ def write_text(path, text: str):
 
 
 def savez(path, arrays: dict):
-    """``np.savez_compressed`` to exactly ``path`` (a file object: numpy
-    adds no ``.npz`` suffix to a temporary name)."""
+    """``np.savez_compressed`` to exactly ``path`` (numpy adds no ``.npz``
+    suffix to a temporary name this way).
+
+    The archive is built in memory and written in one call: an interrupt
+    inside numpy's zip writer then leaves a ZipFile on a buffer, which
+    closes quietly, rather than one on a closed file, whose ``__del__``
+    prints a traceback (a batch worker stopped by SIGTERM did).
+    """
+    buffer = io.BytesIO()
+    np.savez_compressed(buffer, **arrays)
     with open(path, "wb") as f:
-        np.savez_compressed(f, **arrays)
+        f.write(buffer.getbuffer())
 
 
 def sweep_temps(folder):

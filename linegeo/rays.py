@@ -38,8 +38,9 @@ MAX_HITS = 64
 GRAZE = 1e-6
 #: Embree BVH build quality (0 low, 1 medium; 2, high, makes spatial splits,
 #: which can report a face twice) and watertight ray tests, as chosen by
-#: benchmarks/bench_rays.py
-QUALITY = 1
+#: benchmarks/bench_rays.py: a low-quality build takes half the time of a
+#: medium one, and a drawing casts too few rays to win that back
+QUALITY = 0
 ROBUST = False
 
 

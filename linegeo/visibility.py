@@ -239,10 +239,11 @@ def classify(
     sub_piece = piece_of_pt[sub]
     sub_len = np.linalg.norm(np.nan_to_num(np.take(pix, sub + 1, axis=0) - np.take(pix, sub, axis=0), nan=0.0), axis=1)
     sub_len += 1e-9 * np.linalg.norm(np.take(P3, sub + 1, axis=0) - np.take(P3, sub, axis=0), axis=1)
-    best = np.lexsort((-sub_len, sub_piece))
-    first_of_piece = np.ones(len(best), bool)
-    first_of_piece[1:] = sub_piece[best][1:] != sub_piece[best][:-1]
-    pick = sub[best[first_of_piece]]
+    # (sub_piece ascends: each piece's sub-segments are one run; its first
+    # longest one wins, without a sort)
+    run_start = np.flatnonzero(np.r_[True, sub_piece[1:] != sub_piece[:-1]])
+    longest = np.flatnonzero(sub_len == np.repeat(np.maximum.reduceat(sub_len, run_start), np.diff(np.r_[run_start, len(sub)])))
+    pick = sub[longest[np.r_[True, sub_piece[longest[1:]] != sub_piece[longest[:-1]]]]]
     mid = 0.5 * (ppos[pick] + ppos[pick + 1])
     X, mseg = _at(lines.points, seg, seg_start, pc, mid)
     qi = occluder_count(model, camera, X, exclude[mseg], None if min_dist is None else min_dist[mseg],
@@ -289,7 +290,8 @@ def _merge(lines, pc, qi, npts, P3, pix, depth, si):
     shift = np.zeros(L, np.int64)
     shift[has] = np.where(wrap[has], run_start_k[np.maximum(last[has], 0)], 0)
     rot = (k - shift[pc]) % per
-    order = np.lexsort((rot, pc))
+    order = np.empty(n, np.int64)  # pieces by chain, then rotated place: a permutation, no sort
+    order[starts[pc] + rot] = np.arange(n)
     pc, qi_o, npts_o = pc[order], qi[order], npts[order]
 
     # Runs of equal QI in the rotated order.
