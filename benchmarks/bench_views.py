@@ -122,6 +122,17 @@ def bench_mesh(label, V, F, args):
                     lookup = vertex_lookup(model.vertices)
                 vtk_keys[v] = vtk_edge_keys(sil.GetOutput(), lookup, n)
 
+    # The memory-bandwidth floor: reading once the arrays a view's test
+    # needs (face normals, plane offsets, the faces of every edge), as sums.
+    t_model = model.topology
+    arrays = [t_model.face_normals, model.cache.get("face_offsets"), t_model.edge_faces]
+    read = []
+    for _ in range(args.repeat * 3):
+        t = time.perf_counter()
+        for a in arrays:
+            np.add.reduce(a, axis=None)
+        read.append(time.perf_counter() - t)
+
     rows = []
     for v in range(len(eyes)):
         a, b = ours_out[v], vtk_keys[v]
@@ -131,7 +142,8 @@ def bench_mesh(label, V, F, args):
             "n_ours": len(a), "n_vtk": len(b), "symdiff": len(np.setxor1d(a, b)),
         })
     return {"label": label, "faces": len(F), "vertices": n, "t_load": t_load, "t_warm": t_warm,
-            "t_vtk_first": t_vtk_first, "rows": rows,
+            "t_vtk_first": t_vtk_first, "rows": rows, "t_read": statistics.median(read),
+            "read_mb": sum(a.nbytes for a in arrays) / 2**20,
             "ours_all": statistics.median([x for r in ours for x in r]),
             "vtk_all": statistics.median([x for r in theirs for x in r])}
 
@@ -168,13 +180,15 @@ def main(argv=None):
                   f"{row['symdiff']:9d} |")
         print(f"| all | | {r['ours_all'] * 1e3:10.2f} | {r['vtk_all'] * 1e3:8.1f} | "
               f"{r['vtk_all'] / r['ours_all']:12.1f}x | | | |")
-    print("\ngoal: linegeo >= 20x faster than VTK's later-view Update, a few ms per view")
+    print("\ngoal: linegeo >= 20x faster than VTK's later-view Update, a few ms per view, and no more than")
+    print("twice the time of reading once the arrays a view needs (normals, plane offsets, edge faces: a sum each)")
     for r in results:
         ratio = r["vtk_all"] / r["ours_all"]
-        ok = ratio >= 20
+        bw = r["ours_all"] / r["t_read"]
         print(f"  {r['label']}: {r['ours_all'] * 1e3:.2f} ms/view, {ratio:.1f}x VTK -> "
-              f"{'met' if ok else 'NOT met'} (ratio); sym. diff total "
-              f"{sum(x['symdiff'] for x in r['rows'])} edges")
+              f"{'met' if ratio >= 20 else 'NOT met'} (ratio); reading {r['read_mb']:.0f} MB once "
+              f"{r['t_read'] * 1e3:.2f} ms, linegeo {bw:.2f}x that -> {'met' if bw <= 2 else 'NOT met'}; "
+              f"sym. diff total {sum(x['symdiff'] for x in r['rows'])} edges")
 
 
 if __name__ == "__main__":

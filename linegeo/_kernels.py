@@ -195,8 +195,8 @@ def contour_edges(normals, offsets, view, perspective, tol, pairs, pair_ids):
     raw = _core.contour_edges(np.ascontiguousarray(normals, np.float64).reshape(-1),
                               np.ascontiguousarray(offsets, np.float64),
                               np.ascontiguousarray(view, np.float64).reshape(3), bool(perspective), float(tol),
-                              pairs.reshape(-1), pair_ids, front)
-    return front, np.frombuffer(raw, np.int64)
+                              pairs.reshape(-1), front)
+    return front, pair_ids[np.frombuffer(raw, np.int64)]
 
 
 def repeated_corners(faces):

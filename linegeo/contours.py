@@ -36,6 +36,15 @@ def _facing_test(model: Model, camera: Camera):
     return camera.forward, False, EDGE_ON
 
 
+def facing_values(model: Model, camera: Camera):
+    """Per face the value ``front_facing`` compares with its tolerance
+    (``n . eye - n . v0``, or ``-n . forward`` for an orthographic camera),
+    and the tolerance."""
+    view, persp, tol = _facing_test(model, camera)
+    value = model.topology.face_normals @ np.asarray(view, np.float64)
+    return (value - face_offsets(model) if persp else -value), tol
+
+
 def contour_ids(model: Model, camera: Camera):
     """Front-facing faces and the ids (ascending) of the contour edges of a
     view, in one C pass plus the model's few non-manifold edges; see

@@ -18,7 +18,7 @@ from .errors import LinegeoError
 from .features import check_crease_angle, edge_flags, edges_record
 from .lines import Kind, Polylines, kind_code
 from .model import Model
-from .rays import build_scene
+from .rays import SceneJob, build_scene, exit_faces
 from .visibility import classify, project_segments
 
 DRAW_KINDS = ("silhouette", "boundary", "crease", "material")
@@ -269,8 +269,14 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
         raise LinegeoError(f"max_qi must be a whole number >= 1 or None, got {max_qi!r}")
     timings = {}
     t0 = time.perf_counter()
-    build_scene(model)  # on another thread, while the lines are found
     t = model.topology
+    # The Embree scene builds on another thread while the lines are found:
+    # for visible-or-hidden on a closed mesh, only of the faces a ray can
+    # leave a solid through (``rays.exit_faces``), else the model's own.
+    exits = exit_faces(model, camera) if max_qi == 1 else None
+    scene = None if exits is None else SceneJob(model, exits)
+    if scene is None:
+        build_scene(model)
     front, contour = front_and_contour(model, camera)
     boundary = t.edge_face_count == 1
     flags = edge_flags(model, angle, wanted - {Kind.SILHOUETTE})
@@ -294,7 +300,7 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
         cut = on_occluder[mesh_lines.point_ids]
         exclude = np.take(incident_faces(model, edges.edge_ids), mesh_lines.edge_index, axis=0)
         for lines_k, cut_k, exclude_k, _ in _chunks(mesh_lines, cut, exclude, None):
-            pieces = classify(model, camera, lines_k, occluders, cut_k, exclude_k, max_qi=max_qi)
+            pieces = classify(model, camera, lines_k, occluders, cut_k, exclude_k, max_qi=max_qi, scene=scene)
             cols.append(_columns(pieces, exclude_k, None, hidden, left_out))
     if smooth and Kind.SILHOUETTE in wanted:
         sc = smooth_contours(model, camera)
@@ -307,7 +313,8 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
             near = 2.0 * face_size(model)[sc.faces[sl.edge_index]]
             occ_all = project_segments(camera, np.concatenate([model.vertices[occ_v], sc.points[sc.pairs]]))
             for lines_k, cut_k, exclude_k, near_k in _chunks(sl, np.zeros(len(sl.points), bool), exclude, near):
-                pieces = classify(model, camera, lines_k, occ_all, cut_k, exclude_k, near_k, max_qi=max_qi)
+                pieces = classify(model, camera, lines_k, occ_all, cut_k, exclude_k, near_k, max_qi=max_qi,
+                                  scene=scene)
                 cols.append(_columns(pieces, exclude_k, near_k, hidden, left_out))
     timings["visibility"] = time.perf_counter() - t1
     return _concat(cols, left_out, hidden, camera, model.name, timings)

@@ -59,17 +59,22 @@ def _library() -> str:
 
 
 class EmbreeScene:
-    """Embree scene of a model, in coordinates centred and scaled to the unit
-    box so float32 keeps the precision the model has."""
+    """Embree scene of a model (or of some of its faces, ``faces``), in
+    coordinates centred and scaled to the unit box so float32 keeps the
+    precision the model has.  Hits report model face ids either way."""
 
-    def __init__(self, model: Model, quality: int = None, robust: bool = None):
+    def __init__(self, model: Model, quality: int = None, robust: bool = None, faces=None):
         _rays.load(_library())
         quality = QUALITY if quality is None else int(quality)
         robust = ROBUST if robust is None else bool(robust)
         V = model.vertices
         self.centre = 0.5 * (V.min(axis=0) + V.max(axis=0))
         self.scale = 1.0 / model.scale
-        self.handle = _rays.scene(np.ascontiguousarray(V, np.float64), np.ascontiguousarray(model.faces, np.int64),
+        F = model.faces
+        if faces is not None:
+            faces = np.ascontiguousarray(faces, np.int64)
+            F = np.take(F, faces, axis=0)
+        self.handle = _rays.scene(np.ascontiguousarray(V, np.float64), np.ascontiguousarray(F, np.int64), faces,
                                   *map(float, self.centre), float(self.scale), quality, int(robust))
 
     def count(self, points, directions, distances, exclude, near, limit: int) -> np.ndarray:
@@ -87,38 +92,79 @@ class EmbreeScene:
         return qi
 
 
-def build_scene(model: Model) -> None:
-    """Start building the model's Embree scene on a background thread.
+class SceneJob:
+    """An ``EmbreeScene`` built on a background thread.
 
     The build releases the GIL (``_rays.scene``), so ``draw`` starts it
     first and finds the lines and their image crossings meanwhile;
-    ``scene_of`` waits for it.  Does nothing when the scene exists or is
-    being built.
+    ``result()`` waits for it (and raises what the build raised).
     """
-    if "embree" in model.cache:
-        return
-    job = {}
 
-    def run():
-        try:
-            job["scene"] = EmbreeScene(model)
-        except BaseException as exc:  # handed to the caller of scene_of
-            job["error"] = exc
+    def __init__(self, model: Model, faces=None):
+        self._box = {}
 
-    job["thread"] = threading.Thread(target=run, name="linegeo-embree", daemon=True)
-    model.cache["embree"] = job
-    job["thread"].start()
+        def run():
+            try:
+                self._box["scene"] = EmbreeScene(model, faces=faces)
+            except BaseException as exc:  # handed to the caller of result()
+                self._box["error"] = exc
+
+        self._thread = threading.Thread(target=run, name="linegeo-embree", daemon=True)
+        self._thread.start()
+
+    def result(self) -> EmbreeScene:
+        self._thread.join()
+        if "error" in self._box:
+            raise self._box["error"]
+        return self._box["scene"]
+
+
+def build_scene(model: Model) -> None:
+    """Start building the model's Embree scene (``SceneJob``), cached on the
+    model; nothing when it exists or is being built."""
+    if "embree" not in model.cache:
+        model.cache["embree"] = SceneJob(model)
 
 
 def scene_of(model: Model) -> EmbreeScene:
-    """The model's Embree scene, built once (or waited for) and cached."""
+    """The model's Embree scene of all its faces, built once and cached."""
     build_scene(model)
-    job = model.cache["embree"]
-    job["thread"].join()
-    if "error" in job:
+    try:
+        return model.cache["embree"].result()
+    except BaseException:
         model.cache.pop("embree", None)
-        raise job["error"]
-    return job["scene"]
+        raise
+
+
+def exit_faces(model: Model, camera: Camera):
+    """The faces a ray towards the eye can leave a solid through, when those
+    are all that visible-or-hidden needs; else None.
+
+    On a closed mesh wound outwards (every edge has two faces and the
+    winding is consistent: ``load`` then turns each component outwards), a
+    ray from the surface to an eye outside the model's box that meets any
+    face also leaves a solid through a face turned towards the eye: the
+    winding number it carries changes by one at each face and must end at
+    0.  So a point is hidden exactly when such a face is in the way, and a
+    scene of those faces (a third to a half of them) builds in half the
+    time.  Faces within the edge-on tolerance count as turned towards the
+    eye.
+    """
+    t = model.topology
+    if not (model.report.orientable and len(t.edge_face_count) and (t.edge_face_count == 2).all()):
+        return None
+    lo, hi = model.vertices.min(axis=0), model.vertices.max(axis=0)
+    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    margin = NEAR * model.scale
+    if camera.perspective:
+        if np.all(camera.eye > lo - margin) and np.all(camera.eye < hi + margin):
+            return None  # the eye may be inside a solid
+    elif not np.all((corners - camera.eye) @ camera.forward > margin):
+        return None  # the eye plane may cut a solid
+    from .contours import facing_values
+
+    value, tol = facing_values(model, camera)
+    return np.flatnonzero(value > -tol)
 
 
 def rays_to_eye(camera: Camera, points: np.ndarray):
@@ -135,7 +181,7 @@ def rays_to_eye(camera: Camera, points: np.ndarray):
 
 
 def occluder_count(model: Model, camera: Camera, points: np.ndarray, exclude: np.ndarray,
-                   min_dist=None, limit: int = MAX_HITS) -> np.ndarray:
+                   min_dist=None, limit: int = MAX_HITS, scene=None) -> np.ndarray:
     """Quantitative invisibility of points.
 
     Parameters
@@ -152,6 +198,9 @@ def occluder_count(model: Model, camera: Camera, points: np.ndarray, exclude: np
         there meets the mesh again within a face or two; mesh edges need 0.
     limit : int
         Stop counting at this many faces (1: visible or not, the cheapest).
+    scene : EmbreeScene or SceneJob, optional
+        The faces to count; default the model's scene of all of them.  A
+        scene of ``exit_faces`` answers ``limit=1`` only.
 
     Returns
     -------
@@ -170,5 +219,8 @@ def occluder_count(model: Model, camera: Camera, points: np.ndarray, exclude: np
     qi = np.full(R, limit, np.int64)
     live = np.flatnonzero(~behind)
     near = None if min_dist is None else np.broadcast_to(np.asarray(min_dist, np.float64), (R,))[live]
-    qi[live] = scene_of(model).count(points[live], direction[live], remaining[live], exclude[live], near, limit)
+    scene = scene_of(model) if scene is None else scene
+    if isinstance(scene, SceneJob):
+        scene = scene.result()
+    qi[live] = scene.count(points[live], direction[live], remaining[live], exclude[live], near, limit)
     return qi

@@ -146,6 +146,7 @@ def classify(
     exclude: np.ndarray,
     min_dist=None,
     max_qi=None,
+    scene=None,
 ) -> Pieces:
     """Cut ``lines`` where visibility can change and give each piece its QI.
 
@@ -165,6 +166,8 @@ def classify(
     max_qi : int, optional
         Count surfaces only up to this (QI ``max_qi`` then means "at least");
         1 answers visible-or-hidden with the fewest ray steps.
+    scene : optional
+        The Embree scene to cast in (``rays.occluder_count``).
     """
     seg, line_of_seg = lines.segments()
     S = len(seg)
@@ -247,7 +250,7 @@ def classify(
     mid = 0.5 * (ppos[pick] + ppos[pick + 1])
     X, mseg = _at(lines.points, seg, seg_start, pc, mid)
     qi = occluder_count(model, camera, X, exclude[mseg], None if min_dist is None else min_dist[mseg],
-                        MAX_HITS if max_qi is None else max_qi)
+                        MAX_HITS if max_qi is None else max_qi, scene)
 
     return _merge(lines, pc, qi, npts, P3, pix, depth, si)
 

@@ -60,10 +60,10 @@ def model_of(name):
     return _MODELS[name]
 
 
-def run_protocol(name, smooth):
+def run_protocol(name, smooth, max_qi=None):
     model = model_of(name)
     fraction, (worst, worst_view), rows = oracle.protocol(model, PROTOCOL[name][1], centre(model), smooth=smooth,
-                                                          size=SIZE)
+                                                          size=SIZE, max_qi=max_qi)
     hidden = sum(float(v.weight[v.drawn_qi > 0].sum()) for _, v in rows)
     total = sum(v.total_px for _, v in rows)
     return fraction, worst, worst_view, hidden / total, rows
@@ -79,6 +79,21 @@ def test_oracle_protocol_mesh_contours(name):
     fraction, worst, worst_view, hidden, rows = run_protocol(name, smooth=False)
     assert len(rows) == 52
     assert 0.05 < hidden < 0.7, hidden  # the views do hide lines: the test is not trivial
+    assert fraction <= 1e-3, f"{name}: {fraction:.3%} of the length disagrees; worst view {worst:.3%} ({worst_view})"
+
+
+@pytest.mark.parametrize("name", list(PROTOCOL))
+def test_oracle_protocol_visible_or_hidden(name):
+    """max_qi=1, as ``linegeo draw`` asks when hidden lines are left out:
+    on a closed mesh its rays meet only the faces they can leave a solid
+    through (``rays.exit_faces``), and the oracle, which counts every face,
+    still agrees on all but 0.1% of the length (mesh contours)."""
+    from linegeo.rays import exit_faces
+
+    model = model_of(name)
+    assert exit_faces(model, oracle.cameras(PROTOCOL[name][1], centre(model))[0]) is not None  # all closed
+    fraction, worst, worst_view, hidden, rows = run_protocol(name, smooth=False, max_qi=1)
+    assert 0.05 < hidden < 0.7, hidden
     assert fraction <= 1e-3, f"{name}: {fraction:.3%} of the length disagrees; worst view {worst:.3%} ({worst_view})"
 
 
@@ -388,6 +403,27 @@ def test_draw_without_hidden_pieces_is_the_visible_part(monkeypatch, name, cam_i
     for kind, row in exact.items():
         for key, value in row.items():
             assert got[kind][key] == pytest.approx(value, rel=1e-12), (kind, key)
+
+
+def test_exit_faces_only_where_the_parity_argument_holds():
+    """``exit_faces``: on a closed sphere seen from outside, the faces not
+    turned away (the cap the eye sees); None for an open mesh, an eye inside the
+    model's box, or an orthographic eye plane that cuts it."""
+    from linegeo.rays import exit_faces
+
+    sphere = linegeo.load(meshes.icosphere(3))
+    cam = Camera.look_at((0.0, -4.0, 1.0), (0, 0, 0), fov=40.0, size=(320, 240))
+    faces = exit_faces(sphere, cam)
+    assert faces is not None and 0.3 < len(faces) / len(sphere.faces) < 0.45  # the cap seen: (1 - r/d) / 2
+    n = sphere.topology.face_normals
+    facing = n @ cam.eye - np.einsum("ij,ij->i", n, sphere.vertices[sphere.faces[:, 0]])
+    chosen = np.zeros(len(n), bool)
+    chosen[faces] = True
+    assert chosen[facing > 1e-3].all() and not chosen[facing < -1e-3].any()
+    assert exit_faces(sphere, Camera.look_at((0.1, 0.0, 0.0), (1, 0, 0), fov=40.0, size=(320, 240))) is None
+    assert exit_faces(sphere, Camera.ortho((0, 0, 0.5), (0, 0, -1), (0, 1, 0), height=3.0, size=(320, 240))) is None
+    assert exit_faces(sphere, Camera.ortho((0, 0, 3.0), (0, 0, -1), (0, 1, 0), height=3.0, size=(320, 240))) is not None
+    assert exit_faces(linegeo.load(meshes.open_cylinder()), cam) is None
 
 
 # ------------------------------------------------------------ bad input

@@ -1135,24 +1135,25 @@ fin:
 
 
 /* contour_edges(normals (3m,) f64, offsets (m,) f64, view (3,) f64, persp, tol,
- *               pairs (2K,) i32, pair_ids (K,) i64, front out (m,) u8) -> bytes of i64 ids
+ *               pairs (2K,) i32, front out (m,) u8) -> bytes of i64 rows of pairs
  *
  * The per-view pass.  A face is front-facing when n . eye - d > tol
  * (perspective: d = n . v0 is its plane offset) or -n . view > tol
  * (orthographic).  pairs lists the two faces of every two-face edge, once
  * per model (int32: a quarter of the bytes of the int64 edge_faces, which
- * the edge pass would otherwise stream), pair_ids their edge ids; an edge
- * whose faces differ is a contour.  Both passes run on OpenMP threads in
- * contiguous blocks, so the ids come out ascending.  The caller checks the
- * face ids once, when it builds pairs.
+ * the edge pass would otherwise stream); a pair whose faces differ is a
+ * contour, and its row is returned (the caller maps rows to edge ids for
+ * the few contours only).  Both passes run on OpenMP threads in contiguous
+ * blocks, so the rows come out ascending.  The caller checks the face ids
+ * once, when it builds pairs.
  */
 static PyObject *contour_edges(PyObject *self, PyObject *args)
 {
-    PyObject *on, *od, *ov, *op, *oi, *ofr;
+    PyObject *on, *od, *ov, *op, *ofr;
     int persp;
     double tol;
-    if (!PyArg_ParseTuple(args, "OOOpdOOO", &on, &od, &ov, &persp, &tol, &op, &oi, &ofr)) return NULL;
-    Py_buffer bn, bd, bv, bp, bi, bfr;
+    if (!PyArg_ParseTuple(args, "OOOpdOO", &on, &od, &ov, &persp, &tol, &op, &ofr)) return NULL;
+    Py_buffer bn, bd, bv, bp, bfr;
     int got = 0;
     PyObject *result = NULL;
     if (get_f64(on, &bn, 0, "normals") < 0) return NULL;
@@ -1163,16 +1164,13 @@ static PyObject *contour_edges(PyObject *self, PyObject *args)
     got = 3;
     if (get_i32(op, &bp, 0, "pairs") < 0) goto rel;
     got = 4;
-    if (get_i64(oi, &bi, 0, "pair_ids") < 0) goto rel;
-    got = 5;
     if (get_u8(ofr, &bfr, 1, "front") < 0) goto rel;
-    got = 6;
+    got = 5;
     {
         const double *N = (const double *)bn.buf, *D = (const double *)bd.buf, *v = (const double *)bv.buf;
         const int32_t *PR = (const int32_t *)bp.buf;
-        const i64 *PID = (const i64 *)bi.buf;
         unsigned char *FR = (unsigned char *)bfr.buf;
-        i64 m = (i64)(bd.len / 8), K = (i64)(bi.len / 8);
+        i64 m = (i64)(bd.len / 8), K = (i64)(bp.len / 8);
         if (bn.len / 8 < 3 * m || bv.len / 8 < 3 || bp.len / 4 < 2 * K || bfr.len < m) {
             PyErr_SetString(PyExc_ValueError, "contour_edges: buffers too small");
             goto rel;
@@ -1210,7 +1208,7 @@ static PyObject *contour_edges(PyObject *self, PyObject *args)
                         if (!grown) { free(out); out = NULL; break; }
                         out = grown; cap *= 2;
                     }
-                    out[n++] = PID[k];
+                    out[n++] = k;
                 }
                 outs[tid] = out;
                 nouts[tid] = n;
@@ -1243,8 +1241,7 @@ rel:
     if (got > 1) PyBuffer_Release(&bd);
     if (got > 2) PyBuffer_Release(&bv);
     if (got > 3) PyBuffer_Release(&bp);
-    if (got > 4) PyBuffer_Release(&bi);
-    if (got > 5) PyBuffer_Release(&bfr);
+    if (got > 4) PyBuffer_Release(&bfr);
     return result;
 }
 

@@ -83,25 +83,37 @@ static PyObject *load(PyObject *self, PyObject *args)
     Py_RETURN_NONE;
 }
 
+/* A scene, and the model face id of each of its triangles when it holds
+ * only some of the model's faces (NULL: all, in order). */
+typedef struct {
+    RTCScene scene;
+    i64 *ids;
+} scene_t;
+
 static void scene_free(PyObject *capsule)
 {
-    RTCScene scene = (RTCScene)PyCapsule_GetPointer(capsule, "linegeo.embree");
-    if (scene)
-        E.releaseScene(scene);
+    scene_t *sc = (scene_t *)PyCapsule_GetPointer(capsule, "linegeo.embree");
+    if (!sc)
+        return;
+    E.releaseScene(sc->scene);
+    free(sc->ids);
+    free(sc);
 }
 
-/* scene(V (3n,) f64, F (3m,) i64, cx, cy, cz, scale, quality, robust) -> capsule
+/* scene(V (3n,) f64, F (3m,) i64, ids (m,) i64 or None, cx, cy, cz, scale, quality, robust) -> capsule
  *
  * Vertices go in as float32 after (v - centre) * scale, so the unit box
- * keeps the precision the model has.  quality is Embree's build quality;
- * robust asks for watertight ray-triangle tests.
+ * keeps the precision the model has.  ids, when F is a subset of the
+ * model's faces, gives each one's model face id (hits report those, so the
+ * faces a ray excludes stay model ids).  quality is Embree's build
+ * quality; robust asks for watertight ray-triangle tests.
  */
 static PyObject *scene(PyObject *self, PyObject *args)
 {
-    PyObject *vo, *fo;
+    PyObject *vo, *fo, *io;
     double cx, cy, cz, s;
     int quality, robust;
-    if (!PyArg_ParseTuple(args, "OOddddii", &vo, &fo, &cx, &cy, &cz, &s, &quality, &robust))
+    if (!PyArg_ParseTuple(args, "OOOddddii", &vo, &fo, &io, &cx, &cy, &cz, &s, &quality, &robust))
         return NULL;
     if (!device) {
         PyErr_SetString(PyExc_RuntimeError, "Embree is not loaded");
@@ -117,6 +129,25 @@ static PyObject *scene(PyObject *self, PyObject *args)
     const double *V = (const double *)vb.buf;
     const i64 *F = (const i64 *)fb.buf;
     i64 n = vb.len / 24, m = fb.len / 24;
+    i64 *ids = NULL;
+    if (io != Py_None) {
+        Py_buffer ib;
+        if (get_i64(io, &ib, 0, "ids") < 0) {
+            PyBuffer_Release(&vb); PyBuffer_Release(&fb);
+            return NULL;
+        }
+        ids = (i64 *)malloc((size_t)(m + 1) * sizeof(i64));
+        if (ids && ib.len / 8 >= m)
+            memcpy(ids, ib.buf, (size_t)m * sizeof(i64));
+        int short_ids = ib.len / 8 < m;
+        PyBuffer_Release(&ib);
+        if (!ids || short_ids) {
+            free(ids);
+            PyBuffer_Release(&vb); PyBuffer_Release(&fb);
+            if (short_ids) { PyErr_SetString(PyExc_ValueError, "scene: fewer ids than faces"); return NULL; }
+            return PyErr_NoMemory();
+        }
+    }
     RTCScene sc = NULL;
     RTCGeometry g = NULL;
     const char *fail = NULL;
@@ -163,11 +194,18 @@ static PyObject *scene(PyObject *self, PyObject *args)
 
     PyBuffer_Release(&vb);
     PyBuffer_Release(&fb);
-    if (fail) {
-        PyErr_SetString(PyExc_MemoryError, fail);
+    scene_t *out = fail ? NULL : (scene_t *)malloc(sizeof(scene_t));
+    if (!out) {
+        if (sc) E.releaseScene(sc);
+        free(ids);
+        PyErr_SetString(PyExc_MemoryError, fail ? fail : "out of memory");
         return NULL;
     }
-    return PyCapsule_New(sc, "linegeo.embree", scene_free);
+    out->scene = sc;
+    out->ids = ids;
+    PyObject *cap = PyCapsule_New(out, "linegeo.embree", scene_free);
+    if (!cap) { E.releaseScene(sc); free(ids); free(out); }
+    return cap;
 }
 
 /* Hits a query keeps for counting; a ray with more stops there. */
@@ -175,6 +213,7 @@ static PyObject *scene(PyObject *self, PyObject *args)
 
 typedef struct {
     struct RTCRayQueryContext ctx; /* first: Embree hands this pointer back */
+    const i64 *ids;                /* model face id of each triangle, or NULL */
     const i64 *exclude;            /* faces not to count, -1 padded */
     int k;
     float near;                    /* hits nearer than this do not count */
@@ -199,6 +238,8 @@ static void count_hit(const struct RTCFilterFunctionNArguments *a)
             continue;
         float t = ray[8 * N + i]; /* the candidate's distance, during the callback */
         i64 prim = (i64)((const unsigned *)a->hit)[5 * N + i];
+        if (q->ids)
+            prim = q->ids[prim];
         int counted = t >= q->near;
         for (int j = 0; counted && j < q->k; j++)
             if (q->exclude[j] == prim)
@@ -238,9 +279,10 @@ static PyObject *occluders(PyObject *self, PyObject *args)
     if (!PyArg_ParseTuple(args, "OOOOOiOddddidddO", &so, &po, &dobj, &ro, &eo, &k, &no, &cx, &cy, &cz, &s,
                           &limit, &step, &touch, &graze, &qo))
         return NULL;
-    RTCScene sc = (RTCScene)PyCapsule_GetPointer(so, "linegeo.embree");
-    if (!sc)
+    const scene_t *st = (const scene_t *)PyCapsule_GetPointer(so, "linegeo.embree");
+    if (!st)
         return NULL;
+    RTCScene sc = st->scene;
     Py_buffer pb, db, rb, eb, nb, qb;
     int have_near = no != Py_None;
     if (get_f64(po, &pb, 0, "points") < 0)
@@ -275,6 +317,7 @@ static PyObject *occluders(PyObject *self, PyObject *args)
         oa.filter = count_hit;
         rtcInitRayQueryContext(&q.ctx);
         q.k = k;
+        q.ids = st->ids;
         q.graze = (float)graze;
         q.touch = (float)touch;
         q.stop_at = limit == 1 ? 1 : HIT_CAP;
