@@ -312,7 +312,7 @@ def main(argv=None):
         print(f"  {m}: " + ", ".join(f"{k} {v:.3f}" for k, v in stages.items()) +
               f"  (sum {total:.3f} s of {med(results[('linegeo', m)], 'wall_s'):.2f} s wall)")
         lines = runs[0]["json"].get("lines", {})
-        print(f"     lines: " + "; ".join(f"{k} {v['pieces']} pieces {v['visible_px']:.0f} px visible"
+        print("     lines: " + "; ".join(f"{k} {v['pieces']} pieces {v['visible_px']:.0f} px visible"
                                         for k, v in lines.items()))
     for m in meshes:
         for r in results.get(("freestyle", m), []):

@@ -15,8 +15,6 @@ import statistics
 import sys
 import time
 
-import numpy as np
-
 sys.path.insert(0, os.path.dirname(__file__))
 from meshes import noisy_sphere  # noqa: E402
 

@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import statistics
 import sys
 import time
 
@@ -28,15 +27,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(__file__))
 from meshes import noisy_sphere  # noqa: E402
-
-
-def median_time(fn, repeat):
-    times, out = [], None
-    for _ in range(repeat):
-        t = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t)
-    return statistics.median(times), out
+from timing import median_time  # noqa: E402
 
 
 def trimesh_counts(model, camera, X, exclude):
@@ -86,9 +77,9 @@ def main(argv=None):
     rows = []
     EmbreeScene(model)  # the first build also starts Embree's threads: not counted
     for quality, robust in [(0, False), (1, False), (1, True)]:
-        tb, sc = median_time(lambda: EmbreeScene(model, quality, robust), args.repeat)
-        t1, q1 = median_time(lambda: sc.count(X, direction, dist, exclude, None, 1), args.repeat)
-        tn, qn = median_time(lambda: sc.count(X, direction, dist, exclude, None, 64), args.repeat)
+        tb, _, sc = median_time(lambda: EmbreeScene(model, quality, robust), args.repeat)
+        t1, _, q1 = median_time(lambda: sc.count(X, direction, dist, exclude, None, 1), args.repeat)
+        tn, _, qn = median_time(lambda: sc.count(X, direction, dist, exclude, None, 64), args.repeat)
         rows.append((f"linegeo, quality {quality}{', watertight' if robust else ''}", tb, t1, tn,
                      int((qn != ref).sum()), int(((q1 > 0) != (ref > 0)).sum())))
 

@@ -1187,12 +1187,15 @@ static PyObject *contour_edges(PyObject *self, PyObject *args)
         if (!nomem) {
 #pragma omp parallel num_threads(T)
             {
+                /* one loop per camera kind, so each vectorizes */
+                if (persp) {
 #pragma omp for schedule(static)
-                for (i64 f = 0; f < m; f++) {
-                    const double *n = N + 3 * f;
-                    double sgn = n[0] * vx + n[1] * vy + n[2] * vz;
-                    sgn = persp ? sgn - D[f] : -sgn;
-                    FR[f] = sgn > tol;
+                    for (i64 f = 0; f < m; f++)
+                        FR[f] = N[3 * f] * vx + N[3 * f + 1] * vy + N[3 * f + 2] * vz - D[f] > tol;
+                } else {
+#pragma omp for schedule(static)
+                    for (i64 f = 0; f < m; f++)
+                        FR[f] = -(N[3 * f] * vx + N[3 * f + 1] * vy + N[3 * f + 2] * vz) > tol;
                 }
                 int tid = 0;
 #ifdef _OPENMP
