@@ -87,7 +87,8 @@ def main(argv=None):
     print("|---|---:|---:|---:|---:|")
     for name, tb, t1, tn, dn, d1 in rows:
         print(f"| {name} | {tb:.3f} | {t1:.3f} | {tn:.3f} | {dn} / {d1} |")
-    print(f"| trimesh intersects_id(multiple_hits) on embreex | {t_embreex_build:.3f} (embreex) | - | {t_trimesh:.3f} | - |")
+    print(f"| trimesh intersects_id(multiple_hits) on embreex | {t_embreex_build:.3f} (embreex) | - "
+          f"| {t_trimesh:.3f} | - |")
     best = min(rows, key=lambda r: r[1] + r[2])
     print(f"\nratios, trimesh / {best[0]}: build {t_embreex_build / best[1]:.1f}x, "
           f"count {t_trimesh / best[3]:.1f}x")

@@ -105,8 +105,8 @@ class Drawing:
         keep = np.repeat(mask, counts)
         offsets = np.concatenate([[0], np.cumsum(counts[mask])]).astype(np.int64)
         rows = np.flatnonzero(keep)
-        return Drawing(np.take(self.points, rows, axis=0), np.take(self.pixels, rows, axis=0), self.depth[rows], offsets,
-                       self.kinds[mask], self.qi[mask], self.closed[mask], self.chain[mask],
+        return Drawing(np.take(self.points, rows, axis=0), np.take(self.pixels, rows, axis=0), self.depth[rows],
+                       offsets, self.kinds[mask], self.qi[mask], self.closed[mask], self.chain[mask],
                        np.take(self.exclude, rows, axis=0), self.min_dist[rows], self.camera, self.model_name,
                        dict(self.timings))
 
@@ -192,7 +192,8 @@ def _concat(cols, left_out, hidden, camera, name, timings) -> Drawing:
         arrays = [c.pop(key) for c in cols]
         return np.concatenate(arrays) if arrays else empty
 
-    points, pixels, depth = join("points", np.zeros((0, 3))), join("pixels", np.zeros((0, 2))), join("depth", np.zeros(0))
+    points, pixels = join("points", np.zeros((0, 3))), join("pixels", np.zeros((0, 2)))
+    depth = join("depth", np.zeros(0))
     exclude, near = join("exclude", np.zeros((0, 4), np.int32)), join("near", np.zeros(0, np.float32))
     offsets = np.concatenate([[0], join("offsets", np.zeros(0, np.int64))]).astype(np.int64)
     kinds, qi = join("kinds", np.zeros(0, np.int8)), join("qi", np.zeros(0, np.int64))

@@ -245,7 +245,8 @@ def classify(
     # (sub_piece ascends: each piece's sub-segments are one run; its first
     # longest one wins, without a sort)
     run_start = np.flatnonzero(np.r_[True, sub_piece[1:] != sub_piece[:-1]])
-    longest = np.flatnonzero(sub_len == np.repeat(np.maximum.reduceat(sub_len, run_start), np.diff(np.r_[run_start, len(sub)])))
+    run_max = np.repeat(np.maximum.reduceat(sub_len, run_start), np.diff(np.r_[run_start, len(sub)]))
+    longest = np.flatnonzero(sub_len == run_max)
     pick = sub[longest[np.r_[True, sub_piece[longest[1:]] != sub_piece[longest[:-1]]]]]
     mid = 0.5 * (ppos[pick] + ppos[pick + 1])
     X, mseg = _at(lines.points, seg, seg_start, pc, mid)
@@ -322,6 +323,7 @@ def _merge(lines, pc, qi, npts, P3, pix, depth, si):
     pt_run = run[pt_piece[keep]]
     offsets = np.concatenate([[0], np.cumsum(np.bincount(pt_run, minlength=nrun))])
     return Pieces(
-        points=np.take(P3, src, axis=0), pixels=np.take(pix, src, axis=0), depth=depth[src], offsets=offsets.astype(np.int64),
+        points=np.take(P3, src, axis=0), pixels=np.take(pix, src, axis=0), depth=depth[src],
+        offsets=offsets.astype(np.int64),
         qi=run_qi, kinds=lines.kinds[run_chain], closed=run_closed, chain=run_chain, segment=si[src],
     )
