@@ -45,10 +45,10 @@ def edge_topology(faces, n_vertices):
     off = np.empty(H + 1, np.int64)
     edges = np.empty(2 * H, np.int64)
     ef = np.empty(2 * H, np.int64)
-    fl = np.empty(H, np.int64)
+    fl = np.empty(H, np.bool_)
     E = _core.edge_topology(F, int(n_vertices), he, perm, off, edges, ef, fl)
     return (edges[: 2 * E].reshape(E, 2), he.reshape(-1, 3), off[: E + 1], perm,
-            ef[: 2 * E].reshape(E, 2), fl[:E].astype(bool))
+            ef[: 2 * E].reshape(E, 2), fl[:E])
 
 
 def edge_cos(normals, edge_faces, counts, degenerate):

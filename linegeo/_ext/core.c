@@ -55,8 +55,8 @@ static void bucket_sort_large(i64 *perm, i64 *hik, i64 n)
  * offsets: out (3m+1,) CSR offsets of the groups in perm (E + 1 used).
  * edges:   out (3m*2,) (lo, hi) per edge, edges sorted by (lo, hi).
  * edge_faces: out (3m*2,) the first two faces of each edge, -1 if none.
- * flipped: out (3m,) 1 on a two-face edge whose sides run the same way
- *          (inconsistent winding), else 0.
+ * flipped: out (3m,) uint8/bool, 1 on a two-face edge whose sides run the
+ *          same way (inconsistent winding), else 0.
  */
 static PyObject *edge_topology(PyObject *self, PyObject *args)
 {
@@ -71,24 +71,27 @@ static PyObject *edge_topology(PyObject *self, PyObject *args)
     if (get_i64(ooff, &boff, 1, "offsets") < 0) { PyBuffer_Release(&bf); PyBuffer_Release(&bhe); PyBuffer_Release(&bperm); return NULL; }
     if (get_i64(oedges, &bedges, 1, "edges") < 0) { PyBuffer_Release(&bf); PyBuffer_Release(&bhe); PyBuffer_Release(&bperm); PyBuffer_Release(&boff); return NULL; }
     if (get_i64(oef, &bef, 1, "edge_faces") < 0) { PyBuffer_Release(&bf); PyBuffer_Release(&bhe); PyBuffer_Release(&bperm); PyBuffer_Release(&boff); PyBuffer_Release(&bedges); return NULL; }
-    if (get_i64(ofl, &bfl, 1, "flipped") < 0) { PyBuffer_Release(&bf); PyBuffer_Release(&bhe); PyBuffer_Release(&bperm); PyBuffer_Release(&boff); PyBuffer_Release(&bedges); PyBuffer_Release(&bef); return NULL; }
+    if (get_u8(ofl, &bfl, 1, "flipped") < 0) { PyBuffer_Release(&bf); PyBuffer_Release(&bhe); PyBuffer_Release(&bperm); PyBuffer_Release(&boff); PyBuffer_Release(&bedges); PyBuffer_Release(&bef); return NULL; }
 
     const i64 *F = (const i64 *)bf.buf;
     i64 H = (i64)(bf.len / 8);
     i64 *he = (i64 *)bhe.buf, *perm = (i64 *)bperm.buf, *off = (i64 *)boff.buf, *ed = (i64 *)bedges.buf;
-    i64 *ef = (i64 *)bef.buf, *fl = (i64 *)bfl.buf;
+    i64 *ef = (i64 *)bef.buf;
+    unsigned char *fl = (unsigned char *)bfl.buf;
     i64 E = -1;
     i64 *start = NULL, *hik = NULL;
     if (H % 3 || bhe.len / 8 < H || bperm.len / 8 < H || boff.len / 8 < H + 1 || bedges.len / 8 < 2 * H
-        || bef.len / 8 < 2 * H || bfl.len / 8 < H) {
+        || bef.len / 8 < 2 * H || bfl.len < H) {
         PyErr_SetString(PyExc_ValueError, "edge_topology: output buffers too small");
         goto done;
     }
     start = (i64 *)calloc((size_t)n + 1, sizeof(i64));
     /* the upper vertex of each placed half-edge, beside perm, so the bucket
-     * sort below reads contiguous memory instead of chasing faces */
-    hik = (i64 *)malloc((size_t)(H + 1) * sizeof(i64));
-    if (!start || !hik) { PyErr_NoMemory(); goto done; }
+     * sort below reads contiguous memory instead of chasing faces; it lives
+     * in the edge_faces output, which is written only after its last use
+     * (one array fewer to fault in: fresh pages cost more than the work) */
+    hik = ef;
+    if (!start) { PyErr_NoMemory(); goto done; }
 
     Py_BEGIN_ALLOW_THREADS
     /* Counting sort of the half-edges by their lower vertex.  With two
@@ -229,7 +232,6 @@ static PyObject *edge_topology(PyObject *self, PyObject *args)
 
 done:
     free(start);
-    free(hik);
     PyBuffer_Release(&bf); PyBuffer_Release(&bhe); PyBuffer_Release(&bperm);
     PyBuffer_Release(&boff); PyBuffer_Release(&bedges); PyBuffer_Release(&bef); PyBuffer_Release(&bfl);
     if (E < 0) return NULL;
