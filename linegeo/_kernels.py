@@ -55,7 +55,7 @@ def edge_cos(normals, edge_faces, counts, degenerate):
     """``n0 . n1`` per two-face edge with no zero-area face, NaN elsewhere."""
     out = np.empty(len(edge_faces), np.float64)
     _core.edge_cos(np.ascontiguousarray(normals, dtype=np.float64).reshape(-1), _i64(edge_faces).reshape(-1),
-                   _i64(counts), _i64(degenerate), out)
+                   _i64(counts), np.ascontiguousarray(degenerate, np.bool_), out)
     return out
 
 
@@ -92,31 +92,35 @@ def chain_segments(pairs, kinds, n_points):
     return pts[:NP].copy(), po[: L + 1].copy(), segs, so[: L + 1].copy(), closed[:L].astype(bool)
 
 
-def components(a, b, n):
-    """Connected components of ``n`` nodes joined by ``a[k]-b[k]`` (links
-    with a negative end are ignored).
+def components(pairs, n, mask=None):
+    """Connected components of ``n`` nodes joined by the rows of ``pairs (K,
+    2)`` where ``mask (K,) bool`` holds (rows with a negative end are
+    ignored).
 
     Returns ``(labels, count)``; labels number components in order of their
     smallest node.
     """
-    a, b = _i64(a), _i64(b)
     labels = np.empty(n, np.int64)
-    C = _core.components(a, b, int(n), labels)
+    C = _core.components(_i64(pairs).reshape(-1), None if mask is None else np.ascontiguousarray(mask, np.bool_),
+                         int(n), labels)
     return labels, C
 
 
-def face_geometry(vertices, faces, zero_area=0.0):
+def face_geometry(vertices, faces, zero_area, labels, n_labels):
     """Per face: unit normals ``(m, 3)`` (zero where twice the area is at
-    most ``zero_area``), twice the area ``(m,)`` and ``v0 . (v1 x v2)``
-    ``(m,)`` (six signed volumes)."""
+    most ``zero_area``), areas ``(m,)`` and whether it is degenerate (that
+    zero area) ``(m,) bool``; per label ``0..n_labels-1`` six times the
+    signed volume of its faces."""
     V = np.ascontiguousarray(vertices, dtype=np.float64)
     F = _i64(faces)
     m = len(F)
     normals = np.empty((m, 3), np.float64)
-    dbl = np.empty(m, np.float64)
-    vol6 = np.empty(m, np.float64)
-    _core.face_geometry(V.reshape(-1), F.reshape(-1), float(zero_area), normals.reshape(-1), dbl, vol6)
-    return normals, dbl, vol6
+    areas = np.empty(m, np.float64)
+    degenerate = np.empty(m, np.bool_)
+    volume = np.empty(int(n_labels), np.float64)
+    _core.face_geometry(V.reshape(-1), F.reshape(-1), float(zero_area), _i64(labels), normals.reshape(-1), areas,
+                        degenerate, volume)
+    return normals, areas, degenerate, volume
 
 
 def bounds(vertices):

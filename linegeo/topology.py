@@ -115,13 +115,11 @@ def build_topology(V: np.ndarray, F: np.ndarray, scale: float) -> tuple[Topology
         F = F2
         edges, face_edges, off, halfedges, edge_faces, bad = _kernels.edge_topology(F, n)
     count = np.diff(off)
-    normals, dbl, vol6 = _kernels.face_geometry(V, F, ZERO_AREA * scale * scale)
 
     # Components through manifold edges; turn closed ones outwards.
     two = count == 2
-    f0, f1 = edge_faces[:, 0], edge_faces[:, 1]
-    labels, ncomp = _kernels.components(f0, np.where(two, f1, -1), m)
-    volume = np.bincount(labels, weights=vol6, minlength=ncomp)
+    labels, ncomp = _kernels.components(edge_faces, m, two)
+    normals, areas, degenerate, volume = _kernels.face_geometry(V, F, ZERO_AREA * scale * scale, labels, ncomp)
     # A component is open if one of its faces is on a boundary edge or a
     # badly wound one, or if on a non-manifold edge it does not have exactly
     # two of the faces (a cube with a fin glued to an edge is still closed).
@@ -158,7 +156,6 @@ def build_topology(V: np.ndarray, F: np.ndarray, scale: float) -> tuple[Topology
 
         halfedges = remap(halfedges)
 
-    degenerate = dbl <= ZERO_AREA * scale * scale
     topo = Topology(
         vertices=V,
         faces=F,
@@ -169,7 +166,7 @@ def build_topology(V: np.ndarray, F: np.ndarray, scale: float) -> tuple[Topology
         edge_face_count=count,
         edge_faces=edge_faces,
         face_normals=normals,
-        face_areas=0.5 * dbl,
+        face_areas=areas,
         degenerate=degenerate,
     )
     nbad = int(bad.sum())

@@ -474,34 +474,39 @@ done:
 }
 
 
-/* components(a, b, n, labels) -> C
+/* components(pairs (2K,), mask (K,) u8 or None, n, labels) -> C
  *
- * Connected components of n nodes joined by a[k]-b[k] (negative: no link),
- * by union-find with
- * path halving.  labels: out (n,) component ids 0..C-1 in order of each
+ * Connected components of n nodes joined by pairs[2k]-pairs[2k+1] where
+ * mask[k] (a negative end: no link), by union-find with path halving.
+ * The pairs are a model's edge_faces as they are: no strided column to
+ * copy.  labels: out (n,) component ids 0..C-1 in order of each
  * component's smallest node.
  */
 static PyObject *components(PyObject *self, PyObject *args)
 {
-    PyObject *oa, *ob, *ol;
+    PyObject *op, *om, *ol;
     Py_ssize_t n;
-    if (!PyArg_ParseTuple(args, "OOnO", &oa, &ob, &n, &ol)) return NULL;
-    Py_buffer bp, bq, bl;
-    if (get_i64(oa, &bp, 0, "a") < 0) return NULL;
-    if (get_i64(ob, &bq, 0, "b") < 0) { PyBuffer_Release(&bp); return NULL; }
-    if (get_i64(ol, &bl, 1, "labels") < 0) { PyBuffer_Release(&bp); PyBuffer_Release(&bq); return NULL; }
-    const i64 *A = (const i64 *)bp.buf, *B = (const i64 *)bq.buf;
-    i64 K = (i64)(bp.len / 8);
+    if (!PyArg_ParseTuple(args, "OOnO", &op, &om, &n, &ol)) return NULL;
+    Py_buffer bp, bm, bl;
+    int have_mask = om != Py_None;
+    if (get_i64(op, &bp, 0, "pairs") < 0) return NULL;
+    if (have_mask && get_u8(om, &bm, 0, "mask") < 0) { PyBuffer_Release(&bp); return NULL; }
+    if (get_i64(ol, &bl, 1, "labels") < 0) {
+        PyBuffer_Release(&bp); if (have_mask) PyBuffer_Release(&bm); return NULL;
+    }
+    const i64 *P = (const i64 *)bp.buf;
+    const unsigned char *M = have_mask ? (const unsigned char *)bm.buf : NULL;
+    i64 K = (i64)(bp.len / 16);
     i64 *lab = (i64 *)bl.buf;
     i64 C = -1;
-    if (bl.len / 8 < n || bq.len / 8 < K) { PyErr_SetString(PyExc_ValueError, "components: buffers too small"); goto done; }
-    for (i64 j = 0; j < K; j++)
-        if (A[j] >= n || B[j] >= n) { PyErr_SetString(PyExc_ValueError, "components: node out of range"); goto done; }
+    if (bl.len / 8 < n || (M && bm.len < K)) { PyErr_SetString(PyExc_ValueError, "components: buffers too small"); goto done; }
+    for (i64 j = 0; j < 2 * K; j++)
+        if (P[j] >= n) { PyErr_SetString(PyExc_ValueError, "components: node out of range"); goto done; }
     Py_BEGIN_ALLOW_THREADS
     for (i64 v = 0; v < n; v++) lab[v] = v;
     for (i64 e = 0; e < K; e++) {
-        i64 a = A[e], b = B[e];
-        if (a < 0 || b < 0) continue;
+        i64 a = P[2 * e], b = P[2 * e + 1];
+        if (a < 0 || b < 0 || (M && !M[e])) continue;
         while (lab[a] != a) { lab[a] = lab[lab[a]]; a = lab[a]; }
         while (lab[b] != b) { lab[b] = lab[lab[b]]; b = lab[b]; }
         if (a != b) { if (a < b) lab[b] = a; else lab[a] = b; }
@@ -520,62 +525,104 @@ static PyObject *components(PyObject *self, PyObject *args)
     C = c;
     Py_END_ALLOW_THREADS
 done:
-    PyBuffer_Release(&bp); PyBuffer_Release(&bq); PyBuffer_Release(&bl);
+    PyBuffer_Release(&bp); PyBuffer_Release(&bl);
+    if (have_mask) PyBuffer_Release(&bm);
     if (C < 0) return NULL;
     return PyLong_FromLongLong(C);
 }
 
 
 
-/* face_geometry(V, F, tol, normals, dbl, vol6)
+/* face_geometry(V, F, tol, labels (m,) i64, normals out (3m,), areas out (m,),
+ *               degenerate out (m,) u8, volume out (C,)) -> None
  *
- * One pass over the faces (np.cross alone costs 0.2 s on 1.3M faces):
- * normals: out (3m,) unit (v1 - v0) x (v2 - v0), zero where its length is
- * at most tol; dbl: out (m,) that length (twice the area); vol6: out (m,)
- * v0 . (v1 x v2), six times the signed volume of the tetrahedron with the
- * origin.
+ * Per face: the unit normal (zero where twice the area is at most tol),
+ * the area, whether it is degenerate (twice the area at most tol); and per
+ * component of labels (ids 0..C-1) six times its signed volume, the sum of
+ * v0 . (v1 x v2) over its faces.  One pass (np.cross alone costs 0.2 s on
+ * 1.3M faces); the volumes are summed per thread and then added, so no
+ * (m,) array of face volumes is made (fresh pages cost more than the
+ * arithmetic here).
  */
 static PyObject *face_geometry(PyObject *self, PyObject *args)
 {
-    PyObject *ov, *of, *oc, *od, *ovol;
+    PyObject *ov, *of, *olab, *oc, *oa, *odg, *ovol;
     double tol;
-    if (!PyArg_ParseTuple(args, "OOdOOO", &ov, &of, &tol, &oc, &od, &ovol)) return NULL;
-    Py_buffer bv, bf, bc, bd, bvol;
-    if (get_f64(ov, &bv, 0, "V") < 0) return NULL;
-    if (get_i64(of, &bf, 0, "F") < 0) { PyBuffer_Release(&bv); return NULL; }
-    if (get_f64(oc, &bc, 1, "cross") < 0) { PyBuffer_Release(&bv); PyBuffer_Release(&bf); return NULL; }
-    if (get_f64(od, &bd, 1, "dbl") < 0) { PyBuffer_Release(&bv); PyBuffer_Release(&bf); PyBuffer_Release(&bc); return NULL; }
-    if (get_f64(ovol, &bvol, 1, "vol6") < 0) { PyBuffer_Release(&bv); PyBuffer_Release(&bf); PyBuffer_Release(&bc); PyBuffer_Release(&bd); return NULL; }
-    const double *V = (const double *)bv.buf;
-    const i64 *F = (const i64 *)bf.buf;
-    double *C = (double *)bc.buf, *D = (double *)bd.buf, *W = (double *)bvol.buf;
-    i64 m = (i64)(bf.len / 24), n = (i64)(bv.len / 24);
-    int ok = 1;
-    if (bc.len / 8 < 3 * m || bd.len / 8 < m || bvol.len / 8 < m) {
-        PyErr_SetString(PyExc_ValueError, "face_geometry: buffers too small");
-        ok = 0;
-    }
-    for (i64 j = 0; ok && j < 3 * m; j++)
-        if (F[j] < 0 || F[j] >= n) { PyErr_SetString(PyExc_ValueError, "face_geometry: vertex id out of range"); ok = 0; }
-    if (ok) {
+    if (!PyArg_ParseTuple(args, "OOdOOOOO", &ov, &of, &tol, &olab, &oc, &oa, &odg, &ovol)) return NULL;
+    Py_buffer b[7];
+    int got = 0;
+    PyObject *result = NULL;
+    double *part = NULL;
+    if (get_f64(ov, &b[0], 0, "V") < 0) goto rel;
+    got = 1;
+    if (get_i64(of, &b[1], 0, "F") < 0) goto rel;
+    got = 2;
+    if (get_i64(olab, &b[2], 0, "labels") < 0) goto rel;
+    got = 3;
+    if (get_f64(oc, &b[3], 1, "normals") < 0) goto rel;
+    got = 4;
+    if (get_f64(oa, &b[4], 1, "areas") < 0) goto rel;
+    got = 5;
+    if (get_u8(odg, &b[5], 1, "degenerate") < 0) goto rel;
+    got = 6;
+    if (get_f64(ovol, &b[6], 1, "volume") < 0) goto rel;
+    got = 7;
+    {
+        const double *V = (const double *)b[0].buf;
+        const i64 *F = (const i64 *)b[1].buf, *LAB = (const i64 *)b[2].buf;
+        double *N = (double *)b[3].buf, *A = (double *)b[4].buf, *VOL = (double *)b[6].buf;
+        unsigned char *DG = (unsigned char *)b[5].buf;
+        i64 m = (i64)(b[1].len / 24), n = (i64)(b[0].len / 24), C = (i64)(b[6].len / 8);
+        if (b[2].len / 8 < m || b[3].len / 8 < 3 * m || b[4].len / 8 < m || b[5].len < m) {
+            PyErr_SetString(PyExc_ValueError, "face_geometry: buffers too small");
+            goto rel;
+        }
+        for (i64 j = 0; j < 3 * m; j++)
+            if (F[j] < 0 || F[j] >= n) { PyErr_SetString(PyExc_ValueError, "face_geometry: vertex id out of range"); goto rel; }
+        for (i64 f = 0; f < m; f++)
+            if (LAB[f] < 0 || LAB[f] >= C) { PyErr_SetString(PyExc_ValueError, "face_geometry: label out of range"); goto rel; }
+        int T = 1;
+#ifdef _OPENMP
+        T = m > 100000 ? omp_get_max_threads() : 1;
+#endif
+        part = (double *)calloc((size_t)T * (size_t)(C ? C : 1), sizeof(double));
+        if (!part) { PyErr_NoMemory(); goto rel; }
         Py_BEGIN_ALLOW_THREADS
-#pragma omp parallel for schedule(static) if (m > 100000)
-        for (i64 f = 0; f < m; f++) {
-            const double *a = V + 3 * F[3 * f], *b = V + 3 * F[3 * f + 1], *c = V + 3 * F[3 * f + 2];
-            double ux = b[0] - a[0], uy = b[1] - a[1], uz = b[2] - a[2];
-            double vx = c[0] - a[0], vy = c[1] - a[1], vz = c[2] - a[2];
-            double cx = uy * vz - uz * vy, cy = uz * vx - ux * vz, cz = ux * vy - uy * vx;
-            double len = sqrt(cx * cx + cy * cy + cz * cz);
-            double inv = len > tol ? 1.0 / len : 0.0;  /* zero-area faces get a zero normal */
-            C[3 * f] = cx * inv; C[3 * f + 1] = cy * inv; C[3 * f + 2] = cz * inv;
-            D[f] = len;
-            W[f] = a[0] * (b[1] * c[2] - b[2] * c[1]) + a[1] * (b[2] * c[0] - b[0] * c[2]) + a[2] * (b[0] * c[1] - b[1] * c[0]);
+#pragma omp parallel num_threads(T)
+        {
+            int tid = 0;
+#ifdef _OPENMP
+            tid = omp_get_thread_num();
+#endif
+            double *mine = part + (size_t)tid * (size_t)C;
+#pragma omp for schedule(static)
+            for (i64 f = 0; f < m; f++) {
+                const double *a = V + 3 * F[3 * f], *bb = V + 3 * F[3 * f + 1], *c = V + 3 * F[3 * f + 2];
+                double ux = bb[0] - a[0], uy = bb[1] - a[1], uz = bb[2] - a[2];
+                double vx = c[0] - a[0], vy = c[1] - a[1], vz = c[2] - a[2];
+                double cx = uy * vz - uz * vy, cy = uz * vx - ux * vz, cz = ux * vy - uy * vx;
+                double len = sqrt(cx * cx + cy * cy + cz * cz);
+                double inv = len > tol ? 1.0 / len : 0.0;  /* zero-area faces get a zero normal */
+                N[3 * f] = cx * inv; N[3 * f + 1] = cy * inv; N[3 * f + 2] = cz * inv;
+                A[f] = 0.5 * len;
+                DG[f] = len <= tol;
+                mine[LAB[f]] += a[0] * (bb[1] * c[2] - bb[2] * c[1]) + a[1] * (bb[2] * c[0] - bb[0] * c[2])
+                                + a[2] * (bb[0] * c[1] - bb[1] * c[0]);
+            }
+        }
+        for (i64 k = 0; k < C; k++) {
+            double v = 0.0;
+            for (int t = 0; t < T; t++) v += part[(size_t)t * (size_t)C + k];
+            VOL[k] = v;
         }
         Py_END_ALLOW_THREADS
+        result = Py_None;
+        Py_INCREF(result);
     }
-    PyBuffer_Release(&bv); PyBuffer_Release(&bf); PyBuffer_Release(&bc); PyBuffer_Release(&bd); PyBuffer_Release(&bvol);
-    if (!ok) return NULL;
-    Py_RETURN_NONE;
+rel:
+    free(part);
+    for (int i = 0; i < got; i++) PyBuffer_Release(&b[i]);
+    return result;
 }
 
 
@@ -593,12 +640,13 @@ static PyObject *edge_cos(PyObject *self, PyObject *args)
     if (get_f64(on, &bn, 0, "normals") < 0) return NULL;
     if (get_i64(oef, &bef, 0, "edge_faces") < 0) { PyBuffer_Release(&bn); return NULL; }
     if (get_i64(ocnt, &bcnt, 0, "counts") < 0) { PyBuffer_Release(&bn); PyBuffer_Release(&bef); return NULL; }
-    if (get_i64(odeg, &bdeg, 0, "degenerate") < 0) { PyBuffer_Release(&bn); PyBuffer_Release(&bef); PyBuffer_Release(&bcnt); return NULL; }
+    if (get_u8(odeg, &bdeg, 0, "degenerate") < 0) { PyBuffer_Release(&bn); PyBuffer_Release(&bef); PyBuffer_Release(&bcnt); return NULL; }
     if (get_f64(oout, &bout, 1, "out") < 0) { PyBuffer_Release(&bn); PyBuffer_Release(&bef); PyBuffer_Release(&bcnt); PyBuffer_Release(&bdeg); return NULL; }
     const double *N = (const double *)bn.buf;
-    const i64 *EF = (const i64 *)bef.buf, *CNT = (const i64 *)bcnt.buf, *DG = (const i64 *)bdeg.buf;
+    const i64 *EF = (const i64 *)bef.buf, *CNT = (const i64 *)bcnt.buf;
+    const unsigned char *DG = (const unsigned char *)bdeg.buf;
     double *out = (double *)bout.buf;
-    i64 E = (i64)(bout.len / 8), m = (i64)(bdeg.len / 8);
+    i64 E = (i64)(bout.len / 8), m = (i64)bdeg.len;
     int ok = bef.len / 8 >= 2 * E && bcnt.len / 8 >= E && bn.len / 8 >= 3 * m;
     if (!ok) PyErr_SetString(PyExc_ValueError, "edge_cos: buffers too small");
     for (i64 k = 0; ok && k < 2 * E; k++)
@@ -1329,7 +1377,7 @@ static PyObject *path_data(PyObject *self, PyObject *args)
 static PyMethodDef methods[] = {
     {"edge_topology", edge_topology, METH_VARARGS, "Group half-edges into unique edges (counting sort)."},
     {"weld", weld, METH_VARARGS, "Merge vertices in the same grid cell (hash), first-seen order."},
-    {"face_geometry", face_geometry, METH_VARARGS, "Face cross products, double areas, signed volumes."},
+    {"face_geometry", face_geometry, METH_VARARGS, "Face normals, areas, degenerate flags; component volumes."},
     {"repeated_corners", repeated_corners, METH_VARARGS, "Triangles that use a vertex twice."},
     {"contour_edges", contour_edges, METH_VARARGS, "Front-facing faces and two-face contour edges of a view."},
     {"path_data", path_data, METH_VARARGS, "SVG path data of point-id paths."},
