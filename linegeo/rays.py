@@ -1,10 +1,11 @@
-"""Counting the surfaces between points and the eye, with Embree (embreex).
+"""Counting the surfaces between points and the eye, with Embree.
 
 ``occluder_count`` is the one ray query linegeo makes: for each point, how
 many faces a segment from the point to the eye crosses, not counting the
 faces the point lies on.  That number is the quantitative invisibility (QI)
 of the point.  The Embree scene is built once per model and cached on it;
-the counting happens inside one Embree traversal per ray (``_ext/rays.c``).
+the counting happens inside one Embree traversal per ray (``_ext/rays.c``,
+on the Embree 4 library that embreex ships).
 """
 
 from __future__ import annotations
@@ -38,8 +39,10 @@ MAX_HITS = 64
 GRAZE = 1e-6
 #: Embree BVH build quality (0 low, 1 medium; 2, high, makes spatial splits,
 #: which can report a face twice) and watertight ray tests, as chosen by
-#: benchmarks/bench_rays.py: a low-quality build takes half the time of a
-#: medium one, and a drawing casts too few rays to win that back
+#: benchmarks/bench_rays.py on the noisy mesh: a low-quality build takes two
+#: thirds of the time of a medium one (0.19 s against 0.28 s) while its
+#: rays are 10-20 % slower, too few of them to win that back; watertight
+#: tests cost a fifth more and changed 4 counts of 273k
 QUALITY = 0
 ROBUST = False
 
