@@ -240,7 +240,8 @@ def classify(
     # One ray per piece, from the middle of its longest sub-segment (pixels).
     sub = np.flatnonzero(~ends)  # sub-segment from point i to i + 1
     sub_piece = piece_of_pt[sub]
-    sub_len = np.linalg.norm(np.nan_to_num(np.take(pix, sub + 1, axis=0) - np.take(pix, sub, axis=0), nan=0.0), axis=1)
+    step_px = np.take(pix, sub + 1, axis=0) - np.take(pix, sub, axis=0)
+    sub_len = np.linalg.norm(np.nan_to_num(step_px, nan=0.0), axis=1)
     sub_len += 1e-9 * np.linalg.norm(np.take(P3, sub + 1, axis=0) - np.take(P3, sub, axis=0), axis=1)
     # (sub_piece ascends: each piece's sub-segments are one run; its first
     # longest one wins, without a sort)
