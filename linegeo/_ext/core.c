@@ -105,12 +105,10 @@ static PyObject *edge_topology(PyObject *self, PyObject *args)
     i64 *c1 = two_halves ? (i64 *)calloc((size_t)n + 1, sizeof(i64)) : NULL;
     if (!c1) two_halves = 0;
     i64 mid = two_halves ? (H / 6) * 3 : H;
-#pragma omp parallel num_threads(two_halves ? 2 : 1)
-    {
-        int me = 0;
-#ifdef _OPENMP
-        me = omp_get_thread_num();
-#endif
+    /* a loop over the halves, not a region per thread: a runtime that gives
+     * fewer threads than asked still does both */
+#pragma omp parallel for num_threads(two_halves ? 2 : 1) schedule(static, 1)
+    for (int me = 0; me < (two_halves ? 2 : 1); me++) {
         i64 *cnt = me ? c1 : start;
         for (i64 h = me ? mid : 0; h < (me ? H : mid); h += 3) {
             i64 a = F[h], b = F[h + 1], c = F[h + 2];
@@ -132,12 +130,8 @@ static PyObject *edge_topology(PyObject *self, PyObject *args)
     } else {
         for (i64 v = 0; v < n; v++) start[v + 1] += start[v];
     }
-#pragma omp parallel num_threads(two_halves ? 2 : 1)
-    {
-        int me = 0;
-#ifdef _OPENMP
-        me = omp_get_thread_num();
-#endif
+#pragma omp parallel for num_threads(two_halves ? 2 : 1) schedule(static, 1)
+    for (int me = 0; me < (two_halves ? 2 : 1); me++) {
         i64 *at = me ? c1 : start;
         for (i64 h = me ? mid : 0; h < (me ? H : mid); h += 3) {
             i64 x[4] = {F[h], F[h + 1], F[h + 2], F[h]};
@@ -1247,12 +1241,13 @@ static PyObject *contour_edges(PyObject *self, PyObject *args)
                     for (i64 f = 0; f < m; f++)
                         FR[f] = -(N[3 * f] * vx + N[3 * f + 1] * vy + N[3 * f + 2] * vz) > tol;
                 }
-                int tid = 0;
+                int tid = 0, team = 1;
 #ifdef _OPENMP
                 tid = omp_get_thread_num();
+                team = omp_get_num_threads();  /* the runtime may give fewer than T */
 #endif
                 /* each thread's block of pairs, found into its own list */
-                i64 lo = K * tid / T, hi = K * (tid + 1) / T, cap = 1024, n = 0;
+                i64 lo = K * tid / team, hi = K * (tid + 1) / team, cap = 1024, n = 0;
                 i64 *out = (i64 *)malloc((size_t)cap * sizeof(i64));
                 for (i64 k = lo; out && k < hi; k++) {
                     if (FR[PR[2 * k]] == FR[PR[2 * k + 1]]) continue;
