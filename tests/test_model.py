@@ -3,6 +3,10 @@ topology and the errors on bad input."""
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 import trimesh
@@ -520,3 +524,32 @@ def test_unreadable_or_empty_files_raise(tmp_path, name, content):
 def test_unsupported_source_type_raises():
     with pytest.raises(MeshError, match=r"(?i)cannot read|give a path"):
         linegeo.load(12345)
+
+
+def test_topology_and_contours_do_not_depend_on_the_thread_count(tmp_path):
+    """The C kernels split work between OpenMP threads; with one thread
+    allowed (``OMP_THREAD_LIMIT=1``, which a runtime may impose) the edge
+    grouping, the winding check and a view's contour edges are the same.
+    The mesh is big enough (327k faces) for the two-thread half-edge sort."""
+    V, F = meshes.noisy_icosphere(7, sigma=0.01)
+    np.savez(tmp_path / "mesh.npz", V=V, F=F)
+    script = (
+        "import sys, numpy as np, linegeo\n"
+        "d = np.load(sys.argv[1]); m = linegeo.load((d['V'], d['F']))\n"
+        "cam = linegeo.Camera.look_at((2.0, -2.5, 1.0), (0, 0, 0), fov=40.0, size=(400, 300))\n"
+        "t = m.topology\n"
+        "np.savez(sys.argv[2], edges=t.edges, edge_faces=t.edge_faces, face_edges=t.face_edges,\n"
+        "         halfedges=t.edge_halfedges, contour=linegeo.silhouette_edges(m, cam).edge_ids)\n"
+    )
+    out = {}
+    for limit in ("1", None):
+        env = dict(os.environ)
+        env.pop("OMP_THREAD_LIMIT", None)
+        if limit:
+            env["OMP_THREAD_LIMIT"] = limit
+        target = tmp_path / f"out_{limit}.npz"
+        subprocess.run([sys.executable, "-c", script, str(tmp_path / "mesh.npz"), str(target)], env=env, check=True)
+        out[limit] = np.load(target)
+    assert len(out["1"]["contour"]) > 1000
+    for key in ("edges", "edge_faces", "face_edges", "halfedges", "contour"):
+        np.testing.assert_array_equal(out["1"][key], out[None][key], err_msg=key)
