@@ -76,10 +76,8 @@ def front_facing(model: Model, camera: Camera) -> np.ndarray:
     contour (the border of the front-facing region) is made of closed loops
     on a closed mesh, and no contour edge has an edge-on face as its front.
     """
-    N = model.topology.face_normals
-    view, persp, tol = _facing_test(model, camera)
-    s = N @ view - face_offsets(model) if persp else -(N @ view)
-    return s > tol
+    value, tol = facing_values(model, camera)
+    return value > tol
 
 
 def _two_face_pairs(model: Model):

@@ -19,6 +19,7 @@ import numpy as np
 
 from . import _rays
 from .camera import Camera
+from .contours import facing_values
 from .errors import LinegeoError
 from .model import Model
 
@@ -164,8 +165,6 @@ def exit_faces(model: Model, camera: Camera):
             return None  # the eye may be inside a solid
     elif not np.all((corners - camera.eye) @ camera.forward > margin):
         return None  # the eye plane may cut a solid
-    from .contours import facing_values
-
     value, tol = facing_values(model, camera)
     return np.flatnonzero(value > -tol)
 
