@@ -15,19 +15,21 @@ def _i64(a):
     return np.ascontiguousarray(a, dtype=np.int64)
 
 
-def edge_topology(faces, n_vertices):
+def edge_topology(faces, n_vertices, face_edges: bool = True):
     """Group the half-edges of a triangle mesh into unique edges.
 
     Parameters
     ----------
     faces : (m, 3) int
     n_vertices : int
+    face_edges : bool
+        Also make ``face_edges`` (else None is returned for it).
 
     Returns
     -------
     edges : (E, 2) int64
         ``lo < hi`` vertex ids, sorted lexicographically.
-    face_edges : (m, 3) int64
+    face_edges : (m, 3) int64 or None
         The edge of half-edge ``faces[f, i] -> faces[f, (i + 1) % 3]``.
     edge_face_offsets : (E + 1,) int64
     edge_halfedges : (3m,) int64
@@ -40,14 +42,14 @@ def edge_topology(faces, n_vertices):
     """
     F = _i64(faces).reshape(-1)
     H = F.size
-    he = np.empty(H, np.int64)
+    he = np.empty(H, np.int64) if face_edges else None
     perm = np.empty(H, np.int64)
     off = np.empty(H + 1, np.int64)
     edges = np.empty(2 * H, np.int64)
     ef = np.empty(2 * H, np.int64)
     fl = np.empty(H, np.bool_)
     E = _core.edge_topology(F, int(n_vertices), he, perm, off, edges, ef, fl)
-    return (edges[: 2 * E].reshape(E, 2), he.reshape(-1, 3), off[: E + 1], perm,
+    return (edges[: 2 * E].reshape(E, 2), None if he is None else he.reshape(-1, 3), off[: E + 1], perm,
             ef[: 2 * E].reshape(E, 2), fl[:E])
 
 

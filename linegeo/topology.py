@@ -44,7 +44,6 @@ class Topology:
     vertices: np.ndarray
     faces: np.ndarray
     edges: np.ndarray
-    face_edges: np.ndarray
     edge_face_offsets: np.ndarray
     edge_halfedges: np.ndarray
     edge_face_count: np.ndarray
@@ -52,6 +51,12 @@ class Topology:
     face_normals: np.ndarray
     face_areas: np.ndarray
     degenerate: np.ndarray
+
+    @cached_property
+    def face_edges(self) -> np.ndarray:
+        """``(m, 3)`` edge of each side ``faces[f, i] -> faces[f, (i + 1) % 3]``
+        (made on first use: feature edges never need it)."""
+        return face_edges_of(self.edge_halfedges, self.edge_face_offsets, len(self.faces))
 
     @cached_property
     def edge_cos(self) -> np.ndarray:
@@ -94,6 +99,13 @@ class WindingFix:
     components: int
 
 
+def face_edges_of(halfedges: np.ndarray, offsets: np.ndarray, m: int) -> np.ndarray:
+    """``(m, 3)`` edge id of every half-edge, from the CSR grouping."""
+    out = np.empty(3 * m, np.int64)
+    out[halfedges] = np.repeat(np.arange(len(offsets) - 1), np.diff(offsets))
+    return out.reshape(m, 3)
+
+
 def build_topology(V: np.ndarray, F: np.ndarray, scale: float) -> tuple[Topology, WindingFix]:
     """Edge topology of ``(V, F)``, after fixing the winding.
 
@@ -105,7 +117,7 @@ def build_topology(V: np.ndarray, F: np.ndarray, scale: float) -> tuple[Topology
     """
     F = np.ascontiguousarray(F, dtype=np.int64)
     n, m = len(V), len(F)
-    edges, face_edges, off, halfedges, edge_faces, bad = _kernels.edge_topology(F, n)
+    edges, _, off, halfedges, edge_faces, bad = _kernels.edge_topology(F, n, face_edges=False)
     flipped = np.zeros(m, bool)
     if bad.any():
         import igl
@@ -113,7 +125,7 @@ def build_topology(V: np.ndarray, F: np.ndarray, scale: float) -> tuple[Topology
         F2 = np.ascontiguousarray(igl.bfs_orient(F)[0], dtype=np.int64)
         flipped = (F2 != F).any(axis=1)
         F = F2
-        edges, face_edges, off, halfedges, edge_faces, bad = _kernels.edge_topology(F, n)
+        edges, _, off, halfedges, edge_faces, bad = _kernels.edge_topology(F, n, face_edges=False)
     count = np.diff(off)
 
     # Components through manifold edges; turn closed ones outwards.
@@ -126,7 +138,7 @@ def build_topology(V: np.ndarray, F: np.ndarray, scale: float) -> tuple[Topology
     open_comp = np.zeros(ncomp, bool)
     opening = (count == 1) | bad
     if opening.any():  # a closed, well-wound mesh skips the (m, 3) gather
-        open_comp[labels[opening[face_edges].any(axis=1)]] = True
+        open_comp[labels[opening[face_edges_of(halfedges, off, m)].any(axis=1)]] = True
     many = np.flatnonzero(count >= 3)
     if len(many):
         sizes = off[many + 1] - off[many]
@@ -144,8 +156,6 @@ def build_topology(V: np.ndarray, F: np.ndarray, scale: float) -> tuple[Topology
         F[tf] = F[tf][:, ::-1]
         normals[tf] *= -1.0
         flipped ^= tf
-        face_edges = face_edges.copy()
-        face_edges[tf] = face_edges[tf][:, [1, 0, 2]]
         side = np.array([1, 0, 2])
 
         def remap(h):
@@ -160,7 +170,6 @@ def build_topology(V: np.ndarray, F: np.ndarray, scale: float) -> tuple[Topology
         vertices=V,
         faces=F,
         edges=edges,
-        face_edges=face_edges,
         edge_face_offsets=off,
         edge_halfedges=halfedges,
         edge_face_count=count,

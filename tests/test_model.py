@@ -80,6 +80,21 @@ def test_topology_tables_agree_with_an_independent_edge_table(seed, subdivisions
             assert t.face_edges[f, i] == got[(lo, hi)]
 
 
+def test_face_edges_follow_the_faces_load_turned_outwards():
+    """A sphere wound inwards is turned by ``load``; the (lazily made)
+    face_edges still name the edge of every side of the turned faces."""
+    V, F = meshes.icosphere(2)
+    model = linegeo.load((V, F[:, ::-1]))
+    assert model.report.flipped_faces == len(F)
+    t = model.topology
+    got = {tuple(map(int, e)): k for k, e in enumerate(t.edges)}
+    tri = model.faces
+    for i in range(3):
+        lo = np.minimum(tri[:, i], tri[:, (i + 1) % 3])
+        hi = np.maximum(tri[:, i], tri[:, (i + 1) % 3])
+        assert [got[(int(a), int(b))] for a, b in zip(lo, hi)] == t.face_edges[:, i].tolist()
+
+
 # ----------------------------------------------------------- input kinds
 
 

@@ -49,7 +49,8 @@ static void bucket_sort_large(i64 *perm, i64 *hik, i64 n)
 /* edge_topology(faces, n_vertices, he_edge, perm, offsets, edges, edge_faces, flipped) -> E
  *
  * faces:   (3m,) vertex ids; half-edge h = 3f + i runs F[f,i] -> F[f,(i+1)%3].
- * he_edge: out (3m,) the unique edge of every half-edge.
+ * he_edge: out (3m,) the unique edge of every half-edge, or None: not made
+ *          (a random scatter over 3m ids that feature edges never need).
  * perm:    out (3m,) half-edges grouped by edge, ascending half-edge id in a
  *          group, so perm // 3 lists each edge's faces in face order.
  * offsets: out (3m+1,) CSR offsets of the groups in perm (E + 1 used).
@@ -66,6 +67,8 @@ static PyObject *edge_topology(PyObject *self, PyObject *args)
         return NULL;
     Py_buffer bf, bhe, bperm, boff, bedges, bef, bfl;
     if (get_i64(of, &bf, 0, "faces") < 0) return NULL;
+    int have_he = ohe != Py_None;  /* the face_edges scatter is skipped when not asked for */
+    if (!have_he) ohe = operm;       /* a stand-in buffer, never written */
     if (get_i64(ohe, &bhe, 1, "he_edge") < 0) { PyBuffer_Release(&bf); return NULL; }
     if (get_i64(operm, &bperm, 1, "perm") < 0) { PyBuffer_Release(&bf); PyBuffer_Release(&bhe); return NULL; }
     if (get_i64(ooff, &boff, 1, "offsets") < 0) { PyBuffer_Release(&bf); PyBuffer_Release(&bhe); PyBuffer_Release(&bperm); return NULL; }
@@ -75,7 +78,8 @@ static PyObject *edge_topology(PyObject *self, PyObject *args)
 
     const i64 *F = (const i64 *)bf.buf;
     i64 H = (i64)(bf.len / 8);
-    i64 *he = (i64 *)bhe.buf, *perm = (i64 *)bperm.buf, *off = (i64 *)boff.buf, *ed = (i64 *)bedges.buf;
+    i64 *he = have_he ? (i64 *)bhe.buf : NULL, *perm = (i64 *)bperm.buf, *off = (i64 *)boff.buf;
+    i64 *ed = (i64 *)bedges.buf;
     i64 *ef = (i64 *)bef.buf;
     unsigned char *fl = (unsigned char *)bfl.buf;
     i64 E = -1;
@@ -207,7 +211,7 @@ static PyObject *edge_topology(PyObject *self, PyObject *args)
                     ed[2 * e + 1] = hik[j];
                     e++;
                 }
-                he[perm[j]] = e - 1;
+                if (he) he[perm[j]] = e - 1;
             }
         }
     }
