@@ -73,7 +73,7 @@ def weld(vertices, lo, tolerance):
     inverse = np.empty(n, np.int64)
     first = np.empty(n, np.int64)
     U = _core.weld(V.reshape(-1), np.ascontiguousarray(lo, np.float64).reshape(3), float(tolerance), inverse, first)
-    return inverse, first[:U].copy()
+    return inverse, (first if U == n else first[:U].copy())
 
 
 def chain_segments(pairs, kinds, n_points):

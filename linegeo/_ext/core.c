@@ -281,21 +281,23 @@ static PyObject *weld(PyObject *self, PyObject *args)
      * bits of their key's hash (sequential streams), then each partition is
      * hashed in a table small enough for the cache.  Within a partition the
      * vertices keep their input order, so a key's first vertex is its
-     * representative; new ids follow the representatives' input order. */
+     * representative; new ids follow the representatives' input order.
+     * An entry is the vertex and 32 bits of its hash; keys are recomputed
+     * from the coordinates only when those bits match.  The hashes live in
+     * `first` and the representatives in `inverse` until each is written:
+     * fresh memory costs more than the hashing here. */
     enum { NPART = 256 };
-    typedef struct { i64 k[3]; uint32_t idx, fp; } wentry;
+    typedef struct { uint32_t idx, fp; } wentry;
     wentry *ent = NULL;
     uint32_t *table = NULL;
-    uint64_t *hash = NULL;
-    i64 *rep = NULL, pstart[NPART + 1];
+    uint64_t *hash = (uint64_t *)first;
+    i64 *rep = inv, pstart[NPART + 1];
     if (binv.len / 8 < n || bfirst.len / 8 < n || blo.len / 8 < 3 || n >= ((i64)1 << 31) || !(tol >= 0)) {
         PyErr_SetString(PyExc_ValueError, "weld: bad buffers or tolerance");
         goto done;
     }
-    hash = (uint64_t *)malloc((size_t)(n + 1) * sizeof(uint64_t));
     ent = (wentry *)malloc((size_t)(n + 1) * sizeof(wentry));
-    rep = (i64 *)malloc((size_t)(n + 1) * sizeof(i64));
-    if (!hash || !ent || !rep) { PyErr_NoMemory(); goto done; }
+    if (!ent) { PyErr_NoMemory(); goto done; }
 
     Py_BEGIN_ALLOW_THREADS
     int exact = tol == 0;
@@ -312,9 +314,8 @@ static PyObject *weld(PyObject *self, PyObject *args)
     for (int p = 0; p < NPART; p++) pstart[p + 1] += pstart[p];
     i64 fill[NPART];
     memcpy(fill, pstart, sizeof fill);
-    for (i64 i = 0; i < n; i++) {  /* keys travel with the vertex: pass 2 reads them in order */
+    for (i64 i = 0; i < n; i++) {
         wentry *e = ent + fill[hash[i] >> 56]++;
-        weld_key(V + 3 * i, lo, inv_tol, exact, e->k);
         e->idx = (uint32_t)i;
         e->fp = (uint32_t)(hash[i] >> 24);
     }
@@ -336,18 +337,24 @@ static PyObject *weld(PyObject *self, PyObject *args)
                     uint32_t slot = table[sl];
                     if (slot == 0) { table[sl] = (uint32_t)(q + 1); rep[e->idx] = e->idx; break; }
                     const wentry *o = E0 + (slot - 1);
-                    if (o->fp == e->fp && o->k[0] == e->k[0] && o->k[1] == e->k[1] && o->k[2] == e->k[2]) {
-                        rep[e->idx] = o->idx;
-                        break;
+                    if (o->fp == e->fp) {
+                        i64 ka[3], kb[3];
+                        weld_key(V + 3 * (i64)o->idx, lo, inv_tol, exact, ka);
+                        weld_key(V + 3 * (i64)e->idx, lo, inv_tol, exact, kb);
+                        if (ka[0] == kb[0] && ka[1] == kb[1] && ka[2] == kb[2]) {
+                            rep[e->idx] = o->idx;
+                            break;
+                        }
                     }
                     sl = (sl + 1) & mask;
                 }
             }
         }
+        /* rep (in inverse) to new ids in place: rep[i] < i is already one */
         i64 u = 0;
         for (i64 i = 0; i < n; i++) {
             if (rep[i] == i) { first[u] = i; inv[i] = u++; }
-            else inv[i] = inv[rep[i]];  /* rep[i] < i: already numbered */
+            else inv[i] = inv[rep[i]];
         }
         U = u;
     }
@@ -355,7 +362,7 @@ static PyObject *weld(PyObject *self, PyObject *args)
     if (U < 0 && !PyErr_Occurred()) PyErr_NoMemory();
 
 done:
-    free(hash); free(ent); free(rep); free(table);
+    free(ent); free(table);
     PyBuffer_Release(&bv); PyBuffer_Release(&blo); PyBuffer_Release(&binv); PyBuffer_Release(&bfirst);
     if (U < 0) return NULL;
     return PyLong_FromLongLong(U);
