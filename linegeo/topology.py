@@ -77,10 +77,13 @@ class Topology:
         e = np.asarray(e, dtype=np.int64)
         ok = np.isfinite(self.edge_cos[e])
         e_ok = e[ok]
-        f0, f1 = self.edge_faces[e_ok, 0], self.edge_faces[e_ok, 1]
-        lo, hi = self.edges[e_ok, 0], self.edges[e_ok, 1]
-        opposite = self.faces[f1].sum(axis=1) - lo - hi
-        d = np.einsum("ij,ij->i", self.vertices[opposite] - self.vertices[lo], self.face_normals[f0])
+        ef, ev = np.take(self.edge_faces, e_ok, axis=0), np.take(self.edges, e_ok, axis=0)
+        f0, f1 = ef[:, 0], ef[:, 1]
+        lo, hi = ev[:, 0], ev[:, 1]
+        opposite = np.take(self.faces, f1, axis=0).sum(axis=1) - lo - hi
+        V = self.vertices
+        d = np.einsum("ij,ij->i", np.take(V, opposite, axis=0) - np.take(V, lo, axis=0),
+                      np.take(self.face_normals, f0, axis=0))
         out = np.zeros(len(e), bool)
         out[ok] = d < 0
         return out
