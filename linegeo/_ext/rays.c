@@ -305,6 +305,12 @@ static PyObject *occluders(PyObject *self, PyObject *args)
     i64 R = qb.len / 8;
     if (limit < 1)
         limit = 1;
+    if (k < 0 || pb.len / 24 < R || db.len / 24 < R || rb.len / 8 < R || eb.len / 8 < (i64)k * R
+        || (have_near && nb.len / 8 < R)) {
+        PyErr_SetString(PyExc_ValueError, "occluders: buffers too small");
+        PyBuffer_Release(&qb);
+        goto fail_n;
+    }
 
     Py_BEGIN_ALLOW_THREADS
     #pragma omp parallel
