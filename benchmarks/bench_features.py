@@ -11,9 +11,7 @@ to the next.  The rounds run every method in turn; the table gives the
 medians.
 
 linegeo: ``load`` from arrays (welding, topology, winding check, normals)
-plus ``feature_edges``; once as numpy comes, and once with numpy's
-huge-page requests off, as the linegeo commands run
-(``arguments.tune_process``).  VTK gets a ``PolyData`` built from the
+plus ``feature_edges``.  VTK gets a ``PolyData`` built from the
 arrays, as a user of pyvista would; igl and trimesh get the arrays.
 """
 
@@ -37,7 +35,6 @@ from meshes import noisy_sphere  # noqa: E402
 METHODS = {
     "linegeo": "linegeo load+feature_edges",
     "linegeo_noweld": "linegeo (weld=False)",
-    "linegeo_nohuge": "linegeo, numpy huge pages off",
     "vtk": "VTK extract_feature_edges",
     "igl": "igl.sharp_edges",
     "trimesh": "trimesh face_adjacency_angles",
@@ -50,9 +47,6 @@ def run_one(method, arrays, angle):
     V, F = data["V"], data["F"]
     if method.startswith("linegeo"):
         import linegeo
-
-        if method == "linegeo_nohuge":
-            np._core.multiarray._set_madvise_hugepage(False)
 
         def fn():
             m = linegeo.load((V, F), weld=method != "linegeo_noweld")
@@ -116,7 +110,7 @@ def main(argv=None):
     print(f"\nlinegeo edges: {edges['linegeo']}  VTK edges: {edges['vtk']}  igl sharp: {edges['igl']}")
     ratio = med["vtk"] / ours
     print(f"goal: linegeo load + feature_edges >= 2x faster than VTK, cold: {ratio:.2f}x -> "
-          f"{'met' if ratio >= 2 else 'NOT met'} (numpy huge pages off: {med['vtk'] / med['linegeo_nohuge']:.2f}x)")
+          f"{'met' if ratio >= 2 else 'NOT met'}")
 
 
 if __name__ == "__main__":

@@ -4,7 +4,6 @@ and ``linegeo-view``: one parser per value type, one-line errors."""
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 
 
@@ -89,32 +88,11 @@ def glue_negative_vectors(argv, options=("--eye", "--target", "--up")):
     return out
 
 
-def tune_process() -> None:
-    """Settings for a process that draws one big mesh and exits.
-
-    numpy asks the kernel for transparent huge pages on every array of 4 MB
-    or more.  Where the kernel grants them only on request (``madvise``)
-    and cannot find free 2 MB pages, each such request stalls in memory
-    compaction: on this project's VM that made the 1.3M-face ``linegeo
-    draw`` of bench_draw.py about 0.3 s slower (medians of alternating runs,
-    2.2 s against 1.85 s).  A user's own ``NUMPY_MADVISE_HUGEPAGE`` is left
-    alone.  Library calls never change this: only the commands do.
-    """
-    if "NUMPY_MADVISE_HUGEPAGE" not in os.environ:
-        import numpy as np
-
-        core = getattr(np, "_core", None) or getattr(np, "core", None)
-        setter = getattr(getattr(core, "multiarray", None), "_set_madvise_hugepage", None)
-        if setter is not None:
-            setter(False)
-
-
 def run_command(func, args, prog="linegeo") -> int:
     """Run ``func(args)``; bad input (``LinegeoError``) and OS errors print
     one line on stderr and give 2, Ctrl-C gives 130."""
     from .errors import LinegeoError
 
-    tune_process()
     try:
         return func(args)
     except LinegeoError as exc:

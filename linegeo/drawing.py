@@ -278,7 +278,7 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
     scene = None if exits is None else SceneJob(model, exits)
     if scene is None:
         build_scene(model)
-    front, contour = front_and_contour(model, camera)
+    _, contour = front_and_contour(model, camera)
     boundary = t.edge_face_count == 1
     flags = edge_flags(model, angle, wanted - {Kind.SILHOUETTE})
     if Kind.SILHOUETTE in wanted and not smooth:

@@ -66,8 +66,8 @@ def _style(style):
 def _first_of_each(lo, hi):
     """Index of the first row of each distinct ``(lo, hi)`` pair of integer
     points.  Coordinates within 32 bits pack into two int64 keys and one
-    lexsort (five times faster than ``np.unique(axis=0)``, which sorts rows
-    as structured values); wider ones take ``np.unique``."""
+    lexsort (several times faster than ``np.unique(axis=0)``, which sorts
+    rows as structured values); wider ones take ``np.unique``."""
     if len(lo) and max(np.abs(lo).max(), np.abs(hi).max()) < 2**31:
         k1 = (lo[:, 0] << 32) | (lo[:, 1] & 0xFFFFFFFF)
         k2 = (hi[:, 0] << 32) | (hi[:, 1] & 0xFFFFFFFF)

@@ -35,19 +35,17 @@ class Occluders:
 
     Attributes
     ----------
-    pixels : (M, 2, 2) float64
-        End points of every segment, in pixels.
-    depth : (M, 2) float64
-        Their camera depths.
+    count : int
+        Number of segments.
     grid : object
-        The segments in a uniform grid (``_core.crossing_grid``), built once
-        per view for every batch of lines: cells about twice the median
-        segment length and about as many cells as segments, so a query
-        costs the nearby pairs, not N x M.
+        The segments' pixels and depths in a uniform grid
+        (``_core.crossing_grid``, which keeps its own copy), built once per
+        view for every batch of lines: cells about twice the median segment
+        length and about as many cells as segments, so a query costs the
+        nearby pairs, not N x M.
     """
 
-    pixels: np.ndarray
-    depth: np.ndarray
+    count: int
     grid: object
 
 
@@ -65,7 +63,7 @@ def project_segments(camera: Camera, segments: np.ndarray) -> Occluders:
     cell = max(2.0 * median, span / 4096.0, 1e-9,
                float(np.sqrt((hi[0] - lo[0] + 1e-9) * (hi[1] - lo[1] + 1e-9) / max(int(ok.sum()), 1))))
     shape = (int(np.floor((hi[0] - lo[0]) / cell)) + 1, int(np.floor((hi[1] - lo[1]) / cell)) + 1)
-    return Occluders(px, z, _kernels.crossing_grid(px, z, lo, cell, shape))
+    return Occluders(len(px), _kernels.crossing_grid(px, z, lo, cell, shape))
 
 
 def crossings(A: np.ndarray, za: np.ndarray, occluders: Occluders, perspective: bool, near=None):
@@ -97,7 +95,7 @@ def crossings(A: np.ndarray, za: np.ndarray, occluders: Occluders, perspective: 
     on all cores: numpy spent seconds and gigabytes on the candidate arrays
     of a 1.3M-face mesh.  Parallel (and collinear) pairs do not cross.
     """
-    if len(A) == 0 or len(occluders.depth) == 0:
+    if len(A) == 0 or occluders.count == 0:
         return np.zeros(0, np.int64), np.zeros(0)
     return _kernels.crossings(occluders.grid, A, za, near, perspective)
 

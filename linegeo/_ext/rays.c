@@ -2,10 +2,10 @@
  * linegeo._rays: quantitative invisibility by Embree, counted in one
  * traversal per ray.
  *
- * Why not embreex's Python API: building its TriangleMesh copies the mesh in
- * a per-element loop (about 1.1 s for 1.3M faces, more than the rest of a
- * draw), and it returns only the first hit, so counting the surfaces in
- * front of a point took one Python round trip per surface.  Here the mesh
+ * Why not embreex's Python API: its TriangleMesh and BVH took 0.95 s for
+ * 1.3M faces in benchmarks/bench_rays.py (0.19 s here), and it returns
+ * only the first hit, so counting the surfaces in front of a point took one
+ * Python round trip per surface.  Here the mesh
  * goes into Embree's own buffers in one pass, and an occlusion query with a
  * filter callback sees every hit along the ray: the callback drops the faces
  * a point lies on and edge-on faces, and stops the traversal at the first
