@@ -196,13 +196,25 @@ def order_paths(heads, tails, closed, start):
 def contour_edges(normals, offsets, view, perspective, tol, pairs, pair_ids):
     """Front-facing faces, and the edges among ``pair_ids`` whose two faces
     ``pairs (K, 2) int32`` differ in facing (see ``contours.front_facing``).
-    Returns ``(front (m,) bool, ids (ascending) int64)``."""
+    Returns ``(front (m,) bool, ids int64)``, the ids in the order of
+    ``pair_ids`` (ascending when it is)."""
     front = np.empty(len(offsets), np.bool_)
     raw = _core.contour_edges(np.ascontiguousarray(normals, np.float64).reshape(-1),
                               np.ascontiguousarray(offsets, np.float64),
                               np.ascontiguousarray(view, np.float64).reshape(3), bool(perspective), float(tol),
-                              pairs.reshape(-1), front)
-    return front, pair_ids[np.frombuffer(raw, np.int64)]
+                              pairs.reshape(-1), _i64(pair_ids), front)
+    return front, np.frombuffer(raw, np.int64)
+
+
+def edge_rows(ids, edges, edge_faces, edge_cos):
+    """``(edges[ids], edge_faces[ids], edge_cos[ids])`` in one threaded pass."""
+    ids = _i64(ids)
+    pairs = np.empty((len(ids), 2), np.int64)
+    faces = np.empty((len(ids), 2), np.int64)
+    cos = np.empty(len(ids), np.float64)
+    _core.edge_rows(ids, _i64(edges).reshape(-1), _i64(edge_faces).reshape(-1),
+                    np.ascontiguousarray(edge_cos, np.float64), pairs.reshape(-1), faces.reshape(-1), cos)
+    return pairs, faces, cos
 
 
 def repeated_corners(faces):

@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 
+from . import _kernels
 from .errors import LinegeoError
 from .lines import PRIORITY, Edges, Kind, kind_code
 from .model import Model
@@ -61,31 +62,42 @@ def edge_flags(model: Model, crease_angle: float, kinds) -> np.ndarray:
     return flags
 
 
+def _kind_table() -> np.ndarray:
+    """The drawn kind of each of the 256 flag bytes: its first kind in ``PRIORITY``."""
+    flags = np.arange(256, dtype=np.uint8)
+    table = np.zeros(256, np.int8)
+    for k in reversed(PRIORITY):
+        table[(flags & k.flag) != 0] = int(k)
+    return table
+
+
+_KIND_OF_FLAGS = _kind_table()
+
+
 def kinds_from_flags(flags: np.ndarray) -> np.ndarray:
     """The drawn kind of every edge: the first of ``PRIORITY`` it has."""
-    kinds = np.zeros(len(flags), np.int8)
-    for k in reversed(PRIORITY):
-        kinds[(flags & k.flag) != 0] = int(k)
-    return kinds
+    return np.take(_KIND_OF_FLAGS, flags)
 
 
 def edges_record(model: Model, edge_ids: np.ndarray, flags: np.ndarray) -> Edges:
     """An ``Edges`` record of the model edges ``edge_ids`` with their flags."""
     t = model.topology
-    c = t.edge_cos[edge_ids]
-    dihedral = np.degrees(np.arccos(np.clip(c, -1.0, 1.0)))
+    pairs, faces, dihedral = _kernels.edge_rows(edge_ids, t.edges, t.edge_faces, t.edge_cos)
+    np.clip(dihedral, -1.0, 1.0, out=dihedral)
+    np.degrees(np.arccos(dihedral, out=dihedral), out=dihedral)
     # Ridge or valley is asked of creases; other edges (a contour every
     # view) skip the gathers it costs.
     convex = np.zeros(len(edge_ids), bool)
     is_crease = (flags & Kind.CREASE.flag) != 0
-    convex[is_crease] = t.convex_of(edge_ids[is_crease])
+    if is_crease.any():
+        convex[is_crease] = t.convex_of(edge_ids[is_crease])
     return Edges(
         vertices=model.vertices,
-        pairs=np.take(t.edges, edge_ids, axis=0),
+        pairs=pairs,
         kinds=kinds_from_flags(flags),
         flags=flags,
         edge_ids=edge_ids,
-        faces=np.take(t.edge_faces, edge_ids, axis=0),
+        faces=faces,
         dihedral=dihedral,
         convex=convex,
     )

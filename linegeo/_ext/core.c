@@ -1190,25 +1190,29 @@ fin:
 
 
 /* contour_edges(normals (3m,) f64, offsets (m,) f64, view (3,) f64, persp, tol,
- *               pairs (2K,) i32, front out (m,) u8) -> bytes of i64 rows of pairs
+ *               pairs (2K,) i32, pair_ids (K,) i64, front out (m,) u8)
+ *               -> bytearray of the i64 edge ids of the contours
  *
  * The per-view pass.  A face is front-facing when n . eye - d > tol
  * (perspective: d = n . v0 is its plane offset) or -n . view > tol
  * (orthographic).  pairs lists the two faces of every two-face edge, once
  * per model (int32: a quarter of the bytes of the int64 edge_faces, which
- * the edge pass would otherwise stream); a pair whose faces differ is a
- * contour, and its row is returned (the caller maps rows to edge ids for
- * the few contours only).  Both passes run on OpenMP threads in contiguous
- * blocks, so the rows come out ascending.  The caller checks the face ids
- * once, when it builds pairs.
+ * the edge pass would otherwise stream), and pair_ids their edge ids; a pair
+ * whose faces differ is a contour.  Both passes run on OpenMP threads in
+ * contiguous blocks, so the ids come out in pair order.  The pair pass is
+ * branchless (a contour is a coin flip on a noisy mesh, so a branch would
+ * mispredict): every row is written and the count advances by the test,
+ * into a block the size of the thread's share, of which only the used
+ * pages are touched.  The caller checks the face ids once, when it builds
+ * pairs.
  */
 static PyObject *contour_edges(PyObject *self, PyObject *args)
 {
-    PyObject *on, *od, *ov, *op, *ofr;
+    PyObject *on, *od, *ov, *op, *oi, *ofr;
     int persp;
     double tol;
-    if (!PyArg_ParseTuple(args, "OOOpdOO", &on, &od, &ov, &persp, &tol, &op, &ofr)) return NULL;
-    Py_buffer bn, bd, bv, bp, bfr;
+    if (!PyArg_ParseTuple(args, "OOOpdOOO", &on, &od, &ov, &persp, &tol, &op, &oi, &ofr)) return NULL;
+    Py_buffer bn, bd, bv, bp, bi, bfr;
     int got = 0;
     PyObject *result = NULL;
     if (get_f64(on, &bn, 0, "normals") < 0) return NULL;
@@ -1219,13 +1223,16 @@ static PyObject *contour_edges(PyObject *self, PyObject *args)
     got = 3;
     if (get_i32(op, &bp, 0, "pairs") < 0) goto rel;
     got = 4;
-    if (get_u8(ofr, &bfr, 1, "front") < 0) goto rel;
+    if (get_i64(oi, &bi, 0, "pair_ids") < 0) goto rel;
     got = 5;
+    if (get_u8(ofr, &bfr, 1, "front") < 0) goto rel;
+    got = 6;
     {
         const double *N = (const double *)bn.buf, *D = (const double *)bd.buf, *v = (const double *)bv.buf;
         const int32_t *PR = (const int32_t *)bp.buf;
+        const i64 *PI = (const i64 *)bi.buf;
         unsigned char *FR = (unsigned char *)bfr.buf;
-        i64 m = (i64)(bd.len / 8), K = (i64)(bp.len / 8);
+        i64 m = (i64)(bd.len / 8), K = (i64)(bi.len / 8);
         if (bn.len / 8 < 3 * m || bv.len / 8 < 3 || bp.len / 4 < 2 * K || bfr.len < m) {
             PyErr_SetString(PyExc_ValueError, "contour_edges: buffers too small");
             goto rel;
@@ -1257,24 +1264,20 @@ static PyObject *contour_edges(PyObject *self, PyObject *args)
                 tid = omp_get_thread_num();
                 team = omp_get_num_threads();  /* the runtime may give fewer than T */
 #endif
-                /* each thread's block of pairs, found into its own list */
-                i64 lo = K * tid / team, hi = K * (tid + 1) / team, cap = 1024, n = 0;
-                i64 *out = (i64 *)malloc((size_t)cap * sizeof(i64));
-                for (i64 k = lo; out && k < hi; k++) {
-                    if (FR[PR[2 * k]] == FR[PR[2 * k + 1]]) continue;
-                    if (n == cap) {
-                        i64 *grown = (i64 *)realloc(out, (size_t)(2 * cap) * sizeof(i64));
-                        if (!grown) { free(out); out = NULL; break; }
-                        out = grown; cap *= 2;
+                i64 lo = K * tid / team, hi = K * (tid + 1) / team, n = 0;
+                i64 *out = (i64 *)malloc((size_t)(hi - lo + 1) * sizeof(i64));
+                if (out) {
+                    for (i64 k = lo; k < hi; k++) {
+                        out[n] = k;
+                        n += FR[PR[2 * k]] != FR[PR[2 * k + 1]];
                     }
-                    out[n++] = k;
-                }
-                outs[tid] = out;
-                nouts[tid] = n;
-                if (!out) {
+                    for (i64 j = 0; j < n; j++) out[j] = PI[out[j]];
+                } else {
 #pragma omp atomic write
                     nomem = 1;
                 }
+                outs[tid] = out;
+                nouts[tid] = n;
             }
         }
         Py_END_ALLOW_THREADS
@@ -1283,9 +1286,9 @@ static PyObject *contour_edges(PyObject *self, PyObject *args)
         } else {
             i64 total = 0;
             for (int t = 0; t < T; t++) total += nouts[t];
-            result = PyBytes_FromStringAndSize(NULL, (Py_ssize_t)(total * 8));
+            result = PyByteArray_FromStringAndSize(NULL, (Py_ssize_t)(total * 8));
             if (result) {
-                char *dst = PyBytes_AS_STRING(result);
+                char *dst = PyByteArray_AS_STRING(result);
                 for (int t = 0; t < T; t++) {
                     if (nouts[t]) memcpy(dst, outs[t], (size_t)nouts[t] * 8);
                     dst += nouts[t] * 8;
@@ -1300,7 +1303,65 @@ rel:
     if (got > 1) PyBuffer_Release(&bd);
     if (got > 2) PyBuffer_Release(&bv);
     if (got > 3) PyBuffer_Release(&bp);
-    if (got > 4) PyBuffer_Release(&bfr);
+    if (got > 4) PyBuffer_Release(&bi);
+    if (got > 5) PyBuffer_Release(&bfr);
+    return result;
+}
+
+
+/* edge_rows(ids (K,) i64, edges (2E,) i64, edge_faces (2E,) i64, edge_cos (E,) f64,
+ *           pairs out (2K,), faces out (2K,), cos out (K,)) -> None
+ *
+ * The rows of the edges `ids` of the three per-edge tables, in one pass on
+ * OpenMP threads.  A view's contours are a sparse pick over tables of tens
+ * of MB, so each row is a cache miss; numpy's three takes pay them one
+ * table at a time on one core.
+ */
+static PyObject *edge_rows(PyObject *self, PyObject *args)
+{
+    PyObject *o[7];
+    if (!PyArg_ParseTuple(args, "OOOOOOO", &o[0], &o[1], &o[2], &o[3], &o[4], &o[5], &o[6])) return NULL;
+    Py_buffer b[7];
+    int got = 0;
+    PyObject *result = NULL;
+    static const char *names[7] = {"ids", "edges", "edge_faces", "edge_cos", "pairs", "faces", "cos"};
+    for (; got < 7; got++) {
+        int writable = got >= 4;
+        int r = (got == 3 || got == 6) ? get_f64(o[got], &b[got], writable, names[got])
+                                       : get_i64(o[got], &b[got], writable, names[got]);
+        if (r < 0) goto rel;
+    }
+    {
+        const i64 *I = (const i64 *)b[0].buf, *EV = (const i64 *)b[1].buf, *EF = (const i64 *)b[2].buf;
+        const double *EC = (const double *)b[3].buf;
+        i64 *P = (i64 *)b[4].buf, *FO = (i64 *)b[5].buf;
+        double *CO = (double *)b[6].buf;
+        i64 K = (i64)(b[0].len / 8), E = (i64)(b[3].len / 8);
+        if (b[1].len / 8 < 2 * E || b[2].len / 8 < 2 * E || b[4].len / 8 < 2 * K || b[5].len / 8 < 2 * K ||
+            b[6].len / 8 < K) {
+            PyErr_SetString(PyExc_ValueError, "edge_rows: buffers too small");
+            goto rel;
+        }
+        i64 bad = 0;
+        Py_BEGIN_ALLOW_THREADS
+#pragma omp parallel for schedule(static) reduction(+ : bad)
+        for (i64 k = 0; k < K; k++) {
+            i64 e = I[k];
+            if (e < 0 || e >= E) { bad++; continue; }
+            P[2 * k] = EV[2 * e]; P[2 * k + 1] = EV[2 * e + 1];
+            FO[2 * k] = EF[2 * e]; FO[2 * k + 1] = EF[2 * e + 1];
+            CO[k] = EC[e];
+        }
+        Py_END_ALLOW_THREADS
+        if (bad) {
+            PyErr_Format(PyExc_IndexError, "edge_rows: %lld edge ids out of range", (long long)bad);
+            goto rel;
+        }
+        result = Py_None;
+        Py_INCREF(result);
+    }
+rel:
+    for (int i = 0; i < got; i++) PyBuffer_Release(&b[i]);
     return result;
 }
 
@@ -1385,6 +1446,7 @@ static PyMethodDef methods[] = {
     {"weld", weld, METH_VARARGS, "Merge vertices in the same grid cell (hash), first-seen order."},
     {"face_geometry", face_geometry, METH_VARARGS, "Face normals, areas, degenerate flags; component volumes."},
     {"repeated_corners", repeated_corners, METH_VARARGS, "Triangles that use a vertex twice."},
+    {"edge_rows", edge_rows, METH_VARARGS, "Rows of chosen edges of the per-edge tables."},
     {"contour_edges", contour_edges, METH_VARARGS, "Front-facing faces and two-face contour edges of a view."},
     {"path_data", path_data, METH_VARARGS, "SVG path data of point-id paths."},
     {"order_paths", order_paths, METH_VARARGS, "Greedy nearest-neighbour path order with reversal."},
