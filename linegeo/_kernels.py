@@ -206,15 +206,31 @@ def contour_edges(normals, offsets, view, perspective, tol, pairs, pair_ids):
     return front, np.frombuffer(raw, np.int64)
 
 
-def edge_rows(ids, edges, edge_faces, edge_cos):
-    """``(edges[ids], edge_faces[ids], edge_cos[ids])`` in one threaded pass."""
+def count_flags(count, cos, cos_max, one, many, sharp):
+    """``(E,) uint8``: bit ``one`` where ``count == 1``, ``many`` where
+    ``count >= 3``, ``sharp`` where ``cos <= cos_max`` (0 leaves one out)."""
+    flags = np.empty(len(count), np.uint8)
+    _core.count_flags(_i64(count), np.ascontiguousarray(cos, np.float64), float(cos_max), int(one), int(many),
+                      int(sharp), flags)
+    return flags
+
+
+def edge_rows(ids, want_convex, topology):
+    """``(edges[ids], edge_faces[ids], edge_cos[ids], convex)`` of a
+    ``Topology`` in one threaded pass; ``convex`` (bool) is the ridge test of
+    ``Topology.convex_of`` where ``want_convex`` is set, else False."""
+    t = topology
     ids = _i64(ids)
-    pairs = np.empty((len(ids), 2), np.int64)
-    faces = np.empty((len(ids), 2), np.int64)
-    cos = np.empty(len(ids), np.float64)
-    _core.edge_rows(ids, _i64(edges).reshape(-1), _i64(edge_faces).reshape(-1),
-                    np.ascontiguousarray(edge_cos, np.float64), pairs.reshape(-1), faces.reshape(-1), cos)
-    return pairs, faces, cos
+    K = len(ids)
+    pairs, faces = np.empty((K, 2), np.int64), np.empty((K, 2), np.int64)
+    cos, convex = np.empty(K, np.float64), np.empty(K, np.bool_)
+    want = np.broadcast_to(np.asarray(want_convex, np.bool_), (K,))
+    _core.edge_rows(ids, np.ascontiguousarray(want), _i64(t.edges).reshape(-1), _i64(t.edge_faces).reshape(-1),
+                    np.ascontiguousarray(t.edge_cos, np.float64), _i64(t.faces).reshape(-1),
+                    np.ascontiguousarray(t.vertices, np.float64).reshape(-1),
+                    np.ascontiguousarray(t.face_normals, np.float64).reshape(-1),
+                    pairs.reshape(-1), faces.reshape(-1), cos, convex)
+    return pairs, faces, cos, convex
 
 
 def repeated_corners(faces):

@@ -29,17 +29,13 @@ def edge_flags(model: Model, crease_angle: float, kinds) -> np.ndarray:
     """Bit flags (``Kind.flag``) of every model edge for the static kinds."""
     t = model.topology
     count = t.edge_face_count
-    flags = np.zeros(len(t.edges), np.uint8)
-    if Kind.BOUNDARY in kinds:
-        flags[count == 1] |= Kind.BOUNDARY.flag
-    if Kind.NONMANIFOLD in kinds:
-        flags[count >= 3] |= Kind.NONMANIFOLD.flag
-    if Kind.CREASE in kinds:
-        # Compare cosines, as VTK does (n0 . n1 <= cos(angle)): NaN (boundary,
-        # non-manifold, zero-area neighbour) compares False, so never a crease.
-        with np.errstate(invalid="ignore"):
-            crease = t.edge_cos <= math.cos(math.radians(crease_angle))
-        flags[crease] |= Kind.CREASE.flag
+    # Creases compare cosines, as VTK does (n0 . n1 <= cos(angle)): NaN
+    # (boundary, non-manifold, zero-area neighbour) is never a crease.
+    crease = Kind.CREASE in kinds
+    flags = _kernels.count_flags(count, t.edge_cos if crease else np.zeros(0), math.cos(math.radians(crease_angle)),
+                                 Kind.BOUNDARY.flag if Kind.BOUNDARY in kinds else 0,
+                                 Kind.NONMANIFOLD.flag if Kind.NONMANIFOLD in kinds else 0,
+                                 Kind.CREASE.flag if crease else 0)
     if Kind.MATERIAL in kinds and len(model.label_names) > 1:
         lab = model.labels
         f0, f1 = t.edge_faces[:, 0], t.edge_faces[:, 1]
@@ -81,16 +77,12 @@ def kinds_from_flags(flags: np.ndarray) -> np.ndarray:
 
 def edges_record(model: Model, edge_ids: np.ndarray, flags: np.ndarray) -> Edges:
     """An ``Edges`` record of the model edges ``edge_ids`` with their flags."""
-    t = model.topology
-    pairs, faces, dihedral = _kernels.edge_rows(edge_ids, t.edges, t.edge_faces, t.edge_cos)
+    # Ridge or valley is asked of creases only; other edges (a contour every
+    # view) skip the gathers it costs.
+    is_crease = (flags & Kind.CREASE.flag) != 0
+    pairs, faces, dihedral, convex = _kernels.edge_rows(edge_ids, is_crease, model.topology)
     np.clip(dihedral, -1.0, 1.0, out=dihedral)
     np.degrees(np.arccos(dihedral, out=dihedral), out=dihedral)
-    # Ridge or valley is asked of creases; other edges (a contour every
-    # view) skip the gathers it costs.
-    convex = np.zeros(len(edge_ids), bool)
-    is_crease = (flags & Kind.CREASE.flag) != 0
-    if is_crease.any():
-        convex[is_crease] = t.convex_of(edge_ids[is_crease])
     return Edges(
         vertices=model.vertices,
         pairs=pairs,

@@ -74,19 +74,7 @@ class Topology:
         """For edges ``e``: True where the edge is a ridge (the second face
         bends away from the first face's normal); False for valleys, flat
         edges and where the angle is undefined."""
-        e = np.asarray(e, dtype=np.int64)
-        ok = np.isfinite(self.edge_cos[e])
-        e_ok = e[ok]
-        ef, ev = np.take(self.edge_faces, e_ok, axis=0), np.take(self.edges, e_ok, axis=0)
-        f0, f1 = ef[:, 0], ef[:, 1]
-        lo, hi = ev[:, 0], ev[:, 1]
-        opposite = np.take(self.faces, f1, axis=0).sum(axis=1) - lo - hi
-        V = self.vertices
-        d = np.einsum("ij,ij->i", np.take(V, opposite, axis=0) - np.take(V, lo, axis=0),
-                      np.take(self.face_normals, f0, axis=0))
-        out = np.zeros(len(e), bool)
-        out[ok] = d < 0
-        return out
+        return _kernels.edge_rows(e, True, self)[3]
 
     @cached_property
     def edge_face_ids(self) -> np.ndarray:

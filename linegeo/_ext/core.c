@@ -654,18 +654,19 @@ static PyObject *edge_cos(PyObject *self, PyObject *args)
     i64 E = (i64)(bout.len / 8), m = (i64)bdeg.len;
     int ok = bef.len / 8 >= 2 * E && bcnt.len / 8 >= E && bn.len / 8 >= 3 * m;
     if (!ok) PyErr_SetString(PyExc_ValueError, "edge_cos: buffers too small");
-    for (i64 k = 0; ok && k < 2 * E; k++)
-        if (EF[k] >= m) { PyErr_SetString(PyExc_ValueError, "edge_cos: face id out of range"); ok = 0; }
     if (ok) {
+        i64 bad = 0;
         Py_BEGIN_ALLOW_THREADS
-#pragma omp parallel for schedule(static) if (E > 100000)
+#pragma omp parallel for schedule(static) reduction(+ : bad) if (E > 100000)
         for (i64 k = 0; k < E; k++) {
             i64 a = EF[2 * k], b = EF[2 * k + 1];
+            if (a >= m || b >= m) { bad++; out[k] = NAN; continue; }
             if (CNT[k] != 2 || a < 0 || b < 0 || DG[a] || DG[b]) { out[k] = NAN; continue; }
             const double *p = N + 3 * a, *q = N + 3 * b;
             out[k] = p[0] * q[0] + p[1] * q[1] + p[2] * q[2];
         }
         Py_END_ALLOW_THREADS
+        if (bad) { PyErr_SetString(PyExc_ValueError, "edge_cos: face id out of range"); ok = 0; }
     }
     PyBuffer_Release(&bn); PyBuffer_Release(&bef); PyBuffer_Release(&bcnt); PyBuffer_Release(&bdeg); PyBuffer_Release(&bout);
     if (!ok) return NULL;
@@ -1309,52 +1310,115 @@ rel:
 }
 
 
-/* edge_rows(ids (K,) i64, edges (2E,) i64, edge_faces (2E,) i64, edge_cos (E,) f64,
- *           pairs out (2K,), faces out (2K,), cos out (K,)) -> None
+/* count_flags(count (E,) i64, cos (E,) f64, cos_max, one, many, sharp, flags out (E,) u8) -> None
  *
- * The rows of the edges `ids` of the three per-edge tables, in one pass on
- * OpenMP threads.  A view's contours are a sparse pick over tables of tens
- * of MB, so each row is a cache miss; numpy's three takes pay them one
- * table at a time on one core.
+ * Per edge the bit flags of the kinds that need no labels: `one` where the
+ * edge has one face (boundary), `many` where it has three or more
+ * (non-manifold), `sharp` where n0 . n1 <= cos_max (crease; NaN compares
+ * False, so undefined angles are never creases).  A zero bit leaves its
+ * kind out (with `sharp` 0, cos may be empty).  One threaded pass instead
+ * of numpy's mask-and-or per kind.
+ */
+static PyObject *count_flags(PyObject *self, PyObject *args)
+{
+    PyObject *oc, *ocos, *ofl;
+    double cmax;
+    int one, many, sharp;
+    if (!PyArg_ParseTuple(args, "OOdiiiO", &oc, &ocos, &cmax, &one, &many, &sharp, &ofl)) return NULL;
+    Py_buffer bc, bcos, bfl;
+    if (get_i64(oc, &bc, 0, "count") < 0) return NULL;
+    if (get_f64(ocos, &bcos, 0, "cos") < 0) { PyBuffer_Release(&bc); return NULL; }
+    if (get_u8(ofl, &bfl, 1, "flags") < 0) { PyBuffer_Release(&bc); PyBuffer_Release(&bcos); return NULL; }
+    i64 E = (i64)bfl.len;
+    int ok = bc.len / 8 >= E && (bcos.len / 8 >= E || !sharp);  /* no creases: cos is not read */
+    if (!ok) {
+        PyErr_SetString(PyExc_ValueError, "count_flags: buffers too small");
+    } else {
+        const i64 *C = (const i64 *)bc.buf;
+        const double *CS = (const double *)bcos.buf;
+        unsigned char *FL = (unsigned char *)bfl.buf;
+        unsigned char b1 = (unsigned char)one, bm = (unsigned char)many, bs = (unsigned char)sharp;
+        Py_BEGIN_ALLOW_THREADS
+#pragma omp parallel for schedule(static) if (E > 100000)
+        for (i64 k = 0; k < E; k++)
+            FL[k] = (unsigned char)((C[k] == 1 ? b1 : 0) | (C[k] >= 3 ? bm : 0) | (bs && CS[k] <= cmax ? bs : 0));
+        Py_END_ALLOW_THREADS
+    }
+    PyBuffer_Release(&bc); PyBuffer_Release(&bcos); PyBuffer_Release(&bfl);
+    if (!ok) return NULL;
+    Py_RETURN_NONE;
+}
+
+
+/* edge_rows(ids (K,) i64, want (K,) u8, edges (2E,) i64, edge_faces (2E,) i64,
+ *           edge_cos (E,) f64, faces (3m,) i64, V (3n,) f64, normals (3m,) f64,
+ *           pairs out (2K,), faces out (2K,), cos out (K,), convex out (K,) u8) -> None
+ *
+ * The rows of the edges `ids` of the per-edge tables, in one pass on OpenMP
+ * threads, and for the rows where `want` is set (creases) whether the edge
+ * is a ridge: the vertex of the second face off the edge lies behind the
+ * first face's plane.  Selected edges are a sparse pick over tables of tens
+ * of MB, so each row is a cache miss; numpy's takes pay them one table at a
+ * time on one core.
  */
 static PyObject *edge_rows(PyObject *self, PyObject *args)
 {
-    PyObject *o[7];
-    if (!PyArg_ParseTuple(args, "OOOOOOO", &o[0], &o[1], &o[2], &o[3], &o[4], &o[5], &o[6])) return NULL;
-    Py_buffer b[7];
+    enum { NB = 12 };
+    PyObject *o[NB];
+    if (!PyArg_ParseTuple(args, "OOOOOOOOOOOO", &o[0], &o[1], &o[2], &o[3], &o[4], &o[5], &o[6], &o[7], &o[8],
+                          &o[9], &o[10], &o[11]))
+        return NULL;
+    Py_buffer b[NB];
     int got = 0;
     PyObject *result = NULL;
-    static const char *names[7] = {"ids", "edges", "edge_faces", "edge_cos", "pairs", "faces", "cos"};
-    for (; got < 7; got++) {
-        int writable = got >= 4;
-        int r = (got == 3 || got == 6) ? get_f64(o[got], &b[got], writable, names[got])
-                                       : get_i64(o[got], &b[got], writable, names[got]);
+    static const char *names[NB] = {"ids", "want", "edges", "edge_faces", "edge_cos", "faces", "V", "normals",
+                                    "pairs", "faces out", "cos", "convex"};
+    static const char types[NB] = {'i', 'u', 'i', 'i', 'f', 'i', 'f', 'f', 'i', 'i', 'f', 'u'};
+    for (; got < NB; got++) {
+        int writable = got >= 8, r;
+        if (types[got] == 'i') r = get_i64(o[got], &b[got], writable, names[got]);
+        else if (types[got] == 'f') r = get_f64(o[got], &b[got], writable, names[got]);
+        else r = get_u8(o[got], &b[got], writable, names[got]);
         if (r < 0) goto rel;
     }
     {
-        const i64 *I = (const i64 *)b[0].buf, *EV = (const i64 *)b[1].buf, *EF = (const i64 *)b[2].buf;
-        const double *EC = (const double *)b[3].buf;
-        i64 *P = (i64 *)b[4].buf, *FO = (i64 *)b[5].buf;
-        double *CO = (double *)b[6].buf;
-        i64 K = (i64)(b[0].len / 8), E = (i64)(b[3].len / 8);
-        if (b[1].len / 8 < 2 * E || b[2].len / 8 < 2 * E || b[4].len / 8 < 2 * K || b[5].len / 8 < 2 * K ||
-            b[6].len / 8 < K) {
+        const i64 *I = (const i64 *)b[0].buf, *EV = (const i64 *)b[2].buf, *EF = (const i64 *)b[3].buf;
+        const i64 *FA = (const i64 *)b[5].buf;
+        const unsigned char *W = (const unsigned char *)b[1].buf;
+        const double *EC = (const double *)b[4].buf, *V = (const double *)b[6].buf, *N = (const double *)b[7].buf;
+        i64 *P = (i64 *)b[8].buf, *FO = (i64 *)b[9].buf;
+        double *CO = (double *)b[10].buf;
+        unsigned char *CV = (unsigned char *)b[11].buf;
+        i64 K = (i64)(b[0].len / 8), E = (i64)(b[4].len / 8), m = (i64)(b[5].len / 24), n = (i64)(b[6].len / 24);
+        if (b[1].len < K || b[2].len / 8 < 2 * E || b[3].len / 8 < 2 * E || b[7].len / 24 < m ||
+            b[8].len / 8 < 2 * K || b[9].len / 8 < 2 * K || b[10].len / 8 < K || b[11].len < K) {
             PyErr_SetString(PyExc_ValueError, "edge_rows: buffers too small");
             goto rel;
         }
         i64 bad = 0;
         Py_BEGIN_ALLOW_THREADS
-#pragma omp parallel for schedule(static) reduction(+ : bad)
+#pragma omp parallel for schedule(static) reduction(+ : bad) if (K > 20000)
         for (i64 k = 0; k < K; k++) {
             i64 e = I[k];
             if (e < 0 || e >= E) { bad++; continue; }
-            P[2 * k] = EV[2 * e]; P[2 * k + 1] = EV[2 * e + 1];
-            FO[2 * k] = EF[2 * e]; FO[2 * k + 1] = EF[2 * e + 1];
-            CO[k] = EC[e];
+            i64 lo = EV[2 * e], hi = EV[2 * e + 1], f0 = EF[2 * e], f1 = EF[2 * e + 1];
+            double c = EC[e];
+            P[2 * k] = lo; P[2 * k + 1] = hi;
+            FO[2 * k] = f0; FO[2 * k + 1] = f1;
+            CO[k] = c;
+            CV[k] = 0;
+            /* a finite cosine means two faces, both valid ids */
+            if (!W[k] || !isfinite(c)) continue;
+            if (f0 < 0 || f0 >= m || f1 < 0 || f1 >= m) { bad++; continue; }
+            i64 opp = FA[3 * f1] + FA[3 * f1 + 1] + FA[3 * f1 + 2] - lo - hi;
+            if (opp < 0 || opp >= n || lo < 0 || lo >= n) { bad++; continue; }
+            const double *q = V + 3 * opp, *p = V + 3 * lo, *nn = N + 3 * f0;
+            double d = (q[0] - p[0]) * nn[0] + (q[1] - p[1]) * nn[1] + (q[2] - p[2]) * nn[2];
+            CV[k] = d < 0;
         }
         Py_END_ALLOW_THREADS
         if (bad) {
-            PyErr_Format(PyExc_IndexError, "edge_rows: %lld edge ids out of range", (long long)bad);
+            PyErr_Format(PyExc_IndexError, "edge_rows: %lld ids out of range", (long long)bad);
             goto rel;
         }
         result = Py_None;
@@ -1446,6 +1510,7 @@ static PyMethodDef methods[] = {
     {"weld", weld, METH_VARARGS, "Merge vertices in the same grid cell (hash), first-seen order."},
     {"face_geometry", face_geometry, METH_VARARGS, "Face normals, areas, degenerate flags; component volumes."},
     {"repeated_corners", repeated_corners, METH_VARARGS, "Triangles that use a vertex twice."},
+    {"count_flags", count_flags, METH_VARARGS, "Boundary, non-manifold and crease flags of every edge."},
     {"edge_rows", edge_rows, METH_VARARGS, "Rows of chosen edges of the per-edge tables."},
     {"contour_edges", contour_edges, METH_VARARGS, "Front-facing faces and two-face contour edges of a view."},
     {"path_data", path_data, METH_VARARGS, "SVG path data of point-id paths."},
