@@ -125,6 +125,25 @@ def face_geometry(vertices, faces, zero_area, labels, n_labels):
     return normals, areas, degenerate, volume
 
 
+def plane_offsets(vertices, faces, normals):
+    """``(m,)`` ``normals[f] . vertices[faces[f, 0]]`` per face."""
+    out = np.empty(len(faces), np.float64)
+    _core.plane_offsets(np.ascontiguousarray(vertices, np.float64).reshape(-1), _i64(faces).reshape(-1),
+                        np.ascontiguousarray(normals, np.float64).reshape(-1), out)
+    return out
+
+
+def project(points, rotation, eye, width, height, focal, perspective):
+    """``(px (N, 2), z (N,))``: Blender-convention pixels and camera depth
+    of world points (``Camera.project``)."""
+    P = np.ascontiguousarray(points, np.float64).reshape(-1, 3)
+    M = np.concatenate([np.asarray(rotation, np.float64).reshape(9), np.asarray(eye, np.float64).reshape(3)])
+    px = np.empty((len(P), 2), np.float64)
+    z = np.empty(len(P), np.float64)
+    _core.project(P.reshape(-1), M, float(width), float(height), float(focal), bool(perspective), px.reshape(-1), z)
+    return px, z
+
+
 def bounds(vertices):
     """``(lo, hi, n_bad)``: the bounding box of the finite vertices and the
     number of vertices with a NaN or infinite coordinate, in one pass."""

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import _kernels
 from .errors import CameraError
 
 
@@ -207,17 +208,10 @@ class Camera:
 
         Points at or behind the eye (z <= 0, perspective) get NaN pixels.
         """
-        C = self.to_camera(points)
-        z = C[:, 2]
-        f = self.focal
-        if self.perspective:
-            with np.errstate(divide="ignore", invalid="ignore"):
-                inv = np.where(z > 0, 1.0 / z, np.nan)
-            x, y = C[:, 0] * inv, C[:, 1] * inv
-        else:
-            x, y = C[:, 0], C[:, 1]
-        px = np.column_stack([self.width / 2.0 + x * f, self.height / 2.0 - y * f])
-        return px, z
+        # One C pass (``_kernels.project``) for the camera transform and the
+        # pinhole: a drawing projects millions of points per view.
+        return _kernels.project(points, self.rotation, self.eye, self.width, self.height, self.focal,
+                                self.perspective)
 
     def view_vectors(self, points) -> np.ndarray:
         """Unit directions from points ``(N, 3)`` to the eye (for an

@@ -22,8 +22,7 @@ def face_offsets(model: Model) -> np.ndarray:
     """``n_f . v0_f`` per face (the plane offsets), cached on the model."""
     d = model.cache.get("face_offsets")
     if d is None:
-        t = model.topology
-        d = np.einsum("ij,ij->i", t.face_normals, model.vertices[model.faces[:, 0]])
+        d = _kernels.plane_offsets(model.vertices, model.faces, model.topology.face_normals)
         model.cache["face_offsets"] = d
     return d
 
@@ -88,8 +87,14 @@ def _two_face_pairs(model: Model):
         t = model.topology
         if len(model.faces) >= 2**31:
             raise MeshError(f"{len(model.faces)} faces: more than the 2**31 the contour pass indexes")
-        ids = np.flatnonzero(t.edge_face_count == 2)
-        got = model.cache["two_face_pairs"] = (np.ascontiguousarray(t.edge_faces[ids], np.int32), ids)
+        two = t.edge_face_count == 2
+        if two.all():  # a closed manifold mesh: every edge, no gather
+            ids = np.arange(len(two))
+            pairs = t.edge_faces.astype(np.int32)
+        else:
+            ids = np.flatnonzero(two)
+            pairs = np.take(t.edge_faces, ids, axis=0).astype(np.int32)
+        got = model.cache["two_face_pairs"] = (pairs, ids)
     return got
 
 

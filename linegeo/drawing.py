@@ -328,6 +328,8 @@ def incident_faces(model: Model, edge_ids: np.ndarray, k: int = 4) -> np.ndarray
     out = np.full((len(edge_ids), k), -1, np.int64)
     out[:, :2] = np.take(t.edge_faces, edge_ids, axis=0)
     many = np.flatnonzero(t.edge_face_count[edge_ids] > 2)
+    if len(many) == 0:  # skips the (3m,) edge_face_ids a manifold mesh never needs
+        return out
     for j in range(2, k):  # the third and fourth face of non-manifold edges
         has = many[t.edge_face_count[edge_ids[many]] > j]
         out[has, j] = t.edge_face_ids[t.edge_face_offsets[edge_ids[has]] + j]

@@ -538,6 +538,96 @@ done:
 
 
 
+/* plane_offsets(V (3n,) f64, F (3m,) i64, normals (3m,) f64, out (m,) f64) -> None
+ *
+ * n_f . v0_f per face, the offset of its plane, on OpenMP threads (numpy's
+ * gather of 1.3M first corners and einsum took 0.1 s cold).  The caller
+ * built normals from these faces, so their ids are known to be valid.
+ */
+static PyObject *plane_offsets(PyObject *self, PyObject *args)
+{
+    PyObject *ov, *of, *on, *oo;
+    if (!PyArg_ParseTuple(args, "OOOO", &ov, &of, &on, &oo)) return NULL;
+    Py_buffer bv, bf, bn, bo;
+    if (get_f64(ov, &bv, 0, "V") < 0) return NULL;
+    if (get_i64(of, &bf, 0, "F") < 0) { PyBuffer_Release(&bv); return NULL; }
+    if (get_f64(on, &bn, 0, "normals") < 0) { PyBuffer_Release(&bv); PyBuffer_Release(&bf); return NULL; }
+    if (get_f64(oo, &bo, 1, "out") < 0) { PyBuffer_Release(&bv); PyBuffer_Release(&bf); PyBuffer_Release(&bn); return NULL; }
+    const double *V = (const double *)bv.buf, *N = (const double *)bn.buf;
+    const i64 *F = (const i64 *)bf.buf;
+    double *out = (double *)bo.buf;
+    i64 m = (i64)(bo.len / 8), n = (i64)(bv.len / 24), bad = 0;
+    int ok = bf.len / 24 >= m && bn.len / 24 >= m;
+    if (ok) {
+        Py_BEGIN_ALLOW_THREADS
+#pragma omp parallel for schedule(static) reduction(+ : bad) if (m > 100000)
+        for (i64 f = 0; f < m; f++) {
+            i64 a = F[3 * f];
+            if (a < 0 || a >= n) { bad++; out[f] = NAN; continue; }
+            const double *p = V + 3 * a, *q = N + 3 * f;
+            out[f] = q[0] * p[0] + q[1] * p[1] + q[2] * p[2];
+        }
+        Py_END_ALLOW_THREADS
+    }
+    PyBuffer_Release(&bv); PyBuffer_Release(&bf); PyBuffer_Release(&bn); PyBuffer_Release(&bo);
+    if (!ok || bad) {
+        PyErr_SetString(PyExc_ValueError, ok ? "plane_offsets: vertex id out of range" : "plane_offsets: buffers too small");
+        return NULL;
+    }
+    Py_RETURN_NONE;
+}
+
+
+/* project(P (3N,) f64, M (12,) f64, W, H, f, persp, px out (2N,), z out (N,)) -> None
+ *
+ * Pixels and depth of world points: camera coordinates c = R (p - eye)
+ * with M = (R row-major, eye), then Blender's pinhole
+ * px = W/2 + f x/z, py = H/2 - f y/z (NaN at or behind the eye), or for an
+ * orthographic camera px = W/2 + f x, py = H/2 - f y.  One threaded pass
+ * where numpy makes eight temporaries.
+ */
+static PyObject *project(PyObject *self, PyObject *args)
+{
+    PyObject *op, *om, *opx, *oz;
+    double W, H, fo;
+    int persp;
+    if (!PyArg_ParseTuple(args, "OOdddpOO", &op, &om, &W, &H, &fo, &persp, &opx, &oz)) return NULL;
+    Py_buffer bp, bm, bpx, bz;
+    if (get_f64(op, &bp, 0, "P") < 0) return NULL;
+    if (get_f64(om, &bm, 0, "M") < 0) { PyBuffer_Release(&bp); return NULL; }
+    if (get_f64(opx, &bpx, 1, "px") < 0) { PyBuffer_Release(&bp); PyBuffer_Release(&bm); return NULL; }
+    if (get_f64(oz, &bz, 1, "z") < 0) { PyBuffer_Release(&bp); PyBuffer_Release(&bm); PyBuffer_Release(&bpx); return NULL; }
+    i64 N = (i64)(bz.len / 8);
+    int ok = bp.len / 24 >= N && bpx.len / 16 >= N && bm.len / 8 >= 12;
+    if (ok) {
+        const double *P = (const double *)bp.buf, *M = (const double *)bm.buf;
+        double *PX = (double *)bpx.buf, *Z = (double *)bz.buf;
+        double r[9], e[3], cx = W / 2.0, cy = H / 2.0;
+        memcpy(r, M, sizeof r);
+        memcpy(e, M + 9, sizeof e);
+        Py_BEGIN_ALLOW_THREADS
+#pragma omp parallel for schedule(static) if (N > 200000)
+        for (i64 i = 0; i < N; i++) {
+            double dx = P[3 * i] - e[0], dy = P[3 * i + 1] - e[1], dz = P[3 * i + 2] - e[2];
+            double x = r[0] * dx + r[1] * dy + r[2] * dz;
+            double y = r[3] * dx + r[4] * dy + r[5] * dz;
+            double z = r[6] * dx + r[7] * dy + r[8] * dz;
+            if (persp) {
+                double inv = z > 0 ? 1.0 / z : NAN;
+                x *= inv; y *= inv;
+            }
+            PX[2 * i] = cx + x * fo;
+            PX[2 * i + 1] = cy - y * fo;
+            Z[i] = z;
+        }
+        Py_END_ALLOW_THREADS
+    }
+    PyBuffer_Release(&bp); PyBuffer_Release(&bm); PyBuffer_Release(&bpx); PyBuffer_Release(&bz);
+    if (!ok) { PyErr_SetString(PyExc_ValueError, "project: buffers too small"); return NULL; }
+    Py_RETURN_NONE;
+}
+
+
 /* face_geometry(V, F, tol, labels (m,) i64, normals out (3m,), areas out (m,),
  *               degenerate out (m,) u8, volume out (C,)) -> None
  *
@@ -1510,6 +1600,8 @@ static PyMethodDef methods[] = {
     {"weld", weld, METH_VARARGS, "Merge vertices in the same grid cell (hash), first-seen order."},
     {"face_geometry", face_geometry, METH_VARARGS, "Face normals, areas, degenerate flags; component volumes."},
     {"repeated_corners", repeated_corners, METH_VARARGS, "Triangles that use a vertex twice."},
+    {"plane_offsets", plane_offsets, METH_VARARGS, "Plane offset n . v0 of every face."},
+    {"project", project, METH_VARARGS, "Pixels and depths of world points."},
     {"count_flags", count_flags, METH_VARARGS, "Boundary, non-manifold and crease flags of every edge."},
     {"edge_rows", edge_rows, METH_VARARGS, "Rows of chosen edges of the per-edge tables."},
     {"contour_edges", contour_edges, METH_VARARGS, "Front-facing faces and two-face contour edges of a view."},
