@@ -185,15 +185,14 @@ def read_obj(data: bytes):
             np.frombuffer(L, np.int64), np.frombuffer(P, np.int64), names, error)
 
 
-def path_data(pixels, paths, closed):
-    """SVG path data ``"Mx y Lx y ... [Z]"`` (three decimals) of each path, a
-    point-id array into ``pixels (P, 2)``; ``closed`` adds the ``Z``."""
-    if not len(paths):
+def path_data_csr(pixels, ids, offsets, closed):
+    """SVG path data ``"Mx y Lx y ... [Z]"`` (three decimals) of each path
+    ``ids[offsets[i]:offsets[i + 1]]``, point ids into ``pixels (P, 2)``;
+    ``closed`` adds the ``Z``."""
+    if len(offsets) < 2:
         return []
-    lengths = np.fromiter((len(p) for p in paths), np.int64, len(paths))
-    offsets = np.concatenate([[0], np.cumsum(lengths)])
-    return _core.path_data(np.ascontiguousarray(pixels, np.float64).reshape(-1), _i64(np.concatenate(paths)),
-                           offsets, _i64(np.asarray(closed, bool)))
+    return _core.path_data(np.ascontiguousarray(pixels, np.float64).reshape(-1), _i64(ids), _i64(offsets),
+                           _i64(np.asarray(closed, bool)))
 
 
 def order_paths(heads, tails, closed, start):

@@ -83,7 +83,8 @@ def _dedupe(pixels, offsets, closed, rank):
     """Drop segments drawn before (same end points to 1e-3 px, either way),
     earlier ``rank`` first; lines split where a segment is dropped.
 
-    Returns the new ``(point index lists as CSR, closed, source line)``.
+    Returns the paths as CSR point ids ``(pt, poff)``, whether each is
+    closed, its source line, and the number of segments dropped.
     """
     L = len(offsets) - 1
     counts = np.diff(offsets)
@@ -109,18 +110,33 @@ def _dedupe(pixels, offsets, closed, rank):
     run = np.cumsum(brk) - 1
     seg_of = np.flatnonzero(keep)
     if len(seg_of) == 0:
-        return [], np.zeros(0, bool), np.zeros(0, np.int64), removed
+        return np.zeros(0, np.int64), np.zeros(1, np.int64), np.zeros(0, bool), np.zeros(0, np.int64), removed
     run_k, run_line = run[keep], line[keep]
     starts = np.concatenate([[0], np.flatnonzero(np.diff(run_k)) + 1])
     ends = np.concatenate([starts[1:], [len(seg_of)]])
     src_line = run_line[starts]
     whole = ((ends - starts) == nseg[src_line]) & closed[src_line]
-    paths = []
-    for s0, s1, w in zip(starts, ends, whole):  # one iteration per path
-        segs = seg_of[s0:s1]
-        pts = np.concatenate([a[segs], b[segs[-1:]]]) if not w else a[segs]
-        paths.append(pts)
-    return paths, whole, src_line, removed
+    # A run's points are the first point of each segment, plus the last
+    # segment's end unless the run is a whole closed line: scattered into
+    # place, each run shifted by the end points of the runs before it.
+    tail = ~whole
+    shift = np.cumsum(tail) - tail
+    pt = np.empty(len(seg_of) + int(tail.sum()), np.int64)
+    pt[np.arange(len(seg_of)) + np.repeat(shift, ends - starts)] = a[seg_of]
+    pt[(ends + shift)[tail]] = b[seg_of[ends[tail] - 1]]
+    poff = np.concatenate([[0], np.cumsum(ends - starts + tail)])
+    return pt, poff, whole, src_line, removed
+
+
+def _take_paths(pt, poff, idx, rev=None):
+    """Paths ``idx`` of the CSR ``(pt, poff)``, each reversed where ``rev``."""
+    idx = np.asarray(idx, np.int64)
+    counts = poff[idx + 1] - poff[idx]
+    off = np.concatenate([[0], np.cumsum(counts)])
+    local = np.arange(off[-1]) - np.repeat(off[:-1], counts)
+    if rev is not None:
+        local = np.where(np.repeat(rev, counts), np.repeat(counts - 1, counts) - local, local)
+    return pt[np.repeat(poff[idx], counts) + local], off
 
 
 def _join(paths, closed, pixels, tol):
@@ -160,18 +176,18 @@ def _join(paths, closed, pixels, tol):
     return paths, closed, joined
 
 
-def _order(paths, closed, pixels, start=(0.0, 0.0)):
+def _order(pt, poff, closed, pixels, start=(0.0, 0.0)):
     """Greedy nearest-neighbour order with reversal (in C, over a grid of the
-    ends); returns the new order, the reversal flags and the pen-up travel
-    before and after."""
-    n = len(paths)
+    ends) of CSR paths; returns the new order, the reversal flags and the
+    pen-up travel before and after."""
+    n = len(poff) - 1
     if n == 0:
-        return [], [], 0.0, 0.0
-    heads = np.array([pixels[p[0]] for p in paths])
-    tails = np.array([pixels[p[-1]] if not c else pixels[p[0]] for p, c in zip(paths, closed)])
+        return np.zeros(0, np.int64), np.zeros(0, bool), 0.0, 0.0
+    heads = pixels[pt[poff[:-1]]]
+    tails = pixels[pt[np.where(closed, poff[:-1], poff[1:] - 1)]]
     before = float(np.linalg.norm(heads[0] - np.asarray(start)) + np.linalg.norm(heads[1:] - tails[:-1], axis=1).sum())
     order, rev, after = _kernels.order_paths(heads, tails, np.asarray(closed, np.int64), start)
-    return order.tolist(), rev.tolist(), before, after
+    return order, rev, before, after
 
 
 def svg_document(drawing: Drawing, style=None, hidden="omit", mm_per_px=0.25, join=None, order=True,
@@ -195,42 +211,42 @@ def svg_document(drawing: Drawing, style=None, hidden="omit", mm_per_px=0.25, jo
     d = drawing.select(sel)
     # Visible lines claim a segment before hidden ones, then by kind number.
     rank = np.where(d.visible, 0, 100) + d.kinds.astype(np.int64)
-    paths, closed, src, removed = _dedupe(d.pixels, d.offsets, d.closed, rank) if len(d) else ([], [], [], 0)
+    empty = (np.zeros(0, np.int64), np.zeros(1, np.int64), np.zeros(0, bool), np.zeros(0, np.int64), 0)
+    pt, poff, closed, src, removed = _dedupe(d.pixels, d.offsets, d.closed, rank) if len(d) else empty
     report.duplicates_removed = removed
 
-    layers = {}
-    kinds, qis = d.kinds.tolist(), d.qi.tolist()
-    for p, c, s in zip(paths, closed, src):  # one iteration per path
-        layers.setdefault((qis[s] == 0, Kind(kinds[s])), []).append((p, bool(c), qis[s]))
-
+    # Layers: visible ones first, then by kind number; paths keep their order.
+    qi, kinds = d.qi[src], d.kinds[src].astype(np.int64)
+    layer = np.where(qi == 0, 0, 16) + kinds
+    by_layer = np.argsort(layer, kind="stable")
     body = []
     pen = np.zeros(2)
-    for (vis, kind) in sorted(layers, key=lambda k: (not k[0], int(k[1]))):
-        items = layers[(vis, kind)]
-        ps, cs, qs = [i[0] for i in items], [i[1] for i in items], [i[2] for i in items]
+    for key in np.unique(layer).tolist():
+        sel = by_layer[layer[by_layer] == key]
+        vis, kind = key < 16, Kind(key % 16)
+        lpt, loff = _take_paths(pt, poff, sel)
+        cs, qs = closed[sel], qi[sel]
         if join is not None:  # only paths of the same QI join, so data-qi stays true
-            groups = {}
-            for p, c, q in zip(ps, cs, qs):
-                groups.setdefault(q, ([], []))
-                groups[q][0].append(p)
-                groups[q][1].append(c)
-            ps, cs, qs = [], [], []
-            for q, (gp, gc) in sorted(groups.items()):
-                gp, gc, nj = _join(gp, gc, d.pixels, float(join))
-                ps += gp
-                cs += gc
-                qs += [q] * len(gp)
+            lists, cl, ql = [], [], []
+            for q in np.unique(qs).tolist():
+                g = np.flatnonzero(qs == q)
+                gpt, goff = _take_paths(lpt, loff, g)
+                gp, gc, nj = _join(np.split(gpt, goff[1:-1]), cs[g].tolist(), d.pixels, float(join))
+                lists += gp
+                cl += gc
+                ql += [q] * len(gp)
                 report.joined += nj
-        if order:
-            idx, rev, before, after = _order(ps, cs, d.pixels, pen)
+            lens = np.fromiter((len(p) for p in lists), np.int64, len(lists))
+            lpt = np.concatenate(lists) if lists else np.zeros(0, np.int64)
+            loff = np.concatenate([[0], np.cumsum(lens)])
+            cs, qs = np.array(cl, bool), np.array(ql, np.int64)
+        if order and len(cs):
+            idx, rev, before, after = _order(lpt, loff, cs, d.pixels, pen)
             report.penup_before += before
             report.penup_after += after
-            ps = [ps[i][::-1] if r else ps[i] for i, r in zip(idx, rev)]
-            cs = [cs[i] for i in idx]
-            qs = [qs[i] for i in idx]
-            if ps:
-                last = ps[-1]
-                pen = d.pixels[last[0]] if cs[-1] else d.pixels[last[-1]]
+            lpt, loff = _take_paths(lpt, loff, idx, rev)
+            cs, qs = cs[idx], qs[idx]
+            pen = d.pixels[lpt[loff[-2]]] if cs[-1] else d.pixels[lpt[-1]]
         s = st[kind.label]
         width = float(s["width"])
         number = int(kind) + (0 if vis else 10)
@@ -245,12 +261,14 @@ def svg_document(drawing: Drawing, style=None, hidden="omit", mm_per_px=0.25, jo
                         f'stroke-opacity="{h["opacity"]:g}"'
         body.append(f'  <g inkscape:groupmode="layer" inkscape:label="{label}" id="layer{number}" '
                     f'fill="none" {attrs} stroke-linecap="round" stroke-linejoin="round">')
-        for p, c, q, data in zip(ps, cs, qs, _kernels.path_data(d.pixels, ps, cs)):
-            body.append(f'    <path data-kind="{kind.label}" data-qi="{q}" d="{data}"/>')
-            report.segments += len(p) - 1 + int(c)
+        head = f'    <path data-kind="{kind.label}" data-qi="'
+        body += [f'{head}{q}" d="{data}"/>'
+                 for q, data in zip(qs.tolist(), _kernels.path_data_csr(d.pixels, lpt, loff, cs))]
         body.append("  </g>")
-        report.layers[label] = len(ps)
-        report.paths += len(ps)
+        npaths = len(loff) - 1
+        report.segments += int(np.diff(loff).sum()) - npaths + int(cs.sum())
+        report.layers[label] = npaths
+        report.paths += npaths
 
     meta = {"generator": "linegeo", "mesh": drawing.model_name, "camera": cam.describe(),
             "counts": report.layers, **(metadata or {})}
