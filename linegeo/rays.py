@@ -81,18 +81,24 @@ class EmbreeScene:
         self.handle = _rays.scene(np.ascontiguousarray(V, np.float64), np.ascontiguousarray(F, np.int64), faces,
                                   *map(float, self.centre), float(self.scale), quality, int(robust))
 
-    def count(self, points, directions, distances, exclude, near, limit: int) -> np.ndarray:
+    def count(self, points, directions, distances, exclude, near, limit: int, camera=None,
+              near_depth: float = 0.0) -> np.ndarray:
         """Faces crossed by each ray (model units in, QI out; see
-        ``occluder_count``)."""
+        ``occluder_count``).  With ``directions`` and ``distances`` None the
+        rays go to ``camera``'s eye (``rays_to_eye``), made in C, and points
+        not deeper than ``near_depth`` get ``limit``."""
         R = len(points)
         qi = np.zeros(R, np.int64)
         if R:
-            _rays.occluders(self.handle, np.ascontiguousarray(points, np.float64),
-                            np.ascontiguousarray(directions, np.float64),
-                            np.ascontiguousarray(distances, np.float64),
-                            np.ascontiguousarray(exclude, np.int64), exclude.shape[1],
-                            None if near is None else np.ascontiguousarray(near, np.float64),
-                            *map(float, self.centre), float(self.scale), int(limit), STEP, TOUCH, GRAZE, qi)
+            to_eye = directions is None
+            cam = np.zeros(7)
+            if to_eye:
+                cam = np.concatenate([camera.eye, camera.forward, [near_depth]]).astype(np.float64)
+            f64 = lambda a: None if a is None else np.ascontiguousarray(a, np.float64)  # noqa: E731
+            _rays.occluders(self.handle, f64(points), f64(directions), f64(distances),
+                            np.ascontiguousarray(exclude, np.int64), exclude.shape[1], f64(near), cam,
+                            bool(to_eye and camera.perspective), *map(float, self.centre), float(self.scale),
+                            int(limit), STEP, TOUCH, GRAZE, qi)
         return qi
 
 
@@ -214,15 +220,10 @@ def occluder_count(model: Model, camera: Camera, points: np.ndarray, exclude: np
     points = np.asarray(points, dtype=np.float64)
     R = len(points)
     exclude = np.asarray(exclude, dtype=np.int64).reshape(R, -1)
-    direction, remaining = rays_to_eye(camera, points)
-    depth = (points - camera.eye) @ camera.forward
-    behind = ~(depth > NEAR * model.scale) | ~(remaining > 0) | ~np.all(np.isfinite(direction), axis=1)
     limit = int(max(1, min(limit, MAX_HITS)))
-    qi = np.full(R, limit, np.int64)
-    live = np.flatnonzero(~behind)
-    near = None if min_dist is None else np.broadcast_to(np.asarray(min_dist, np.float64), (R,))[live]
+    near = None if min_dist is None else np.broadcast_to(np.asarray(min_dist, np.float64), (R,))
     scene = scene_of(model) if scene is None else scene
     if isinstance(scene, SceneJob):
         scene = scene.result()
-    qi[live] = scene.count(points[live], direction[live], remaining[live], exclude[live], near, limit)
-    return qi
+    # The rays (rays_to_eye) and the behind-the-eye test are made per ray in C.
+    return scene.count(points, None, None, exclude, near, limit, camera, NEAR * model.scale)

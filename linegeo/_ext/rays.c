@@ -261,8 +261,9 @@ static void count_hit(const struct RTCFilterFunctionNArguments *a)
     }
 }
 
-/* occluders(scene, P (3R,), D (3R,), dist (R,), exclude (kR,), k, near (R,) or None,
- *           cx, cy, cz, scale, limit, step, touch, graze, qi out (R,))
+/* occluders(scene, P (3R,), D (3R,) or None, dist (R,) or None, exclude (kR,), k,
+ *           near (R,) or None, cam (7,), persp, cx, cy, cz, scale, limit, step, touch,
+ *           graze, qi out (R,))
  *
  * For each point P (model units) and unit direction D towards the eye, over
  * the distance dist: the number of faces crossed, up to limit.  Hits closer
@@ -270,26 +271,48 @@ static void count_hit(const struct RTCFilterFunctionNArguments *a)
  * through an edge meets both of its faces); faces whose plane passes within
  * touch of the point are surfaces through it, not in front; faces at less
  * than graze |cos| to the ray are seen edge-on and do not count.
+ *
+ * With D and dist None, the rays go to the camera cam = (eye, forward,
+ * zmin): towards the eye (persp) or against forward over the depth
+ * (orthographic), and a point whose depth (P - eye) . forward is not above
+ * zmin is behind the eye and gets limit.  Made here, per ray, they cost no
+ * (R, 3) temporaries: on a rough mesh there are ten million rays.
  */
 static PyObject *occluders(PyObject *self, PyObject *args)
 {
-    PyObject *so, *po, *dobj, *ro, *eo, *no, *qo;
-    int k, limit;
+    PyObject *so, *po, *dobj, *ro, *eo, *no, *co, *qo;
+    int k, limit, persp;
     double cx, cy, cz, s, step, touch, graze;
-    if (!PyArg_ParseTuple(args, "OOOOOiOddddidddO", &so, &po, &dobj, &ro, &eo, &k, &no, &cx, &cy, &cz, &s,
-                          &limit, &step, &touch, &graze, &qo))
+    if (!PyArg_ParseTuple(args, "OOOOOiOOpddddidddO", &so, &po, &dobj, &ro, &eo, &k, &no, &co, &persp, &cx, &cy,
+                          &cz, &s, &limit, &step, &touch, &graze, &qo))
         return NULL;
+    int to_eye = dobj == Py_None;
+    if (to_eye != (ro == Py_None)) {
+        PyErr_SetString(PyExc_ValueError, "occluders: give both directions and distances, or neither");
+        return NULL;
+    }
     const scene_t *st = (const scene_t *)PyCapsule_GetPointer(so, "linegeo.embree");
     if (!st)
         return NULL;
     RTCScene sc = st->scene;
     Py_buffer pb, db, rb, eb, nb, qb;
     int have_near = no != Py_None;
+    double cam[7];
+    {
+        Py_buffer cb;
+        if (get_f64(co, &cb, 0, "cam") < 0)
+            return NULL;
+        int short_cam = cb.len / 8 < 7;
+        if (!short_cam) memcpy(cam, cb.buf, sizeof cam);
+        PyBuffer_Release(&cb);
+        if (short_cam) { PyErr_SetString(PyExc_ValueError, "occluders: cam needs 7 numbers"); return NULL; }
+    }
     if (get_f64(po, &pb, 0, "points") < 0)
         return NULL;
-    if (get_f64(dobj, &db, 0, "directions") < 0)
+    /* without directions, stand-in buffers that are never read */
+    if (get_f64(to_eye ? po : dobj, &db, 0, "directions") < 0)
         goto fail_p;
-    if (get_f64(ro, &rb, 0, "distances") < 0)
+    if (get_f64(to_eye ? po : ro, &rb, 0, "distances") < 0)
         goto fail_d;
     if (get_i64(eo, &eb, 0, "exclude") < 0)
         goto fail_r;
@@ -330,14 +353,34 @@ static PyObject *occluders(PyObject *self, PyObject *args)
         #pragma omp for schedule(dynamic, 512)
         for (i64 r = 0; r < R; r++) {
             struct RTCRay ray;
-            ray.org_x = (float)((P[3 * r] - cx) * s);
-            ray.org_y = (float)((P[3 * r + 1] - cy) * s);
-            ray.org_z = (float)((P[3 * r + 2] - cz) * s);
-            ray.dir_x = q.dx = (float)D[3 * r];
-            ray.dir_y = q.dy = (float)D[3 * r + 1];
-            ray.dir_z = q.dz = (float)D[3 * r + 2];
+            const double *p = P + 3 * r;
+            double dx, dy, dz, far;
+            if (to_eye) {
+                double ex = cam[0] - p[0], ey = cam[1] - p[1], ez = cam[2] - p[2];
+                double depth = -(ex * cam[3] + ey * cam[4] + ez * cam[5]);
+                if (persp) {
+                    far = sqrt(ex * ex + ey * ey + ez * ez);
+                    dx = ex / far; dy = ey / far; dz = ez / far;
+                } else {
+                    far = depth;
+                    dx = -cam[3]; dy = -cam[4]; dz = -cam[5];
+                }
+                if (!(depth > cam[6]) || !(far > 0) || !isfinite(dx) || !isfinite(dy) || !isfinite(dz)) {
+                    qi[r] = limit;  /* behind the eye: not seen */
+                    continue;
+                }
+            } else {
+                dx = D[3 * r]; dy = D[3 * r + 1]; dz = D[3 * r + 2];
+                far = dist[r];
+            }
+            ray.org_x = (float)((p[0] - cx) * s);
+            ray.org_y = (float)((p[1] - cy) * s);
+            ray.org_z = (float)((p[2] - cz) * s);
+            ray.dir_x = q.dx = (float)dx;
+            ray.dir_y = q.dy = (float)dy;
+            ray.dir_z = q.dz = (float)dz;
             ray.tnear = 0.0f;
-            ray.tfar = (float)(dist[r] * s);
+            ray.tfar = (float)(far * s);
             ray.time = 0.0f;
             ray.mask = 0xFFFFFFFFu;
             ray.id = 0;
