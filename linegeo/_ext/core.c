@@ -18,6 +18,9 @@
 #ifdef _OPENMP
 #include <omp.h>
 #endif
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
 
 /* (hi, half-edge) pairs of one large bucket, sorted by hi then half-edge */
 typedef struct { i64 hi, h; } hpair;
@@ -812,18 +815,38 @@ static PyObject *bounds(PyObject *self, PyObject *args)
  */
 typedef struct { i64 ia; double t; } hit_t;
 
-/* A grid entry: the box of segment j, stored in cell order so that a
- * query reads its cell's boxes one after another (the dense contours of a
- * noisy mesh put ~40 of them in a cell, and a random read of each was most
- * of the query's time). */
-typedef struct { double xl, xh, yl, yh; i64 j; } item_t;
+/* A grid entry: segment j's end pixels and depths, copied in cell order
+ * so that a query reads its cell's segments one after another (the dense
+ * contours of a noisy mesh put ~40 of them in a cell, and a random read of
+ * each was most of the query's time). */
+typedef struct { double x0, y0, x1, y1, w0, w1; } item_t;
+
+/* Beside the items, their boxes in float32 rounded outwards, stored as
+ * (xl, -xh, yl, -yh): a box misses A's when any lane exceeds A's key
+ * (axh, -axl, ayh, -ayl), one SSE compare instead of four branches.  The
+ * scan of a cell (a cell of a rough mesh's rim holds hundreds) is most of
+ * the query; only the boxes that pass load the item.  Outward rounding keeps
+ * the test conservative, so the answer is the exact one. */
+typedef struct { float xl, nxh, yl, nyh; } box_t;
+
+static inline float down_f(double v)
+{
+    float f = (float)v;
+    return (double)f > v ? nextafterf(f, -INFINITY) : f;
+}
+
+static inline float up_f(double v)
+{
+    float f = (float)v;
+    return (double)f < v ? nextafterf(f, INFINITY) : f;
+}
 
 typedef struct {
-    double *B, *ZB;        /* copies: the grid outlives the caller's arrays */
     i64 M, gx, gy;
     double x0, y0, cell;
     i64 *start;            /* start[c] is the end of cell c; its begin start[c-1] */
     item_t *items;
+    box_t *boxes;
 } grid_t;
 
 static inline i64 cell_of(double v, double v0, double cell, i64 n)
@@ -838,7 +861,7 @@ static void grid_free(PyObject *capsule)
 {
     grid_t *g = (grid_t *)PyCapsule_GetPointer(capsule, "linegeo.grid");
     if (!g) return;
-    free(g->B); free(g->ZB); free(g->start); free(g->items); free(g);
+    free(g->start); free(g->items); free(g->boxes); free(g);
 }
 
 static PyObject *crossing_grid(PyObject *self, PyObject *args)
@@ -856,19 +879,22 @@ static PyObject *crossing_grid(PyObject *self, PyObject *args)
     int nomem = !g;
     if (g) {
         g->M = M; g->gx = gx; g->gy = gy; g->x0 = x0; g->y0 = y0; g->cell = cell;
-        g->B = (double *)malloc((size_t)(4 * M + 1) * sizeof(double));
-        g->ZB = (double *)malloc((size_t)(2 * M + 1) * sizeof(double));
         g->start = (i64 *)calloc((size_t)ncell + 1, sizeof(i64));
-        nomem = !g->B || !g->ZB || !g->start;
+        nomem = !g->start;
+    }
+    if (!nomem && bzb.len / 16 < M) {
+        free(g->start); free(g);
+        PyBuffer_Release(&bb); PyBuffer_Release(&bzb);
+        PyErr_SetString(PyExc_ValueError, "crossing_grid: zb too small");
+        return NULL;
     }
     Py_BEGIN_ALLOW_THREADS
     if (!nomem) {
-        memcpy(g->B, bb.buf, (size_t)M * 4 * sizeof(double));
-        memcpy(g->ZB, bzb.buf, (size_t)M * 2 * sizeof(double));
+        const double *B = (const double *)bb.buf, *ZB = (const double *)bzb.buf;
         i64 *start = g->start;
         for (int pass = 0; pass < 2 && !nomem; pass++) {
             for (i64 j = 0; j < M; j++) {
-                const double *s = g->B + 4 * j;
+                const double *s = B + 4 * j;
                 if (!(isfinite(s[0]) && isfinite(s[1]) && isfinite(s[2]) && isfinite(s[3]))) continue;
                 i64 cx0 = cell_of(s[0] < s[2] ? s[0] : s[2], x0, cell, gx), cx1 = cell_of(s[0] < s[2] ? s[2] : s[0], x0, cell, gx);
                 i64 cy0 = cell_of(s[1] < s[3] ? s[1] : s[3], y0, cell, gy), cy1 = cell_of(s[1] < s[3] ? s[3] : s[1], y0, cell, gy);
@@ -876,27 +902,30 @@ static PyObject *crossing_grid(PyObject *self, PyObject *args)
                     for (i64 cx = cx0; cx <= cx1; cx++) {
                         i64 c = cy * gx + cx;
                         if (pass == 0) { start[c + 1]++; continue; }
+                        box_t *bx = g->boxes + start[c];
                         item_t *it = g->items + start[c]++;
-                        it->xl = s[0] < s[2] ? s[0] : s[2]; it->xh = s[0] < s[2] ? s[2] : s[0];
-                        it->yl = s[1] < s[3] ? s[1] : s[3]; it->yh = s[1] < s[3] ? s[3] : s[1];
-                        it->j = j;
+                        it->x0 = s[0]; it->y0 = s[1]; it->x1 = s[2]; it->y1 = s[3];
+                        it->w0 = ZB[2 * j]; it->w1 = ZB[2 * j + 1];
+                        bx->xl = down_f(s[0] < s[2] ? s[0] : s[2]); bx->nxh = -up_f(s[0] < s[2] ? s[2] : s[0]);
+                        bx->yl = down_f(s[1] < s[3] ? s[1] : s[3]); bx->nyh = -up_f(s[1] < s[3] ? s[3] : s[1]);
                     }
             }
             if (pass == 0) {
                 for (i64 c = 0; c < ncell; c++) start[c + 1] += start[c];
                 g->items = (item_t *)malloc((size_t)(start[ncell] + 1) * sizeof(item_t));
-                if (!g->items) nomem = 1;
+                g->boxes = (box_t *)malloc((size_t)(start[ncell] + 1) * sizeof(box_t));
+                if (!g->items || !g->boxes) nomem = 1;
             }
         }
     }
     Py_END_ALLOW_THREADS
     PyBuffer_Release(&bb); PyBuffer_Release(&bzb);
     if (nomem) {
-        if (g) { free(g->B); free(g->ZB); free(g->start); free(g->items); free(g); }
+        if (g) { free(g->start); free(g->items); free(g->boxes); free(g); }
         return PyErr_NoMemory();
     }
     PyObject *cap = PyCapsule_New(g, "linegeo.grid", grid_free);
-    if (!cap) { free(g->B); free(g->ZB); free(g->start); free(g->items); free(g); }
+    if (!cap) { free(g->start); free(g->items); free(g->boxes); free(g); }
     return cap;
 }
 
@@ -914,9 +943,10 @@ static PyObject *crossings(PyObject *self, PyObject *args)
     if (have_near && get_f64(onear, &bn, 0, "near") < 0) { PyBuffer_Release(&ba); PyBuffer_Release(&bza); return NULL; }
     const double *A = (const double *)ba.buf, *ZA = (const double *)bza.buf;
     const double *NEAR = have_near ? (const double *)bn.buf : NULL;
-    const double *B = g->B, *ZB = g->ZB, x0 = g->x0, y0 = g->y0, cell = g->cell;
+    const double x0 = g->x0, y0 = g->y0, cell = g->cell;
     const i64 *start = g->start, gx = g->gx, gy = g->gy;
     const item_t *items = g->items;
+    const box_t *boxes = g->boxes;
     i64 N = (i64)(ba.len / 32);
     int nthreads = 1;
 #ifdef _OPENMP
@@ -949,15 +979,30 @@ static PyObject *crossings(PyObject *self, PyObject *args)
                 i64 cy0 = cell_of(ayl, y0, cell, gy), cy1 = cell_of(ayh, y0, cell, gy);
                 double rx = a[2] - a[0], ry = a[3] - a[1];
                 double z0 = ZA[2 * i], z1 = ZA[2 * i + 1], slack = NEAR ? NEAR[i] : 0.0;
+                const float key[4] = {up_f(axh), -down_f(axl), up_f(ayh), -down_f(ayl)};
+#ifdef __SSE2__
+                const __m128 akey = _mm_loadu_ps(key);
+#endif
                 for (i64 cy = cy0; cy <= cy1; cy++)
                     for (i64 cx = cx0; cx <= cx1; cx++) {
                         i64 c = cy * gx + cx;
                         for (i64 k = c ? start[c - 1] : 0; k < start[c]; k++) {
+#ifdef __SSE2__
+                            if (_mm_movemask_ps(_mm_cmpgt_ps(_mm_loadu_ps(&boxes[k].xl), akey))) continue;
+#else
+                            const box_t *bx = boxes + k;
+                            if (bx->xl > key[0] || bx->nxh > key[1] || bx->yl > key[2] || bx->nyh > key[3]) continue;
+#endif
                             const item_t *it = items + k;
-                            double bxl = it->xl, bxh = it->xh, byl = it->yl, byh = it->yh;
+                            const double b[4] = {it->x0, it->y0, it->x1, it->y1};
+                            double bxl = b[0] < b[2] ? b[0] : b[2], bxh = b[0] < b[2] ? b[2] : b[0];
+                            double byl = b[1] < b[3] ? b[1] : b[3], byh = b[1] < b[3] ? b[3] : b[1];
                             if (bxl > axh || bxh < axl || byl > ayh || byh < ayl) continue;
-                            i64 j = it->j;
-                            const double *b = B + 4 * j;
+                            double w0 = it->w0, w1 = it->w1;
+                            /* B wholly behind A (with a margin for the rounding of the
+                             * interpolated depths below) cannot pass in front */
+                            double wmin = w0 < w1 ? w0 : w1, zmax = (z0 > z1 ? z0 : z1) + slack;
+                            if (wmin - zmax > 1e-12 * (fabs(wmin) + fabs(zmax))) continue;
                             /* test the pair only in the cell of the overlap's lower corner */
                             if (cell_of(axl > bxl ? axl : bxl, x0, cell, gx) != cx) continue;
                             if (cell_of(ayl > byl ? ayl : byl, y0, cell, gy) != cy) continue;
@@ -968,7 +1013,6 @@ static PyObject *crossings(PyObject *self, PyObject *args)
                             double qx = b[0] - a[0], qy = b[1] - a[1];
                             double t = (qx * sy - qy * sx) / den, u = (qx * ry - qy * rx) / den;
                             if (t < 0 || t > 1 || u < 0 || u > 1) continue;
-                            double w0 = ZB[2 * j], w1 = ZB[2 * j + 1];
                             if (perspective) {
                                 t = t * z0 / ((1 - t) * z1 + t * z0);
                                 u = u * w0 / ((1 - u) * w1 + u * w0);
