@@ -125,6 +125,25 @@ def face_geometry(vertices, faces, zero_area, labels, n_labels):
     return normals, areas, degenerate, volume
 
 
+def pieces(offsets, closed, points, depths, near_z, cut, ia, t, camera):
+    """Chains cut where their visibility can change (``visibility.classify``;
+    see ``_ext/pieces.h``).  Returns ``(pc, npts, mseg, X (n, 3), P3 (N, 3),
+    pix (N, 2), depth, si)``."""
+    M = np.concatenate([np.asarray(camera.rotation, np.float64).reshape(9), np.asarray(camera.eye, np.float64)])
+    raw = _core.pieces(_i64(offsets), np.ascontiguousarray(closed, np.bool_),
+                       np.ascontiguousarray(points, np.float64).reshape(-1), np.ascontiguousarray(depths, np.float64),
+                       float(near_z), np.ascontiguousarray(cut, np.bool_), _i64(ia),
+                       np.ascontiguousarray(t, np.float64), M, float(camera.width), float(camera.height),
+                       float(camera.focal), bool(camera.perspective))
+    pc, npts, mseg, X, P3, pix, depth, si = raw
+    n = len(pc) // 8
+    N = len(si) // 8
+    return (np.frombuffer(pc, np.int64)[:n], np.frombuffer(npts, np.int64)[:n], np.frombuffer(mseg, np.int64)[:n],
+            np.frombuffer(X, np.float64)[:3 * n].reshape(n, 3), np.frombuffer(P3, np.float64)[:3 * N].reshape(N, 3),
+            np.frombuffer(pix, np.float64)[:2 * N].reshape(N, 2), np.frombuffer(depth, np.float64)[:N],
+            np.frombuffer(si, np.int64)[:N])
+
+
 def plane_offsets(vertices, faces, normals):
     """``(m,)`` ``normals[f] . vertices[faces[f, 0]]`` per face."""
     out = np.empty(len(faces), np.float64)

@@ -22,8 +22,6 @@ from .lines import Polylines
 from .model import Model
 from .rays import MAX_HITS, occluder_count
 
-#: cut positions closer than this (in segments) are one cut
-CUT_TOL = 1e-9
 #: lines are cut where they pass this depth (times the model scale) in front
 #: of the eye; what lies nearer or behind is not drawn visible
 NEAR = 1e-3
@@ -167,13 +165,8 @@ def classify(
     scene : optional
         The Embree scene to cast in (``rays.occluder_count``).
     """
-    seg, line_of_seg = lines.segments()
-    S = len(seg)
-    counts = lines.counts()
-    nseg = np.maximum(counts - 1 + lines.closed.astype(np.int64), 0)
-    seg_start = np.concatenate([[0], np.cumsum(nseg)])
-    L = len(lines)
-    if S == 0:
+    seg, _ = lines.segments()
+    if len(seg) == 0:
         z = np.zeros(0, np.int64)
         return Pieces(np.zeros((0, 3)), np.zeros((0, 2)), np.zeros(0), np.zeros(1, np.int64), z,
                       np.zeros(0, np.int8), np.zeros(0, bool), z, z)
@@ -181,93 +174,19 @@ def classify(
     px, z = camera.project(lines.points)
     # QI changes only where the occluding line passes in front (a smooth
     # contour lies off the surface that hides it: within its near distance
-    # an occluder counts as in front); a crossing at a segment's end is a
-    # cut at that vertex.
+    # an occluder counts as in front).
     ia, t = crossings(np.take(px, seg, axis=0), np.take(z, seg), occluders, camera.perspective, min_dist)
-    t = np.where(t < 1e-7, 0.0, np.where(t > 1 - 1e-7, 1.0, t))
-
-    # Cut positions: segment index + parameter along it, global over chains.
-    pos = [ia + t, seg_start[:-1].astype(np.float64), seg_start[1:].astype(np.float64)]
-    pline = [line_of_seg[ia], np.arange(L), np.arange(L)]
-    # Lines that pass the plane of the eye are cut there: the part behind
-    # is not seen at all (QI ``rays.MAX_HITS``).
-    zn = NEAR * model.scale
-    za_, zb_ = z[seg[:, 0]], z[seg[:, 1]]
-    through = np.flatnonzero((za_ - zn) * (zb_ - zn) < 0)
-    if len(through):
-        pos.append(through + (zn - za_[through]) / (zb_[through] - za_[through]))
-        pline.append(line_of_seg[through])
-    pid = np.flatnonzero(cut_points)
-    if len(pid):
-        pl = np.searchsorted(lines.offsets, pid, side="right") - 1
-        pos.append((seg_start[pl] + (pid - lines.offsets[pl])).astype(np.float64))
-        pline.append(pl)
-    pos = np.concatenate(pos)
-    pline = np.concatenate(pline)
-    keep = nseg[pline] > 0
-    pos, pline = pos[keep], pline[keep]
-    order = np.lexsort((pos, pline))
-    pos, pline = pos[order], pline[order]
-    new = np.ones(len(pos), bool)
-    new[1:] = (pline[1:] != pline[:-1]) | (pos[1:] - pos[:-1] > CUT_TOL)
-    pos, pline = pos[new], pline[new]
-
-    # Pieces between consecutive cuts of a chain.
-    same = pline[1:] == pline[:-1]
-    s0, s1, pc = pos[:-1][same], pos[1:][same], pline[:-1][same]
-
-    # Points of each piece: its two ends and the chain vertices between.
-    first_int = np.floor(s0).astype(np.int64) + 1
-    last_int = np.ceil(s1).astype(np.int64) - 1
-    n_int = np.maximum(last_int - first_int + 1, 0)
-    npts = n_int + 2
-    piece_of_pt = np.repeat(np.arange(len(s0)), npts)
-    k = np.arange(npts.sum()) - np.repeat(np.cumsum(npts) - npts, npts)
-    ppos = np.where(k == 0, s0[piece_of_pt], (first_int[piece_of_pt] + k - 1).astype(np.float64))
-    ends = k == npts[piece_of_pt] - 1
-    ppos[ends] = s1[piece_of_pt[ends]]
-
-    pl = pc[piece_of_pt]
-    P3, si = _at(lines.points, seg, seg_start, pl, ppos)
-    # The segment that follows a point: at the end of a closed chain, the
-    # chain's first one (the last point of a wrapped run leads into it).
-    wraps = lines.closed[pl] & (ppos >= seg_start[pl + 1])
-    si[wraps] = seg_start[pl[wraps]]
-    pix, depth = camera.project(P3)
-
-    # One ray per piece, from the middle of its longest sub-segment (pixels).
-    sub = np.flatnonzero(~ends)  # sub-segment from point i to i + 1
-    sub_piece = piece_of_pt[sub]
-    step_px = np.take(pix, sub + 1, axis=0) - np.take(pix, sub, axis=0)
-    sub_len = np.linalg.norm(np.nan_to_num(step_px, nan=0.0), axis=1)
-    sub_len += 1e-9 * np.linalg.norm(np.take(P3, sub + 1, axis=0) - np.take(P3, sub, axis=0), axis=1)
-    # (sub_piece ascends: each piece's sub-segments are one run; its first
-    # longest one wins, without a sort)
-    run_start = np.flatnonzero(np.r_[True, sub_piece[1:] != sub_piece[:-1]])
-    run_max = np.repeat(np.maximum.reduceat(sub_len, run_start), np.diff(np.r_[run_start, len(sub)]))
-    longest = np.flatnonzero(sub_len == run_max)
-    pick = sub[longest[np.r_[True, sub_piece[longest[1:]] != sub_piece[longest[:-1]]]]]
-    mid = 0.5 * (ppos[pick] + ppos[pick + 1])
-    X, mseg = _at(lines.points, seg, seg_start, pc, mid)
+    # Cuts at the crossings, at the vertices of occluding lines and where a
+    # line passes the plane NEAR in front of the eye (the part behind is not
+    # seen: QI ``rays.MAX_HITS``); the pieces between, their points, and the
+    # middle of each one's longest sub-segment in the image, where its ray
+    # starts: one C walk per chain (``_kernels.pieces``).
+    pc, npts, mseg, X, P3, pix, depth, si = _kernels.pieces(
+        lines.offsets, lines.closed, lines.points, z, NEAR * model.scale, cut_points, ia, t, camera)
     qi = occluder_count(model, camera, X, exclude[mseg], None if min_dist is None else min_dist[mseg],
                         MAX_HITS if max_qi is None else max_qi, scene)
 
     return _merge(lines, pc, qi, npts, P3, pix, depth, si)
-
-
-def _at(points, seg, seg_start, line, s):
-    """3D points at positions ``s`` of chains ``line``, and their segments."""
-    i = np.floor(s).astype(np.int64)
-    np.maximum(i, seg_start[line], out=i)
-    np.minimum(i, seg_start[line + 1] - 1, out=i)
-    t = (s - i)[:, None]
-    ends = np.take(seg, i, axis=0)
-    a = np.take(points, ends[:, 0], axis=0)
-    out = np.take(points, ends[:, 1], axis=0)
-    out -= a
-    out *= t
-    out += a
-    return out, i
 
 
 def _merge(lines, pc, qi, npts, P3, pix, depth, si):

@@ -12,6 +12,7 @@
  * and slices the result.  That keeps the build free of numpy headers.
  */
 #include "buffers.h"
+#include "pieces.h"
 #include <stdlib.h>
 #include <string.h>
 #include <math.h>
@@ -1644,6 +1645,7 @@ static PyMethodDef methods[] = {
     {"weld", weld, METH_VARARGS, "Merge vertices in the same grid cell (hash), first-seen order."},
     {"face_geometry", face_geometry, METH_VARARGS, "Face normals, areas, degenerate flags; component volumes."},
     {"repeated_corners", repeated_corners, METH_VARARGS, "Triangles that use a vertex twice."},
+    {"pieces", lg_pieces, METH_VARARGS, "Chains cut where visibility can change, with a ray point per piece."},
     {"plane_offsets", plane_offsets, METH_VARARGS, "Plane offset n . v0 of every face."},
     {"project", project, METH_VARARGS, "Pixels and depths of world points."},
     {"count_flags", count_flags, METH_VARARGS, "Boundary, non-manifold and crease flags of every edge."},
