@@ -135,13 +135,15 @@ def pieces(offsets, closed, points, depths, near_z, cut, ia, t, camera):
                        float(near_z), np.ascontiguousarray(cut, np.bool_), _i64(ia),
                        np.ascontiguousarray(t, np.float64), M, float(camera.width), float(camera.height),
                        float(camera.focal), bool(camera.perspective))
+    n, N = len(raw[0]) // 8, len(raw[7]) // 8  # (an empty output is one byte)
+
+    def arr(buf, dtype, count, width=1):
+        a = np.frombuffer(buf, dtype, count=count * width)
+        return a.reshape(count, width) if width > 1 else a
+
     pc, npts, mseg, X, P3, pix, depth, si = raw
-    n = len(pc) // 8
-    N = len(si) // 8
-    return (np.frombuffer(pc, np.int64)[:n], np.frombuffer(npts, np.int64)[:n], np.frombuffer(mseg, np.int64)[:n],
-            np.frombuffer(X, np.float64)[:3 * n].reshape(n, 3), np.frombuffer(P3, np.float64)[:3 * N].reshape(N, 3),
-            np.frombuffer(pix, np.float64)[:2 * N].reshape(N, 2), np.frombuffer(depth, np.float64)[:N],
-            np.frombuffer(si, np.int64)[:N])
+    return (arr(pc, np.int64, n), arr(npts, np.int64, n), arr(mseg, np.int64, n), arr(X, np.float64, n, 3),
+            arr(P3, np.float64, N, 3), arr(pix, np.float64, N, 2), arr(depth, np.float64, N), arr(si, np.int64, N))
 
 
 def plane_offsets(vertices, faces, normals):

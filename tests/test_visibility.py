@@ -372,6 +372,90 @@ def test_property_drawing_structure(name, direction, dist, ortho, smooth, fov):
     check_drawing(model, cam, d, smooth)
 
 
+def _reference_pieces(off, closed, P, z, zn, cut, ia, t, camera):
+    """``_kernels.pieces`` written out chain by chain, from its definition."""
+    out = {k: [] for k in ("pc", "npts", "mseg", "X", "P3", "si")}
+    start = 0
+    for l in range(len(off) - 1):
+        p0, n = int(off[l]), int(off[l + 1] - off[l])
+        ns = max(n - 1 + int(closed[l]), 0)
+        s0, s1 = start, start + ns
+        start = s1
+        if ns == 0:
+            continue
+
+        def ends(q):  # point ids of the chain's local segment q
+            a = p0 + q
+            return a, (a + 1 if q + 1 < n else p0)
+
+        def at(s):
+            i = min(max(math.floor(s), s0), s1 - 1)
+            a, b = ends(i - s0)
+            return (P[b] - P[a]) * (s - i) + P[a], i
+
+        cuts = [float(s0), float(s1)]
+        for k in np.flatnonzero((ia >= s0) & (ia < s1)):
+            tk = 0.0 if t[k] < 1e-7 else (1.0 if t[k] > 1 - 1e-7 else float(t[k]))
+            cuts.append(float(ia[k]) + tk)
+        for q in range(ns):
+            a, b = ends(q)
+            if (z[a] - zn) * (z[b] - zn) < 0:
+                cuts.append((s0 + q) + (zn - z[a]) / (z[b] - z[a]))
+        cuts += [float(s0 + i) for i in range(n) if cut[p0 + i]]
+        cuts.sort()
+        kept = [c for i, c in enumerate(cuts) if i == 0 or c - cuts[i - 1] > 1e-9]
+        for a_, b_ in zip(kept[:-1], kept[1:]):
+            pos = [a_] + [float(j) for j in range(math.floor(a_) + 1, math.ceil(b_))] + [b_]
+            pts = [at(s) for s in pos]
+            pix = camera.project(np.array([p for p, _ in pts]))[0]
+            step = np.nan_to_num(np.diff(pix, axis=0), nan=0.0)
+            lens = np.hypot(step[:, 0], step[:, 1]) + 1e-9 * np.linalg.norm(
+                np.diff([p for p, _ in pts], axis=0), axis=1)
+            j = int(np.argmax(lens))
+            X, mseg = at(0.5 * (pos[j] + pos[j + 1]))
+            out["pc"].append(l)
+            out["npts"].append(len(pos))
+            out["mseg"].append(mseg)
+            out["X"].append(X)
+            out["P3"] += [p for p, _ in pts]
+            out["si"] += [s0 if closed[l] and s >= s1 else i for s, (_, i) in zip(pos, pts)]
+    return out
+
+
+@given(data=st.data(), ortho=st.booleans())
+def test_property_pieces_kernel_matches_its_definition(data, ortho):
+    """The C line cutter (``_kernels.pieces``) against a chain-by-chain
+    Python reading of what it computes: cuts at chain ends, crossings
+    (snapped to segment ends within 1e-7), passes of the near plane and
+    flagged points, merged within 1e-9; piece points; the ray point in the
+    middle of the longest sub-segment in pixels."""
+    from linegeo import _kernels
+
+    counts = data.draw(st.lists(st.integers(0, 7), min_size=1, max_size=6))
+    closed = np.array(data.draw(st.lists(st.booleans(), min_size=len(counts), max_size=len(counts))))
+    off = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+    rng = np.random.default_rng(data.draw(st.integers(0, 2**32 - 1)))
+    P = rng.normal(size=(int(off[-1]), 3))
+    cam = (Camera.ortho((4, -3, 2), (0, 0, 0), height=4.0, size=(200, 150)) if ortho else
+           Camera.look_at((1.5, -1.0, 0.8), (0, 0, 0), fov=70.0, size=(200, 150)))
+    _, z = cam.project(P)
+    zn = 0.5 if not ortho else float(np.median(z)) if len(z) else 0.0
+    nseg = int(np.maximum(np.array(counts) - 1 + closed, 0).sum())
+    K = data.draw(st.integers(0, 3 * nseg)) if nseg else 0
+    ia = np.sort(rng.integers(0, max(nseg, 1), K)).astype(np.int64)
+    t = rng.choice([0.0, 1.0, 5e-8, 1 - 5e-8, 0.5], K) if data.draw(st.booleans()) else rng.random(K)
+    cut = rng.random(len(P)) < 0.3
+    pc, npts, mseg, X, P3, pix, depth, si = _kernels.pieces(off, closed, P, z, zn, cut, ia, t, cam)
+    ref = _reference_pieces(off, closed, P, z, zn, cut, ia, t, cam)
+    for name, got in (("pc", pc), ("npts", npts), ("mseg", mseg), ("si", si)):
+        np.testing.assert_array_equal(got, np.array(ref[name], np.int64).reshape(-1), err_msg=name)
+    np.testing.assert_allclose(X, np.array(ref["X"]).reshape(-1, 3), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(P3, np.array(ref["P3"]).reshape(-1, 3), rtol=0, atol=1e-12)
+    px_ref, z_ref = cam.project(P3)
+    np.testing.assert_array_equal(pix, px_ref)
+    np.testing.assert_array_equal(depth, z_ref)
+
+
 def test_drawing_select_keeps_pieces():
     model = model_of("holed cube")
     d = linegeo.draw(model, oracle.cameras(6.0)[5])
