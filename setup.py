@@ -1,6 +1,7 @@
 # The metadata lives in pyproject.toml; this file only declares the two small
 # C extensions, which setuptools cannot take from there:
-#   linegeo._core  (linegeo/_ext/core.c, pieces.c): topology, welding, chaining, crossings
+#   linegeo._core  (linegeo/_ext/core.c, pieces.c, obj.c): topology, welding, chaining,
+#                  crossings, line cutting, the OBJ reader
 #   linegeo._rays  (linegeo/_ext/rays.c): surface counting with Embree 4
 import os
 import sys
@@ -23,8 +24,8 @@ OPT = ["-O3", "-std=gnu99", "-fopenmp"]
 
 setup(
     ext_modules=[
-        Extension("linegeo._core", sources=["linegeo/_ext/core.c", "linegeo/_ext/pieces.c"],
-                  depends=["linegeo/_ext/buffers.h", "linegeo/_ext/pieces.h"],
+        Extension("linegeo._core", sources=["linegeo/_ext/core.c", "linegeo/_ext/pieces.c", "linegeo/_ext/obj.c"],
+                  depends=["linegeo/_ext/buffers.h", "linegeo/_ext/pieces.h", "linegeo/_ext/obj.h"],
                   extra_compile_args=OPT, extra_link_args=["-fopenmp"], libraries=["m"]),
         Extension("linegeo._rays", sources=["linegeo/_ext/rays.c"], depends=["linegeo/_ext/buffers.h"],
                   include_dirs=[embree_include()], extra_compile_args=OPT, extra_link_args=["-fopenmp"],

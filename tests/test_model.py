@@ -359,6 +359,108 @@ def test_obj_with_two_materials_gives_two_labels_and_material_edges(tmp_path):
     assert edges.has("boundary").sum() == 6
 
 
+def _synthetic_obj(n_lines, seed):
+    """OBJ text with vertices in assorted number formats, triangles and
+    polygons with absolute (v, v/t/n) and negative indices, usemtl
+    switches, comments and normals, CRLF line ends here and there."""
+    rng = np.random.default_rng(seed)
+    forms = ["%.6f", "%.17g", "%.3e", "%+.2f", "%d", "%.25f"]
+    out, nv = [], 0
+    for _ in range(n_lines):
+        r = rng.random()
+        if r < 0.45 or nv < 4:
+            out.append("v " + " ".join(forms[rng.integers(len(forms))] % x for x in rng.normal(size=3) * 10))
+            nv += 1
+        elif r < 0.85:
+            k = int(rng.integers(3, 6))
+            if rng.random() < 0.5:
+                idx = [str(-int(rng.integers(1, min(nv, 40) + 1))) for _ in range(k)]
+            else:
+                idx = ["%d/1/1" % rng.integers(1, nv + 1) for _ in range(k)]
+            out.append("f " + " ".join(idx))
+        elif r < 0.9:
+            out.append("usemtl m%d" % rng.integers(0, 6))
+        else:
+            out.append(rng.choice(["# a comment", "vn 0 0 1", "vt 0.5 0.5", "s off"]))
+    return "".join(line + ("\r\n" if rng.random() < 0.1 else "\n") for line in out)
+
+
+def _read_obj_by_lines(text):
+    """The reader's definition, one line at a time: vertices, triangles
+    (polygons fanned), material per triangle, polygon per triangle, names."""
+    V, F, lab, poly, names, mat, npoly = [], [], [], [], [], -1, 0
+    for line in text.splitlines():
+        w = line.split()
+        if not w:
+            continue
+        if w[0] == "v":
+            V.append([float(x) for x in w[1:4]])
+        elif w[0] == "f":
+            ids = [int(x.split("/")[0]) for x in w[1:]]
+            ids = [i - 1 if i > 0 else len(V) + i for i in ids]
+            for j in range(1, len(ids) - 1):
+                F.append([ids[0], ids[j], ids[j + 1]])
+                lab.append(mat)
+                poly.append(npoly)
+            npoly += 1
+        elif w[0] == "usemtl":
+            if w[1] not in names:
+                names.append(w[1])
+            mat = names.index(w[1])
+    return np.array(V), np.array(F), np.array(lab), np.array(poly), names
+
+
+_OBJ_BLOCKS_CHECK = """
+import sys, numpy as np
+from linegeo import _kernels
+V, F, L, P, names, err = _kernels.read_obj(open(sys.argv[1], "rb").read())
+np.savez(sys.argv[2], V=V, F=F, L=L, P=P, names=np.array(names), err=str(err))
+"""
+
+
+@pytest.fixture(scope="module")
+def big_obj(tmp_path_factory):
+    """A 10 MB synthetic OBJ (three blocks with three threads or more) and
+    its line-by-line reading."""
+    text = _synthetic_obj(330_000, seed=5)
+    assert len(text) > 2 * 2**22
+    path = tmp_path_factory.mktemp("obj") / "big.obj"
+    path.write_text(text)
+    return path, _read_obj_by_lines(text)
+
+
+@pytest.mark.parametrize("threads", [1, 2, 5])
+def test_obj_reader_matches_a_line_by_line_reading_in_any_number_of_blocks(tmp_path, big_obj, threads):
+    """linegeo's OBJ reader parses the text in blocks on OpenMP threads (one
+    per 4 MB, one per thread at most) and joins them: on a 10 MB file with
+    negative indices, polygons and materials that straddle the blocks, the
+    result equals a line-by-line reading exactly (numbers as Python's float
+    reads them), for 1, 2 and 5 threads (1, 2 and 3 blocks)."""
+    path, (V, F, lab, poly, names) = big_obj
+    env = dict(os.environ, OMP_NUM_THREADS=str(threads))
+    subprocess.run([sys.executable, "-c", _OBJ_BLOCKS_CHECK, str(path), str(tmp_path / "out.npz")], env=env,
+                   check=True)
+    got = np.load(tmp_path / "out.npz")
+    assert str(got["err"]) == "None"
+    np.testing.assert_array_equal(got["V"], V)
+    np.testing.assert_array_equal(got["F"], F)
+    np.testing.assert_array_equal(got["L"], lab)
+    np.testing.assert_array_equal(got["P"], poly)
+    assert list(got["names"]) == names
+
+
+def test_obj_reader_reports_the_first_error_with_its_line_in_any_block(tmp_path, big_obj):
+    """Errors in the last blocks of a multi-block file: the first is
+    reported, with its line number in the whole file."""
+    lines = big_obj[0].read_text().splitlines()
+    lines[250_000] = "f 1 2"
+    lines[300_000] = "v 1 2"
+    path = tmp_path / "bad.obj"
+    path.write_text("\n".join(lines) + "\n")
+    with pytest.raises(linegeo.MeshError, match="line 250001: a face needs at least 3 corners"):
+        linegeo.load(path)
+
+
 PLY_HEADER = """ply
 format ascii 1.0
 element vertex 4

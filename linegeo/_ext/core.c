@@ -13,6 +13,7 @@
  */
 #include "buffers.h"
 #include "pieces.h"
+#include "obj.h"
 #include <stdlib.h>
 #include <string.h>
 #include <math.h>
@@ -1063,175 +1064,6 @@ done:
 }
 
 
-/* read_obj(bytes) -> (V, F, labels, polygon as bytearrays, names list, error str or None)
- *
- * A fast reader for the geometry of Wavefront OBJ text: 'v' lines (the
- * first three numbers), 'f' lines (i, i/j, i//k, i/j/k; negative indices
- * count back from the last vertex; polygons fan-triangulated) and
- * 'usemtl' (the material of the faces that follow).  Everything else is
- * skipped.  trimesh takes 2-4 s on a 1.3M-face OBJ; this takes a tenth.
- * V: float64 x 3 per vertex; F: int64 x 3 per triangle (0-based, checked
- * against the vertex count at the end by the caller); labels: int64 per
- * triangle (-1 before any usemtl); polygon: int64 per triangle, its face
- * line.
- */
-typedef struct { char *buf; size_t len, cap; } growbuf;
-
-static int gb_push(growbuf *g, const void *data, size_t n)
-{
-    if (g->len + n > g->cap) {
-        size_t cap = g->cap ? g->cap : 1 << 16;
-        while (g->len + n > cap) cap *= 2;
-        char *b = (char *)realloc(g->buf, cap);
-        if (!b) return -1;
-        g->buf = b; g->cap = cap;
-    }
-    memcpy(g->buf + g->len, data, n);
-    g->len += n;
-    return 0;
-}
-
-/* The number at q: a decimal with at most 19 significant digits and a
- * power of ten within 22 (the form every mesh exporter writes) is exact as
- * m * 10^e or m / 10^-e in double arithmetic (Clinger's fast path), which is
- * several times faster than strtod; anything else goes to strtod. */
-static const double POW10[23] = {1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11,
-                                 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
-
-static double parse_double(const char *q, char **stop)
-{
-    const char *s = q;
-    while (*s == ' ' || *s == '\t') s++;
-    int neg = 0;
-    if (*s == '-' || *s == '+') neg = *s++ == '-';
-    uint64_t m = 0;
-    int digits = 0, e = 0, any = 0;
-    while (*s >= '0' && *s <= '9') {
-        if (digits < 19) { m = m * 10 + (uint64_t)(*s - '0'); if (m) digits++; }
-        else e++;
-        s++; any = 1;
-    }
-    if (*s == '.') {
-        s++;
-        while (*s >= '0' && *s <= '9') {
-            if (digits < 19) { m = m * 10 + (uint64_t)(*s - '0'); if (m) digits++; e--; }
-            s++; any = 1;
-        }
-    }
-    int ends = *s == ' ' || *s == '\t' || *s == '\r' || *s == '\n' || *s == '\0';
-    if (!any || !ends || m >= (1ULL << 53) || e < -22 || e > 22)  /* exponents, nan, inf, hex... */
-        return strtod(q, stop);
-    *stop = (char *)s;
-    double v = (double)m;
-    v = e < 0 ? v / POW10[-e] : v * POW10[e];
-    return neg ? -v : v;
-}
-
-/* A decimal integer at q (strtoll's job, without its locale and base work). */
-static long long parse_int(const char *q, char **stop)
-{
-    const char *s = q;
-    while (*s == ' ' || *s == '\t') s++;
-    int neg = 0;
-    if (*s == '-' || *s == '+') neg = *s++ == '-';
-    if (!(*s >= '0' && *s <= '9')) { *stop = (char *)q; return 0; }
-    long long v = 0;
-    int n = 0;
-    while (*s >= '0' && *s <= '9') { v = v * 10 + (*s++ - '0'); if (++n > 17) return strtoll(q, stop, 10); }
-    *stop = (char *)s;
-    return neg ? -v : v;
-}
-
-static PyObject *read_obj(PyObject *self, PyObject *args)
-{
-    Py_buffer text;
-    if (!PyArg_ParseTuple(args, "y*", &text)) return NULL;
-    const char *p = (const char *)text.buf, *end = p + text.len;
-    growbuf V = {0}, F = {0}, L = {0}, P = {0};
-    PyObject *names = PyList_New(0), *result = NULL;
-    char err[160] = {0};
-    i64 nv = 0, npoly = 0, mat = -1, line = 0;
-    i64 *poly = NULL;
-    size_t polycap = 0;
-    if (!names) goto done;
-    while (p < end && !err[0]) {
-        line++;
-        const char *eol = memchr(p, '\n', (size_t)(end - p));
-        if (!eol) eol = end;
-        while (p < eol && (*p == ' ' || *p == '\t')) p++;
-        if (p + 1 < eol && p[0] == 'v' && (p[1] == ' ' || p[1] == '\t')) {
-            double xyz[3];
-            const char *q = p + 2;
-            for (int k = 0; k < 3; k++) {
-                char *stop;
-                xyz[k] = parse_double(q, &stop);
-                if (stop == q || stop > eol) { snprintf(err, sizeof err, "line %lld: a vertex needs three numbers", (long long)line); break; }
-                q = stop;
-            }
-            if (!err[0] && gb_push(&V, xyz, sizeof xyz) < 0) snprintf(err, sizeof err, "out of memory");
-            nv++;
-        } else if (p + 1 < eol && p[0] == 'f' && (p[1] == ' ' || p[1] == '\t')) {
-            const char *q = p + 2;
-            size_t k = 0;
-            while (q < eol) {
-                while (q < eol && (*q == ' ' || *q == '\t' || *q == '\r')) q++;
-                if (q >= eol) break;
-                char *stop;
-                long long idx = parse_int(q, &stop);
-                if (stop == q) { snprintf(err, sizeof err, "line %lld: bad face index", (long long)line); break; }
-                if (idx == 0) { snprintf(err, sizeof err, "line %lld: face index 0 (OBJ counts from 1)", (long long)line); break; }
-                i64 v = idx > 0 ? (i64)idx - 1 : nv + (i64)idx;
-                if (k == polycap) {
-                    polycap = polycap ? 2 * polycap : 16;
-                    i64 *grown = (i64 *)realloc(poly, polycap * sizeof(i64));
-                    if (!grown) { snprintf(err, sizeof err, "out of memory"); break; }
-                    poly = grown;
-                }
-                poly[k++] = v;
-                q = stop;
-                while (q < eol && *q != ' ' && *q != '\t' && *q != '\r') q++;  /* skip /vt/vn */
-            }
-            if (!err[0] && k < 3) snprintf(err, sizeof err, "line %lld: a face needs at least 3 corners", (long long)line);
-            for (size_t j = 1; !err[0] && j + 1 < k; j++) {
-                i64 tri[3] = {poly[0], poly[j], poly[j + 1]};
-                if (gb_push(&F, tri, sizeof tri) < 0 || gb_push(&L, &mat, sizeof mat) < 0 || gb_push(&P, &npoly, sizeof npoly) < 0)
-                    snprintf(err, sizeof err, "out of memory");
-            }
-            npoly++;
-        } else if (eol - p > 7 && strncmp(p, "usemtl", 6) == 0 && (p[6] == ' ' || p[6] == '\t')) {
-            const char *a = p + 7, *b = eol;
-            while (a < b && (*a == ' ' || *a == '\t')) a++;
-            while (b > a && (b[-1] == ' ' || b[-1] == '\t' || b[-1] == '\r')) b--;
-            PyObject *name = PyUnicode_DecodeUTF8(a, b - a, "replace");
-            if (!name) goto done;
-            Py_ssize_t n = PyList_GET_SIZE(names), found = -1;
-            for (Py_ssize_t i = 0; i < n; i++)  /* one entry per material, not per face */
-                if (PyUnicode_Compare(PyList_GET_ITEM(names, i), name) == 0) { found = i; break; }
-            if (found < 0) {
-                if (PyList_Append(names, name) < 0) { Py_DECREF(name); goto done; }
-                found = n;
-            }
-            Py_DECREF(name);
-            mat = (i64)found;
-        }
-        p = eol + 1;
-    }
-    {
-        PyObject *err_obj = err[0] ? PyUnicode_FromString(err) : (Py_INCREF(Py_None), Py_None);
-        /* bytearrays: numpy wraps them writable, with no second copy */
-        result = Py_BuildValue("(NNNNON)", PyByteArray_FromStringAndSize(V.buf ? V.buf : "", (Py_ssize_t)V.len),
-                               PyByteArray_FromStringAndSize(F.buf ? F.buf : "", (Py_ssize_t)F.len),
-                               PyByteArray_FromStringAndSize(L.buf ? L.buf : "", (Py_ssize_t)L.len),
-                               PyByteArray_FromStringAndSize(P.buf ? P.buf : "", (Py_ssize_t)P.len), names, err_obj);
-    }
-done:
-    free(V.buf); free(F.buf); free(L.buf); free(P.buf); free(poly);
-    Py_XDECREF(names);
-    PyBuffer_Release(&text);
-    return result;
-}
-
-
 /* order_paths(ends, closed, x0, y0, order, reversed) -> pen-up travel
  *
  * Greedy nearest-neighbour ordering of paths for a pen plotter.  ends:
@@ -1653,7 +1485,7 @@ static PyMethodDef methods[] = {
     {"contour_edges", contour_edges, METH_VARARGS, "Front-facing faces and two-face contour edges of a view."},
     {"path_data", path_data, METH_VARARGS, "SVG path data of point-id paths."},
     {"order_paths", order_paths, METH_VARARGS, "Greedy nearest-neighbour path order with reversal."},
-    {"read_obj", read_obj, METH_VARARGS, "Vertices, triangles and materials of OBJ text."},
+    {"read_obj", lg_read_obj, METH_VARARGS, "Vertices, triangles and materials of OBJ text."},
     {"crossing_grid", crossing_grid, METH_VARARGS, "Uniform grid of the cutting segments of a view."},
     {"crossings", crossings, METH_VARARGS, "Where segments pass behind the grid's segments in the image."},
     {"bounds", bounds, METH_VARARGS, "Bounding box and count of non-finite vertices."},

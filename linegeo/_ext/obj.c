@@ -1,0 +1,303 @@
+/*
+ * A fast reader for the geometry of Wavefront OBJ text (see obj.h).
+ *
+ * trimesh takes 2-4 s on a 1.3M-face OBJ.  Here the text is cut into
+ * blocks at line ends and the blocks are parsed on OpenMP threads, each
+ * into its own arrays; what one block needs from those before it (the
+ * vertex count, for negative indices; the material in force; the face and
+ * line numbers) is settled when the blocks are joined.
+ */
+#include "obj.h"
+#include <stdlib.h>
+#include <string.h>
+#include <stdio.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+typedef struct { char *buf; size_t len, cap; } growbuf;
+
+static int gb_push(growbuf *g, const void *data, size_t n)
+{
+    if (g->len + n > g->cap) {
+        size_t cap = g->cap ? g->cap : 1 << 16;
+        while (g->len + n > cap) cap *= 2;
+        char *b = (char *)realloc(g->buf, cap);
+        if (!b) return -1;
+        g->buf = b; g->cap = cap;
+    }
+    memcpy(g->buf + g->len, data, n);
+    g->len += n;
+    return 0;
+}
+
+/* The number at q: a decimal with at most 19 significant digits and a
+ * power of ten within 22 (the form every mesh exporter writes) is exact as
+ * m * 10^e or m / 10^-e in double arithmetic (Clinger's fast path), which is
+ * several times faster than strtod; anything else goes to strtod. */
+static const double POW10[23] = {1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11,
+                                 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+
+static double parse_double(const char *q, char **stop)
+{
+    const char *s = q;
+    while (*s == ' ' || *s == '\t') s++;
+    int neg = 0;
+    if (*s == '-' || *s == '+') neg = *s++ == '-';
+    uint64_t m = 0;
+    int digits = 0, e = 0, any = 0;
+    while (*s >= '0' && *s <= '9') {
+        if (digits < 19) { m = m * 10 + (uint64_t)(*s - '0'); if (m) digits++; }
+        else e++;
+        s++; any = 1;
+    }
+    if (*s == '.') {
+        s++;
+        while (*s >= '0' && *s <= '9') {
+            if (digits < 19) { m = m * 10 + (uint64_t)(*s - '0'); if (m) digits++; e--; }
+            s++; any = 1;
+        }
+    }
+    int ends = *s == ' ' || *s == '\t' || *s == '\r' || *s == '\n' || *s == '\0';
+    if (!any || !ends || m >= (1ULL << 53) || e < -22 || e > 22)  /* exponents, nan, inf, hex... */
+        return strtod(q, stop);
+    *stop = (char *)s;
+    double v = (double)m;
+    v = e < 0 ? v / POW10[-e] : v * POW10[e];
+    return neg ? -v : v;
+}
+
+/* A decimal integer at q (strtoll's job, without its locale and base work). */
+static long long parse_int(const char *q, char **stop)
+{
+    const char *s = q;
+    while (*s == ' ' || *s == '\t') s++;
+    int neg = 0;
+    if (*s == '-' || *s == '+') neg = *s++ == '-';
+    if (!(*s >= '0' && *s <= '9')) { *stop = (char *)q; return 0; }
+    long long v = 0;
+    int n = 0;
+    while (*s >= '0' && *s <= '9') { v = v * 10 + (*s++ - '0'); if (++n > 17) return strtoll(q, stop, 10); }
+    *stop = (char *)s;
+    return neg ? -v : v;
+}
+
+/* A negative (relative) index is stored as REL + its position among the
+ * block's own vertices (which may be negative: a vertex of an earlier
+ * block) until the blocks are joined; parse_int's 17 digits keep absolute
+ * indices far below. */
+#define REL ((i64)1 << 62)
+
+/* What a block parsed.  Labels are the block's own usemtl slots, or -2
+ * for the faces before its first usemtl (they take the material in force
+ * where the block starts). */
+typedef struct {
+    const char *p, *end;
+    growbuf V, F, L, P;
+    growbuf mats;        /* (start, length) of each usemtl name, as two i64 */
+    i64 nv, npoly, lines, err_line;
+    int relative;        /* some face index was negative */
+    char err[96];
+} block_t;
+
+static void parse_block(block_t *b)
+{
+    const char *p = b->p, *end = b->end;
+    i64 mat = -2, line = 0;
+    i64 *poly = NULL;
+    size_t polycap = 0;
+    while (p < end && !b->err[0]) {
+        line++;
+        const char *eol = memchr(p, '\n', (size_t)(end - p));
+        if (!eol) eol = end;
+        while (p < eol && (*p == ' ' || *p == '\t')) p++;
+        if (p + 1 < eol && p[0] == 'v' && (p[1] == ' ' || p[1] == '\t')) {
+            double xyz[3];
+            const char *q = p + 2;
+            for (int k = 0; k < 3; k++) {
+                char *stop;
+                xyz[k] = parse_double(q, &stop);
+                if (stop == q || stop > eol) { snprintf(b->err, sizeof b->err, "a vertex needs three numbers"); break; }
+                q = stop;
+            }
+            if (!b->err[0] && gb_push(&b->V, xyz, sizeof xyz) < 0) snprintf(b->err, sizeof b->err, "out of memory");
+            b->nv++;
+        } else if (p + 1 < eol && p[0] == 'f' && (p[1] == ' ' || p[1] == '\t')) {
+            const char *q = p + 2;
+            size_t k = 0;
+            while (q < eol) {
+                while (q < eol && (*q == ' ' || *q == '\t' || *q == '\r')) q++;
+                if (q >= eol) break;
+                char *stop;
+                long long idx = parse_int(q, &stop);
+                if (stop == q) { snprintf(b->err, sizeof b->err, "bad face index"); break; }
+                if (idx == 0) { snprintf(b->err, sizeof b->err, "face index 0 (OBJ counts from 1)"); break; }
+                i64 v = (i64)idx - 1;
+                if (idx < 0) { v = REL + b->nv + (i64)idx; b->relative = 1; }
+                if (k == polycap) {
+                    polycap = polycap ? 2 * polycap : 16;
+                    i64 *grown = (i64 *)realloc(poly, polycap * sizeof(i64));
+                    if (!grown) { snprintf(b->err, sizeof b->err, "out of memory"); break; }
+                    poly = grown;
+                }
+                poly[k++] = v;
+                q = stop;
+                while (q < eol && *q != ' ' && *q != '\t' && *q != '\r') q++;  /* skip /vt/vn */
+            }
+            if (!b->err[0] && k < 3) snprintf(b->err, sizeof b->err, "a face needs at least 3 corners");
+            for (size_t j = 1; !b->err[0] && j + 1 < k; j++) {
+                i64 tri[3] = {poly[0], poly[j], poly[j + 1]};
+                if (gb_push(&b->F, tri, sizeof tri) < 0 || gb_push(&b->L, &mat, sizeof mat) < 0 ||
+                    gb_push(&b->P, &b->npoly, sizeof b->npoly) < 0)
+                    snprintf(b->err, sizeof b->err, "out of memory");
+            }
+            b->npoly++;
+        } else if (eol - p > 7 && strncmp(p, "usemtl", 6) == 0 && (p[6] == ' ' || p[6] == '\t')) {
+            const char *s = p + 7, *e = eol;
+            while (s < e && (*s == ' ' || *s == '\t')) s++;
+            while (e > s && (e[-1] == ' ' || e[-1] == '\t' || e[-1] == '\r')) e--;
+            i64 span[2] = {(i64)(s - b->p), (i64)(e - s)};
+            mat = (i64)(b->mats.len / sizeof span);
+            if (gb_push(&b->mats, span, sizeof span) < 0) snprintf(b->err, sizeof b->err, "out of memory");
+        }
+        p = eol + 1;
+    }
+    if (b->err[0]) b->err_line = line;
+    b->lines = line;
+    free(poly);
+}
+
+static void block_free(block_t *b)
+{
+    free(b->V.buf); free(b->F.buf); free(b->L.buf); free(b->P.buf); free(b->mats.buf);
+}
+
+PyObject *lg_read_obj(PyObject *self, PyObject *args)
+{
+    Py_buffer text;
+    if (!PyArg_ParseTuple(args, "y*", &text)) return NULL;
+    const char *p = (const char *)text.buf, *end = p + text.len;
+    PyObject *names = NULL, *result = NULL, *outs[4] = {NULL};
+    i64 **slot = NULL;
+    /* blocks of at least 4 MB, one per thread at most */
+    int T = 1;
+#ifdef _OPENMP
+    T = omp_get_max_threads();
+#endif
+    i64 nb = (i64)(text.len >> 22) + 1;
+    if (nb > T) nb = T;
+    if (nb > 64) nb = 64;
+    block_t *bl = (block_t *)calloc((size_t)nb, sizeof(block_t));
+    if (!bl) { PyErr_NoMemory(); goto done; }
+    for (i64 k = 0; k < nb; k++) {  /* cut after a line end */
+        const char *a = k ? bl[k - 1].end : p;
+        const char *e = k + 1 == nb ? end : p + (size_t)((double)text.len * (double)(k + 1) / (double)nb);
+        if (e < a) e = a;
+        if (e < end) {
+            const char *nl = memchr(e, '\n', (size_t)(end - e));
+            e = nl ? nl + 1 : end;
+        }
+        bl[k].p = a;
+        bl[k].end = e;
+    }
+    Py_BEGIN_ALLOW_THREADS
+#pragma omp parallel for schedule(static, 1) num_threads((int)nb) if (nb > 1)
+    for (i64 k = 0; k < nb; k++) parse_block(&bl[k]);
+    Py_END_ALLOW_THREADS
+
+    names = PyList_New(0);
+    if (!names) goto done;
+    char err[160] = {0};
+    i64 lines_before = 0;
+    for (i64 k = 0; k < nb; k++) {  /* the first error in the file */
+        if (bl[k].err[0]) {
+            snprintf(err, sizeof err, "line %lld: %s", (long long)(lines_before + bl[k].err_line), bl[k].err);
+            break;
+        }
+        lines_before += bl[k].lines;
+    }
+    /* material names to ids, in order of first use; each block's slots map to them */
+    slot = (i64 **)calloc((size_t)nb, sizeof(i64 *));
+    if (!slot) { PyErr_NoMemory(); goto done; }
+    for (i64 k = 0; k < nb && !err[0]; k++) {
+        i64 nm = (i64)(bl[k].mats.len / (2 * sizeof(i64)));
+        const i64 *span = (const i64 *)bl[k].mats.buf;
+        slot[k] = (i64 *)malloc((size_t)(nm + 1) * sizeof(i64));
+        if (!slot[k]) { PyErr_NoMemory(); goto done; }
+        for (i64 j = 0; j < nm; j++) {
+            PyObject *name = PyUnicode_DecodeUTF8(bl[k].p + span[2 * j], span[2 * j + 1], "replace");
+            if (!name) goto done;
+            Py_ssize_t n = PyList_GET_SIZE(names), found = -1;
+            for (Py_ssize_t i = 0; i < n; i++)  /* one entry per material, not per face */
+                if (PyUnicode_Compare(PyList_GET_ITEM(names, i), name) == 0) { found = i; break; }
+            if (found < 0) {
+                if (PyList_Append(names, name) < 0) { Py_DECREF(name); goto done; }
+                found = n;
+            }
+            Py_DECREF(name);
+            slot[k][j] = (i64)found;
+        }
+    }
+    {
+        size_t nV = 0, nF = 0;
+        for (i64 k = 0; k < nb; k++) { nV += bl[k].V.len; nF += bl[k].F.len; }
+        if (err[0]) nV = nF = 0;
+        /* bytearrays: numpy wraps them writable, with no second copy */
+        const size_t sz[4] = {nV, nF, nF / 3, nF / 3};
+        for (int i = 0; i < 4; i++)
+            if (!(outs[i] = PyByteArray_FromStringAndSize(NULL, (Py_ssize_t)sz[i]))) goto done;
+        if (!err[0]) {
+            char *dV = PyByteArray_AS_STRING(outs[0]), *dF = PyByteArray_AS_STRING(outs[1]);
+            i64 *dL = (i64 *)PyByteArray_AS_STRING(outs[2]), *dP = (i64 *)PyByteArray_AS_STRING(outs[3]);
+            /* where each block's rows go, and what it takes from the blocks before */
+            i64 *vbase = (i64 *)calloc((size_t)nb * 4, sizeof(i64));
+            if (!vbase) { PyErr_NoMemory(); goto done; }
+            i64 *tbase = vbase + nb, *pbase = vbase + 2 * nb, *inherit = vbase + 3 * nb;
+            i64 mat = -1;
+            for (i64 k = 0; k < nb; k++) {
+                if (k) {
+                    vbase[k] = vbase[k - 1] + bl[k - 1].nv;
+                    tbase[k] = tbase[k - 1] + (i64)(bl[k - 1].F.len / 24);
+                    pbase[k] = pbase[k - 1] + bl[k - 1].npoly;
+                }
+                inherit[k] = mat;
+                i64 nm = (i64)(bl[k].mats.len / (2 * sizeof(i64)));
+                if (nm) mat = slot[k][nm - 1];
+            }
+            Py_BEGIN_ALLOW_THREADS
+#pragma omp parallel for schedule(static, 1) num_threads((int)nb) if (nb > 1)
+            for (i64 k = 0; k < nb; k++) {
+                const block_t *b = &bl[k];
+                i64 nt = (i64)(b->F.len / 24), t0 = tbase[k];
+                if (b->V.len) memcpy(dV + 24 * vbase[k], b->V.buf, b->V.len);
+                i64 *F = (i64 *)(dF + 24 * t0);
+                if (b->F.len) memcpy(F, b->F.buf, b->F.len);
+                if (b->relative)
+                    for (i64 j = 0; j < 3 * nt; j++)
+                        if (F[j] >= REL / 2) F[j] = F[j] - REL + vbase[k];
+                const i64 *L = (const i64 *)b->L.buf, *P = (const i64 *)b->P.buf;
+                for (i64 j = 0; j < nt; j++) {
+                    dL[t0 + j] = L[j] == -2 ? inherit[k] : slot[k][L[j]];
+                    dP[t0 + j] = P[j] + pbase[k];
+                }
+            }
+            Py_END_ALLOW_THREADS
+            free(vbase);
+        }
+    }
+    {
+        PyObject *err_obj = err[0] ? PyUnicode_FromString(err) : (Py_INCREF(Py_None), Py_None);
+        if (!err_obj) goto done;
+        result = Py_BuildValue("(OOOOOO)", outs[0], outs[1], outs[2], outs[3], names, err_obj);
+        Py_DECREF(err_obj);
+    }
+done:
+    for (int i = 0; i < 4; i++) Py_XDECREF(outs[i]);
+    if (slot) for (i64 k = 0; k < nb; k++) free(slot[k]);
+    free(slot);
+    if (bl) for (i64 k = 0; k < nb; k++) block_free(&bl[k]);
+    free(bl);
+    Py_XDECREF(names);
+    PyBuffer_Release(&text);
+    return result;
+}
