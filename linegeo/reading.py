@@ -7,6 +7,7 @@ rejects what cannot be used with an error that names the problem.
 
 from __future__ import annotations
 
+import mmap
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -109,11 +110,21 @@ def _read_path(path: Path):
 def _read_obj(path: Path):
     """OBJ geometry and ``usemtl`` materials with linegeo's own reader (a
     tenth of trimesh's time on large files; faces stay in file order)."""
+    # Mapped, not read: the parser reads the page cache in place (a copy
+    # of a 57 MB file cost 40 ms, fresh pages included).
     try:
-        data = path.read_bytes()
+        with open(path, "rb") as fh:
+            try:
+                data = mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ)
+            except ValueError:  # an empty file cannot be mapped
+                data = b""
     except OSError as exc:
         raise MeshError(f"cannot read {path}: {exc.strerror or exc}") from None
-    V, F, lab, polygon, names, error = _kernels.read_obj(data)
+    try:
+        V, F, lab, polygon, names, error = _kernels.read_obj(data)
+    finally:
+        if isinstance(data, mmap.mmap):
+            data.close()
     if error:
         raise MeshError(f"cannot read {path}: {error}")
     if len(F) == 0:

@@ -100,8 +100,43 @@ typedef struct {
     char err[96];
 } block_t;
 
+static int gb_reserve(growbuf *g, size_t cap)
+{
+    if (cap <= g->cap) return 0;
+    char *b = (char *)realloc(g->buf, cap);
+    if (!b) return -1;
+    g->buf = b; g->cap = cap;
+    return 0;
+}
+
+/* Room for the rows of a block, guessed from its first 64 kB (vertex and
+ * face lines per byte, corners per face), so that the arrays seldom grow
+ * (each doubling copied tens of MB); unused room is never touched. */
+static void reserve_block(block_t *b)
+{
+    const char *p = b->p, *end = b->end, *stop = p + 65536 < end ? p + 65536 : end;
+    double nv = 0, nt = 0;
+    while (p < stop) {
+        const char *eol = memchr(p, '\n', (size_t)(stop - p));
+        if (!eol) break;
+        if (p[0] == 'v' && (p[1] == ' ' || p[1] == '\t')) nv++;
+        else if (p[0] == 'f' && (p[1] == ' ' || p[1] == '\t')) {
+            int words = 0;
+            for (const char *q = p + 1; q < eol; q++) words += (q[0] == ' ' || q[0] == '\t') && q[1] > ' ';
+            nt += words > 2 ? words - 2 : 1;
+        }
+        p = eol + 1;
+    }
+    double scale = 1.1 * (double)(end - b->p) / (double)(p - b->p > 0 ? p - b->p : 1);
+    gb_reserve(&b->V, (size_t)(nv * scale + 64) * 24);  /* a failure here only means growing later */
+    gb_reserve(&b->F, (size_t)(nt * scale + 64) * 24);
+    gb_reserve(&b->L, (size_t)(nt * scale + 64) * 8);
+    gb_reserve(&b->P, (size_t)(nt * scale + 64) * 8);
+}
+
 static void parse_block(block_t *b)
 {
+    reserve_block(b);
     const char *p = b->p, *end = b->end;
     i64 mat = -2, line = 0;
     i64 *poly = NULL;
