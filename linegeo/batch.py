@@ -296,7 +296,7 @@ def _view_camera(spec, model, settings):
 
     V = model.vertices
     size = tuple(spec.get("size") or settings["size"])
-    centre = 0.5 * (V.min(axis=0) + V.max(axis=0))  # as Camera.frame and ``linegeo draw`` take it
+    centre = 0.5 * (model.bounds[0] + model.bounds[1])  # as Camera.frame and ``linegeo draw`` take it
     if "direction" in spec:
         cam = Camera.frame(V, direction=spec["direction"], fov=settings["fov"], size=size)
         return cam, {"eye": cam.eye.tolist(), "target": centre.tolist(), "up": [0.0, 0.0, 1.0],

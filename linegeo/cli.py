@@ -117,7 +117,7 @@ def _camera(args, model):
         if args.ortho is not None:
             cam = Camera.ortho(cam.eye, cam.eye + cam.forward, cam.rotation[1], args.ortho, (w, h))
         return cam
-    target = args.target if args.target is not None else 0.5 * (model.vertices.min(0) + model.vertices.max(0))
+    target = args.target if args.target is not None else 0.5 * (model.bounds[0] + model.bounds[1])
     up = args.up or (0, 0, 1)
     if args.ortho is not None:
         return Camera.ortho(args.eye, target, up, args.ortho, (w, h))

@@ -126,6 +126,13 @@ class Model:
         return self.topology.face_areas
 
     @cached_property
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(lo, hi)``: the corners of the vertices' bounding box (one C
+        pass; numpy's strided min and max over rows cost ten times more)."""
+        lo, hi, _ = _kernels.bounds(self.vertices)
+        return lo, hi
+
+    @cached_property
     def vertex_normals(self) -> np.ndarray:
         """Unit vertex normals with Max's (1999) weights: each corner adds
         ``(a x b) / (|a|^2 |b|^2)`` for its two sides ``a``, ``b``.  They are

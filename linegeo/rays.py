@@ -72,7 +72,7 @@ class EmbreeScene:
         quality = QUALITY if quality is None else int(quality)
         robust = ROBUST if robust is None else bool(robust)
         V = model.vertices
-        self.centre = 0.5 * (V.min(axis=0) + V.max(axis=0))
+        self.centre = 0.5 * (model.bounds[0] + model.bounds[1])
         self.scale = 1.0 / model.scale
         F = model.faces
         if faces is not None:
@@ -163,7 +163,7 @@ def exit_faces(model: Model, camera: Camera):
     t = model.topology
     if not (model.report.orientable and len(t.edge_face_count) and (t.edge_face_count == 2).all()):
         return None
-    lo, hi = model.vertices.min(axis=0), model.vertices.max(axis=0)
+    lo, hi = model.bounds
     corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
     margin = NEAR * model.scale
     if camera.perspective:

@@ -96,7 +96,7 @@ def gbuffer(model: Model, camera: Camera, ctx=None) -> GBuffer:
         # Near and far hug the model's bounding sphere (24-bit depth: a loose
         # near plane makes close parallel surfaces fight); what lies behind
         # the eye's plane is clipped, as draw() does not see it either.
-        centre = 0.5 * (model.vertices.min(0) + model.vertices.max(0))
+        centre = 0.5 * (model.bounds[0] + model.bounds[1])
         radius = 0.5 * model.scale
         zc = float((centre - camera.eye) @ camera.forward)
         near = max(zc - 1.01 * radius, NEAR * model.scale)
