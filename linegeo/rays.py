@@ -10,7 +10,6 @@ on the Embree 4 library that embreex ships).
 
 from __future__ import annotations
 
-import ctypes.util
 import glob
 import threading
 from pathlib import Path
@@ -55,6 +54,8 @@ def _library() -> str:
     base = Path(embreex.__file__).resolve().parent.parent
     found = sorted(glob.glob(str(base / "embreex.libs" / "libembree4*.so*")))
     if not found:
+        import ctypes.util  # (slow to import: only on this fallback)
+
         name = ctypes.util.find_library("embree4")
         if name is None:
             raise LinegeoError(f"Embree 4 library not found (looked in {base / 'embreex.libs'}): reinstall embreex")
