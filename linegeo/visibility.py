@@ -51,10 +51,18 @@ def project_segments(camera: Camera, segments: np.ndarray) -> Occluders:
     """``Occluders`` of 3D segments ``(M, 2, 3)`` seen by ``camera``."""
     px, z = camera.project(np.asarray(segments, np.float64).reshape(-1, 3))
     px, z = px.reshape(-1, 2, 2), z.reshape(-1, 2)
-    ok = np.isfinite(px).all(axis=(1, 2))
+    d = px[:, 1] - px[:, 0]
+    length = np.hypot(d[:, 0], d[:, 1])
+    ok = np.isfinite(length)  # both ends finite
     if ok.any():
-        lo, hi = px[ok].reshape(-1, 2).min(axis=0), px[ok].reshape(-1, 2).max(axis=0)
-        median = float(np.median(np.linalg.norm(px[ok, 1] - px[ok, 0], axis=1)))
+        # The box of the whole segments (a lone finite end of a segment cut
+        # by the eye plane may lie far off), by 1D reductions that skip NaN:
+        # numpy's axis-0 min over rows of two is ten times slower.
+        x = np.where(ok[:, None], px[..., 0], np.nan)
+        y = np.where(ok[:, None], px[..., 1], np.nan)
+        lo = np.array([np.fmin.reduce(x, axis=None), np.fmin.reduce(y, axis=None)])
+        hi = np.array([np.fmax.reduce(x, axis=None), np.fmax.reduce(y, axis=None)])
+        median = float(np.median(length[ok]))
     else:
         lo, hi, median = np.zeros(2), np.ones(2), 1.0
     span = float(max(hi[0] - lo[0], hi[1] - lo[1], 1e-9))
