@@ -162,14 +162,20 @@ def _wanted(lines) -> set:
 def _columns(pieces, exclude, min_dist, hidden: bool, left_out: list) -> dict:
     """A batch's ``Pieces`` as the arrays of a ``Drawing``, taken as soon as
     the batch is decided; ``hidden=False`` keeps only its visible pieces and
-    puts the summary figures of the others in ``left_out``."""
-    ex = np.full((len(pieces.points), 4), -1, np.int32)
-    ex[:, : exclude.shape[1]] = np.take(exclude, pieces.segment, axis=0)
-    near = np.zeros(len(pieces.points), np.float32) if min_dist is None else min_dist[pieces.segment].astype(np.float32)
-    c = {"points": pieces.points, "pixels": pieces.pixels, "depth": pieces.depth, "exclude": ex, "near": near,
+    puts the summary figures of the others in ``left_out`` (before the
+    per-point exclusions are gathered: on a noisy mesh most points are
+    hidden)."""
+    c = {"points": pieces.points, "pixels": pieces.pixels, "depth": pieces.depth, "segment": pieces.segment,
          "offsets": pieces.offsets, "kinds": pieces.kinds, "qi": pieces.qi, "closed": pieces.closed,
          "chain": pieces.chain, "chains": int(pieces.chain.max()) + 1 if len(pieces.chain) else 0}
-    return c if hidden else _visible_only(c, left_out)
+    if not hidden:
+        c = _visible_only(c, left_out)
+    seg = c.pop("segment")
+    ex = np.full((len(seg), 4), -1, np.int32)
+    ex[:, : exclude.shape[1]] = np.take(exclude, seg, axis=0)
+    c["exclude"] = ex
+    c["near"] = np.zeros(len(seg), np.float32) if min_dist is None else min_dist[seg].astype(np.float32)
+    return c
 
 
 def _concat(cols, left_out, hidden, camera, name, timings) -> Drawing:
@@ -218,7 +224,7 @@ def _visible_only(c: dict, left_out: list) -> dict:
                      "segments": (counts - 1 + c["closed"])[h], "length_px": lengths[h]})
     keep = np.repeat(visible, counts)
     rows = np.flatnonzero(keep)
-    out = {key: np.take(c[key], rows, axis=0) for key in ("points", "pixels", "depth", "exclude", "near")}
+    out = {key: np.take(c[key], rows, axis=0) for key in ("points", "pixels", "depth", "segment")}
     out.update({key: c[key][visible] for key in ("kinds", "qi", "closed", "chain")})
     out["chains"] = c["chains"]
     out["offsets"] = np.concatenate([[0], np.cumsum(counts[visible])]).astype(np.int64)
