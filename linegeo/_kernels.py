@@ -146,6 +146,20 @@ def pieces(offsets, closed, points, depths, near_z, cut, ia, t, camera):
             arr(P3, np.float64, N, 3), arr(pix, np.float64, N, 2), arr(depth, np.float64, N), arr(si, np.int64, N))
 
 
+def merge_pieces(closed, pc, qi, npts):
+    """Runs of consecutive pieces of a chain with one QI (see
+    ``_ext/pieces.h``).  Returns ``(src, run_offsets, run_qi, run_chain,
+    run_closed)``: the kept piece points run after run, as ids into the
+    pieces' points, and per run its CSR offsets, QI, chain and closed flag."""
+    pc, qi, npts = _i64(pc), _i64(qi), _i64(npts)
+    n = len(pc)
+    src = np.empty(int(npts.sum()), np.int64)
+    ro, rq, rc = np.empty(n + 1, np.int64), np.empty(n, np.int64), np.empty(n, np.int64)
+    rcl = np.empty(n, np.bool_)
+    runs, points = _core.merge_pieces(np.ascontiguousarray(closed, np.bool_), pc, qi, npts, src, ro, rq, rc, rcl)
+    return src[:points], ro[: runs + 1], rq[:runs], rc[:runs], rcl[:runs]
+
+
 def plane_offsets(vertices, faces, normals):
     """``(m,)`` ``normals[f] . vertices[faces[f, 0]]`` per face."""
     out = np.empty(len(faces), np.float64)

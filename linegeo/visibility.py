@@ -200,56 +200,10 @@ def classify(
 def _merge(lines, pc, qi, npts, P3, pix, depth, si):
     """Join consecutive pieces of a chain that have the same QI; a closed
     chain's last run joins its first, and a closed chain of one QI stays
-    closed."""
-    n = len(pc)
-    L = len(lines)
-    starts = np.searchsorted(pc, np.arange(L), "left")
-    ends = np.searchsorted(pc, np.arange(L), "right")
-    k = np.arange(n) - starts[pc]
-    per = (ends - starts)[pc]
-    # For closed chains whose last piece has the QI of the first, rotate so
-    # the last run leads.
-    diff = np.ones(n, bool)
-    diff[1:] = (pc[1:] != pc[:-1]) | (qi[1:] != qi[:-1])
-    run_start_k = np.maximum.accumulate(np.where(diff, np.arange(n), 0)) - starts[pc]
-    last = ends - 1
-    has = ends > starts
-    closed = lines.closed & has
-    wrap = np.zeros(L, bool)
-    wrap[has] = closed[has] & (qi[starts[has]] == qi[np.maximum(last[has], 0)])
-    shift = np.zeros(L, np.int64)
-    shift[has] = np.where(wrap[has], run_start_k[np.maximum(last[has], 0)], 0)
-    rot = (k - shift[pc]) % per
-    order = np.empty(n, np.int64)  # pieces by chain, then rotated place: a permutation, no sort
-    order[starts[pc] + rot] = np.arange(n)
-    pc, qi_o, npts_o = pc[order], qi[order], npts[order]
-
-    # Runs of equal QI in the rotated order.
-    brk = np.ones(n, bool)
-    brk[1:] = (pc[1:] != pc[:-1]) | (qi_o[1:] != qi_o[:-1])
-    run = np.cumsum(brk) - 1
-    nrun = int(run[-1]) + 1 if n else 0
-    run_chain = pc[brk]
-    run_qi = qi_o[brk]
-    runs_per_chain = np.bincount(run_chain, minlength=L)
-    run_closed = lines.closed[run_chain] & (runs_per_chain[run_chain] == 1)
-
-    # Points: piece point lists in the rotated order; a piece continuing a
-    # run drops its first point, a closed run drops its last.
-    off_piece = np.concatenate([[0], np.cumsum(npts)])
-    pt_piece = np.repeat(np.arange(n), npts_o)
-    pt_k = np.arange(npts_o.sum()) - np.repeat(np.cumsum(npts_o) - npts_o, npts_o)
-    src = off_piece[order][pt_piece] + pt_k
-    keep = ~((pt_k == 0) & ~brk[pt_piece])
-    last_pt = pt_k == npts_o[pt_piece] - 1
-    is_last_piece_of_run = np.ones(n, bool)
-    is_last_piece_of_run[:-1] = brk[1:]
-    keep &= ~(last_pt & is_last_piece_of_run[pt_piece] & run_closed[run[pt_piece]])
-    src = src[keep]
-    pt_run = run[pt_piece[keep]]
-    offsets = np.concatenate([[0], np.cumsum(np.bincount(pt_run, minlength=nrun))])
+    closed (``_kernels.merge_pieces``)."""
+    src, offsets, run_qi, run_chain, run_closed = _kernels.merge_pieces(lines.closed, pc, qi, npts)
     return Pieces(
-        points=np.take(P3, src, axis=0), pixels=np.take(pix, src, axis=0), depth=depth[src],
-        offsets=offsets.astype(np.int64),
-        qi=run_qi, kinds=lines.kinds[run_chain], closed=run_closed, chain=run_chain, segment=si[src],
+        points=np.take(P3, src, axis=0), pixels=np.take(pix, src, axis=0), depth=np.take(depth, src),
+        offsets=offsets, qi=run_qi, kinds=np.take(lines.kinds, run_chain), closed=run_closed, chain=run_chain,
+        segment=np.take(si, src),
     )

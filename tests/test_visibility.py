@@ -456,6 +456,50 @@ def test_property_pieces_kernel_matches_its_definition(data, ortho):
     np.testing.assert_array_equal(depth, z_ref)
 
 
+@given(pieces=st.lists(st.tuples(st.integers(0, 4), st.lists(st.tuples(st.integers(0, 2), st.integers(2, 4)),
+                                                            max_size=6)), min_size=1, max_size=5))
+def test_property_merge_pieces_matches_its_definition(pieces):
+    """``_kernels.merge_pieces`` against a chain-by-chain reading: runs of
+    equal QI; on a closed chain whose last piece has its first's QI, the
+    last run leads; a piece that goes on with a run drops its first point;
+    a closed chain of one QI is one closed run without its last point."""
+    from linegeo import _kernels
+
+    closed = np.array([c % 2 == 1 for c, _ in pieces])
+    pc = np.array([l for l, (_, ps) in enumerate(pieces) for _ in ps], np.int64)
+    qi = np.array([q for _, ps in pieces for q, _ in ps], np.int64)
+    npts = np.array([n for _, ps in pieces for _, n in ps], np.int64)
+    first = np.concatenate([[0], np.cumsum(npts)])
+    ref_src, ref_runs = [], []
+    k0 = 0
+    for l, (_, ps) in enumerate(pieces):
+        ids = list(range(k0, k0 + len(ps)))
+        k0 += len(ps)
+        if not ids:
+            continue
+        if closed[l] and qi[ids[0]] == qi[ids[-1]]:
+            j = len(ids) - 1
+            while j > 0 and qi[ids[j - 1]] == qi[ids[-1]]:
+                j -= 1
+            ids = ids[j:] + ids[:j]
+        runs = [[ids[0]]]
+        for k in ids[1:]:
+            (runs[-1].append(k) if qi[k] == qi[runs[-1][-1]] else runs.append([k]))
+        for run in runs:
+            pts = []
+            for i, k in enumerate(run):
+                pts += list(range(first[k] + (i > 0), first[k + 1]))
+            whole = closed[l] and len(runs) == 1
+            ref_runs.append((len(pts) - whole, int(qi[run[0]]), l, whole))
+            ref_src += pts[: len(pts) - whole]
+    src, off, rq, rc, rcl = _kernels.merge_pieces(closed, pc, qi, npts)
+    np.testing.assert_array_equal(src, np.array(ref_src, np.int64))
+    np.testing.assert_array_equal(np.diff(off), [r[0] for r in ref_runs])
+    np.testing.assert_array_equal(rq, [r[1] for r in ref_runs])
+    np.testing.assert_array_equal(rc, [r[2] for r in ref_runs])
+    np.testing.assert_array_equal(rcl, [r[3] for r in ref_runs])
+
+
 def test_drawing_select_keeps_pieces():
     model = model_of("holed cube")
     d = linegeo.draw(model, oracle.cameras(6.0)[5])

@@ -1477,6 +1477,7 @@ static PyMethodDef methods[] = {
     {"weld", weld, METH_VARARGS, "Merge vertices in the same grid cell (hash), first-seen order."},
     {"face_geometry", face_geometry, METH_VARARGS, "Face normals, areas, degenerate flags; component volumes."},
     {"repeated_corners", repeated_corners, METH_VARARGS, "Triangles that use a vertex twice."},
+    {"merge_pieces", lg_merge_pieces, METH_VARARGS, "Runs of consecutive pieces with one QI."},
     {"pieces", lg_pieces, METH_VARARGS, "Chains cut where visibility can change, with a ray point per piece."},
     {"plane_offsets", plane_offsets, METH_VARARGS, "Plane offset n . v0 of every face."},
     {"project", project, METH_VARARGS, "Pixels and depths of world points."},

@@ -290,3 +290,85 @@ done:
     for (int i = 0; i < got; i++) PyBuffer_Release(&b[i]);
     return result;
 }
+
+
+PyObject *lg_merge_pieces(PyObject *self, PyObject *args)
+{
+    PyObject *o_closed, *o_pc, *o_qi, *o_np, *o_src, *o_ro, *o_rq, *o_rc, *o_rcl;
+    if (!PyArg_ParseTuple(args, "OOOOOOOOO", &o_closed, &o_pc, &o_qi, &o_np, &o_src, &o_ro, &o_rq, &o_rc, &o_rcl))
+        return NULL;
+    enum { NB = 9 };
+    PyObject *objs[NB] = {o_closed, o_pc, o_qi, o_np, o_src, o_ro, o_rq, o_rc, o_rcl};
+    static const char types[NB] = {'u', 'i', 'i', 'i', 'i', 'i', 'i', 'i', 'u'};
+    static const char *names[NB] = {"closed", "pc", "qi", "npts", "src", "run_offsets", "run_qi", "run_chain",
+                                    "run_closed"};
+    Py_buffer b[NB];
+    int got = 0;
+    PyObject *result = NULL;
+    i64 *first = NULL;
+    for (; got < NB; got++) {
+        int w = got >= 4;
+        int r = types[got] == 'i' ? get_i64(objs[got], &b[got], w, names[got])
+                                  : get_u8(objs[got], &b[got], w, names[got]);
+        if (r < 0) goto done;
+    }
+    {
+        const unsigned char *CL = (const unsigned char *)b[0].buf;
+        const i64 *PC = (const i64 *)b[1].buf, *QI = (const i64 *)b[2].buf, *NP = (const i64 *)b[3].buf;
+        i64 *SRC = (i64 *)b[4].buf, *RO = (i64 *)b[5].buf, *RQ = (i64 *)b[6].buf, *RC = (i64 *)b[7].buf;
+        unsigned char *RCL = (unsigned char *)b[8].buf;
+        i64 L = (i64)b[0].len, n = (i64)(b[1].len / 8), total = 0;
+        int ok = b[2].len / 8 >= n && b[3].len / 8 >= n && b[5].len / 8 >= n + 1 && b[6].len / 8 >= n &&
+                 b[7].len / 8 >= n && b[8].len >= n;
+        first = (i64 *)malloc((size_t)(n + 1) * sizeof(i64));  /* each piece's first point */
+        if (!first) { PyErr_NoMemory(); goto done; }
+        for (i64 k = 0; ok && k < n; k++) {
+            ok = PC[k] >= 0 && PC[k] < L && (k == 0 || PC[k] >= PC[k - 1]) && NP[k] >= 1;
+            first[k] = total;
+            total += NP[k];
+        }
+        if (!ok || b[4].len / 8 < total) {
+            PyErr_SetString(PyExc_ValueError, "merge_pieces: pieces must be sorted by chain, buffers large enough");
+            goto done;
+        }
+        i64 runs = 0, out = 0;
+        Py_BEGIN_ALLOW_THREADS
+        for (i64 s = 0; s < n;) {
+            i64 l = PC[s], e = s;
+            while (e < n && PC[e] == l) e++;
+            i64 per = e - s, shift = 0;
+            if (CL[l] && QI[s] == QI[e - 1]) {  /* the last run goes on into the first: it leads */
+                i64 j = e - 1;
+                while (j > s && QI[j - 1] == QI[e - 1]) j--;
+                shift = j - s;
+            }
+            i64 nruns = 1;
+            for (i64 r = 1; r < per; r++)
+                nruns += QI[s + (r + shift) % per] != QI[s + (r - 1 + shift) % per];
+            int run_closed = CL[l] && nruns == 1;
+            for (i64 r = 0; r < per; r++) {
+                i64 k = s + (r + shift) % per;
+                int starts = r == 0 || QI[k] != QI[s + (r - 1 + shift) % per];
+                if (starts) {
+                    RO[runs] = out;
+                    RQ[runs] = QI[k];
+                    RC[runs] = l;
+                    RCL[runs] = (unsigned char)run_closed;
+                    runs++;
+                }
+                /* a piece that goes on with a run drops its first point (the
+                 * last of the piece before); a closed run drops its very last */
+                i64 a = starts ? 0 : 1, z = NP[k] - (run_closed && r == per - 1);
+                for (i64 j = a; j < z; j++) SRC[out++] = first[k] + j;
+            }
+            s = e;
+        }
+        RO[runs] = out;
+        Py_END_ALLOW_THREADS
+        result = Py_BuildValue("(LL)", (long long)runs, (long long)out);
+    }
+done:
+    free(first);
+    for (int i = 0; i < got; i++) PyBuffer_Release(&b[i]);
+    return result;
+}

@@ -19,4 +19,16 @@
  * persp (Camera.project). */
 PyObject *lg_pieces(PyObject *self, PyObject *args);
 
+/* merge_pieces(closed (L,) u8, pc (n,) i64, qi (n,) i64, npts (n,) i64,
+ *              src out, run_offsets out (n+1,), run_qi out, run_chain out, run_closed out u8)
+ *   -> (runs, points)
+ *
+ * Consecutive pieces of a chain (pc ascending) with the same qi join into
+ * runs; on a closed chain whose last piece has the QI of its first, the
+ * last run leads (it goes on into the first), and a closed chain of one QI
+ * stays a closed run.  src lists, run after run, the piece points kept
+ * (ids into the pieces' points, in piece order): a piece that goes on with
+ * a run drops its first point, a closed run its last. */
+PyObject *lg_merge_pieces(PyObject *self, PyObject *args);
+
 #endif
