@@ -44,17 +44,20 @@ def facing_values(model: Model, camera: Camera):
     return (value - face_offsets(model) if persp else -value), tol
 
 
-def contour_ids(model: Model, camera: Camera):
+def contour_ids(model: Model, camera: Camera, toward: bool = False):
     """Front-facing faces and the ids (ascending) of the contour edges of a
     view, in one C pass plus the model's few non-manifold edges; see
-    ``front_facing`` and ``contour_mask`` for the rules."""
+    ``front_facing`` and ``contour_mask`` for the rules.  With ``toward``,
+    also the faces turned towards the eye or seen edge-on (facing value
+    above minus the tolerance: ``rays.exit_faces``), from the same pass."""
     t = model.topology
     view, persp, tol = _facing_test(model, camera)
     pairs, pair_ids = _two_face_pairs(model)
-    front, ids = _kernels.contour_edges(t.face_normals, face_offsets(model), view, persp, tol, pairs, pair_ids)
+    front, ids, *tw = _kernels.contour_edges(t.face_normals, face_offsets(model), view, persp, tol, pairs,
+                                             pair_ids, toward)
     if len(_edges_with_many_faces(model)):
         ids = np.union1d(ids, np.flatnonzero(_nonmanifold_contours(model, front)))
-    return front, ids
+    return (front, ids, tw[0]) if toward else (front, ids)
 
 
 def front_and_contour(model: Model, camera: Camera):

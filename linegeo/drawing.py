@@ -13,7 +13,7 @@ import numpy as np
 
 from .camera import Camera
 from .chain import chain
-from .contours import front_and_contour, smooth_contours
+from .contours import boundary_edges, contour_ids, smooth_contours
 from .errors import LinegeoError
 from .features import check_crease_angle, edge_flags, edges_record
 from .lines import Kind, Polylines, kind_code
@@ -277,15 +277,14 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
     timings = {}
     t0 = time.perf_counter()
     t = model.topology
+    _, contour, toward = contour_ids(model, camera, toward=True)
     # The Embree scene builds on another thread while the lines are found:
     # for visible-or-hidden on a closed mesh, only of the faces a ray can
     # leave a solid through (``rays.exit_faces``), else the model's own.
-    exits = exit_faces(model, camera) if max_qi == 1 else None
+    exits = exit_faces(model, camera, toward) if max_qi == 1 else None
     scene = None if exits is None else SceneJob(model, exits)
     if scene is None:
         build_scene(model)
-    _, contour = front_and_contour(model, camera)
-    boundary = t.edge_face_count == 1
     flags = edge_flags(model, angle, wanted - {Kind.SILHOUETTE})
     if Kind.SILHOUETTE in wanted and not smooth:
         flags[contour] |= Kind.SILHOUETTE.flag
@@ -296,8 +295,9 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
 
     # Occluding lines: mesh contours and boundaries, whatever is drawn.
     t1 = time.perf_counter()
-    occ = np.flatnonzero(contour | boundary)
-    occ_v = t.edges[occ]
+    b = boundary_edges(model)
+    occ = np.union1d(contour, b) if len(b) else contour
+    occ_v = np.take(t.edges, occ, axis=0)
     occluders = project_segments(camera, np.take(model.vertices, occ_v, axis=0))
     on_occluder = np.zeros(len(model.vertices), bool)
     on_occluder[occ_v.reshape(-1)] = True

@@ -147,7 +147,7 @@ def scene_of(model: Model) -> EmbreeScene:
         raise
 
 
-def exit_faces(model: Model, camera: Camera):
+def exit_faces(model: Model, camera: Camera, toward=None):
     """The faces a ray towards the eye can leave a solid through, when those
     are all that visible-or-hidden needs; else None.
 
@@ -159,7 +159,8 @@ def exit_faces(model: Model, camera: Camera):
     0.  So a point is hidden exactly when such a face is in the way, and a
     scene of those faces (a third to a half of them) builds in half the
     time.  Faces within the edge-on tolerance count as turned towards the
-    eye.
+    eye; ``toward``, the ``(m,) bool`` of those faces from the view's
+    contour pass (``contours.contour_ids``), saves computing them again.
     """
     t = model.topology
     if not (model.report.orientable and len(t.edge_face_count) and (t.edge_face_count == 2).all()):
@@ -172,8 +173,10 @@ def exit_faces(model: Model, camera: Camera):
             return None  # the eye may be inside a solid
     elif not np.all((corners - camera.eye) @ camera.forward > margin):
         return None  # the eye plane may cut a solid
-    value, tol = facing_values(model, camera)
-    return np.flatnonzero(value > -tol)
+    if toward is None:
+        value, tol = facing_values(model, camera)
+        toward = value > -tol
+    return np.flatnonzero(toward)
 
 
 def rays_to_eye(camera: Camera, points: np.ndarray):

@@ -537,6 +537,7 @@ def test_exit_faces_only_where_the_parity_argument_holds():
     """``exit_faces``: on a closed sphere seen from outside, the faces not
     turned away (the cap the eye sees); None for an open mesh, an eye inside the
     model's box, or an orthographic eye plane that cuts it."""
+    from linegeo.contours import contour_ids
     from linegeo.rays import exit_faces
 
     sphere = linegeo.load(meshes.icosphere(3))
@@ -548,6 +549,10 @@ def test_exit_faces_only_where_the_parity_argument_holds():
     chosen = np.zeros(len(n), bool)
     chosen[faces] = True
     assert chosen[facing > 1e-3].all() and not chosen[facing < -1e-3].any()
+    for c in (cam, Camera.ortho((0, 0, 3.0), (0, 0, -1), (0, 1, 0), height=3.0, size=(320, 240))):
+        # the faces from the view's contour pass, as draw takes them, are the same
+        toward = contour_ids(sphere, c, toward=True)[2]
+        np.testing.assert_array_equal(exit_faces(sphere, c, toward), exit_faces(sphere, c))
     assert exit_faces(sphere, Camera.look_at((0.1, 0.0, 0.0), (1, 0, 0), fov=40.0, size=(320, 240))) is None
     assert exit_faces(sphere, Camera.ortho((0, 0, 0.5), (0, 0, -1), (0, 1, 0), height=3.0, size=(320, 240))) is None
     assert exit_faces(sphere, Camera.ortho((0, 0, 3.0), (0, 0, -1), (0, 1, 0), height=3.0, size=(320, 240))) is not None

@@ -1163,7 +1163,8 @@ fin:
  *
  * The per-view pass.  A face is front-facing when n . eye - d > tol
  * (perspective: d = n . v0 is its plane offset) or -n . view > tol
- * (orthographic).  pairs lists the two faces of every two-face edge, once
+ * (orthographic); toward, when given, marks the faces above -tol (front
+ * and edge-on: rays.exit_faces) in the same pass.  pairs lists the two faces of every two-face edge, once
  * per model (int32: a quarter of the bytes of the int64 edge_faces, which
  * the edge pass would otherwise stream), and pair_ids their edge ids; a pair
  * whose faces differ is a contour.  Both passes run on OpenMP threads in
@@ -1176,11 +1177,12 @@ fin:
  */
 static PyObject *contour_edges(PyObject *self, PyObject *args)
 {
-    PyObject *on, *od, *ov, *op, *oi, *ofr;
+    PyObject *on, *od, *ov, *op, *oi, *ofr, *otw;
     int persp;
     double tol;
-    if (!PyArg_ParseTuple(args, "OOOpdOOO", &on, &od, &ov, &persp, &tol, &op, &oi, &ofr)) return NULL;
-    Py_buffer bn, bd, bv, bp, bi, bfr;
+    if (!PyArg_ParseTuple(args, "OOOpdOOOO", &on, &od, &ov, &persp, &tol, &op, &oi, &ofr, &otw)) return NULL;
+    int have_tw = otw != Py_None;
+    Py_buffer bn, bd, bv, bp, bi, bfr, btw;
     int got = 0;
     PyObject *result = NULL;
     if (get_f64(on, &bn, 0, "normals") < 0) return NULL;
@@ -1195,13 +1197,15 @@ static PyObject *contour_edges(PyObject *self, PyObject *args)
     got = 5;
     if (get_u8(ofr, &bfr, 1, "front") < 0) goto rel;
     got = 6;
+    if (get_u8(have_tw ? otw : ofr, &btw, 1, "toward") < 0) goto rel;  /* (front stands in, unwritten) */
+    got = 7;
     {
         const double *N = (const double *)bn.buf, *D = (const double *)bd.buf, *v = (const double *)bv.buf;
         const int32_t *PR = (const int32_t *)bp.buf;
         const i64 *PI = (const i64 *)bi.buf;
-        unsigned char *FR = (unsigned char *)bfr.buf;
+        unsigned char *FR = (unsigned char *)bfr.buf, *TW = have_tw ? (unsigned char *)btw.buf : NULL;
         i64 m = (i64)(bd.len / 8), K = (i64)(bi.len / 8);
-        if (bn.len / 8 < 3 * m || bv.len / 8 < 3 || bp.len / 4 < 2 * K || bfr.len < m) {
+        if (bn.len / 8 < 3 * m || bv.len / 8 < 3 || bp.len / 4 < 2 * K || bfr.len < m || (TW && btw.len < m)) {
             PyErr_SetString(PyExc_ValueError, "contour_edges: buffers too small");
             goto rel;
         }
@@ -1218,14 +1222,22 @@ static PyObject *contour_edges(PyObject *self, PyObject *args)
 #pragma omp parallel num_threads(T)
             {
                 /* one loop per camera kind, so each vectorizes */
-                if (persp) {
+                if (persp && !TW) {
 #pragma omp for schedule(static)
                     for (i64 f = 0; f < m; f++)
                         FR[f] = N[3 * f] * vx + N[3 * f + 1] * vy + N[3 * f + 2] * vz - D[f] > tol;
-                } else {
+                } else if (!TW) {
 #pragma omp for schedule(static)
                     for (i64 f = 0; f < m; f++)
                         FR[f] = -(N[3 * f] * vx + N[3 * f + 1] * vy + N[3 * f + 2] * vz) > tol;
+                } else {
+#pragma omp for schedule(static)
+                    for (i64 f = 0; f < m; f++) {
+                        double d = N[3 * f] * vx + N[3 * f + 1] * vy + N[3 * f + 2] * vz;
+                        double value = persp ? d - D[f] : -d;
+                        FR[f] = value > tol;
+                        TW[f] = value > -tol;
+                    }
                 }
                 int tid = 0, team = 1;
 #ifdef _OPENMP
@@ -1273,6 +1285,7 @@ rel:
     if (got > 3) PyBuffer_Release(&bp);
     if (got > 4) PyBuffer_Release(&bi);
     if (got > 5) PyBuffer_Release(&bfr);
+    if (got > 6) PyBuffer_Release(&btw);
     return result;
 }
 
