@@ -248,16 +248,20 @@ def order_paths(heads, tails, closed, start):
 
 def contour_edges(normals, offsets, view, perspective, tol, pairs, pair_ids, toward=False):
     """Front-facing faces, and the edges among ``pair_ids`` whose two faces
-    ``pairs (K, 2) int32`` differ in facing (see ``contours.front_facing``).
+    ``pairs (K, 2)`` (int32, or int64) differ in facing (see
+    ``contours.front_facing``); ``pair_ids`` None: pair k is edge k.
     Returns ``(front (m,) bool, ids int64)``, the ids in the order of
     ``pair_ids`` (ascending when it is), and with ``toward`` also the
-    ``(m,) bool`` faces above ``-tol`` (front or edge-on)."""
+    ``(m,) bool`` faces above ``-tol`` (front or edge-on).  The caller
+    vouches for the face ids in ``pairs``."""
+    wide = pairs.dtype == np.int64
+    pairs = np.ascontiguousarray(pairs)
     front = np.empty(len(offsets), np.bool_)
     tw = np.empty(len(offsets), np.bool_) if toward else None
     raw = _core.contour_edges(np.ascontiguousarray(normals, np.float64).reshape(-1),
                               np.ascontiguousarray(offsets, np.float64),
                               np.ascontiguousarray(view, np.float64).reshape(3), bool(perspective), float(tol),
-                              pairs.reshape(-1), _i64(pair_ids), front, tw)
+                              pairs.reshape(-1), wide, None if pair_ids is None else _i64(pair_ids), front, tw)
     ids = np.frombuffer(raw, np.int64)
     return (front, ids, tw) if toward else (front, ids)
 

@@ -82,22 +82,38 @@ def front_facing(model: Model, camera: Camera) -> np.ndarray:
     return value > tol
 
 
-def _two_face_pairs(model: Model):
-    """The two faces (int32) and the ids of every two-face edge, cached: the
-    per-view pass streams these instead of the model's int64 edge_faces."""
-    got = model.cache.get("two_face_pairs")
+def two_faces_everywhere(model: Model) -> bool:
+    """Whether every edge has exactly two faces (cached)."""
+    got = model.cache.get("two_faces_everywhere")
     if got is None:
-        t = model.topology
-        if len(model.faces) >= 2**31:
-            raise MeshError(f"{len(model.faces)} faces: more than the 2**31 the contour pass indexes")
-        two = t.edge_face_count == 2
-        if two.all():  # a closed manifold mesh: every edge, no gather
-            ids = np.arange(len(two))
-            pairs = t.edge_faces.astype(np.int32)
-        else:
-            ids = np.flatnonzero(two)
-            pairs = np.take(t.edge_faces, ids, axis=0).astype(np.int32)
-        got = model.cache["two_face_pairs"] = (pairs, ids)
+        count = model.topology.edge_face_count
+        got = model.cache["two_faces_everywhere"] = bool(len(count)) and bool((count == 2).all())
+    return got
+
+
+def _two_face_pairs(model: Model):
+    """The two faces of every two-face edge and their edge ids (None: all
+    edges, in order), for the per-view pass.  From a model's second view
+    on, an int32 table (cached): the pass streams half the bytes of the
+    int64 ``edge_faces``.  The first view of a mesh whose every edge has two
+    faces streams ``edge_faces`` itself, as building the table costs more
+    than it saves once (a one-view ``linegeo draw``)."""
+    got = model.cache.get("two_face_pairs")
+    if got is not None:
+        return got
+    t = model.topology
+    if len(model.faces) >= 2**31:
+        raise MeshError(f"{len(model.faces)} faces: more than the 2**31 the contour pass indexes")
+    closed = two_faces_everywhere(model)
+    if closed and not model.cache.get("contour_viewed"):
+        model.cache["contour_viewed"] = True
+        return t.edge_faces, None
+    if closed:
+        got = (t.edge_faces.astype(np.int32), None)
+    else:
+        ids = np.flatnonzero(t.edge_face_count == 2)
+        got = (np.take(t.edge_faces, ids, axis=0).astype(np.int32), ids)
+    model.cache["two_face_pairs"] = got
     return got
 
 

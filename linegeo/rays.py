@@ -18,7 +18,7 @@ import numpy as np
 
 from . import _rays
 from .camera import Camera
-from .contours import facing_values
+from .contours import facing_values, two_faces_everywhere
 from .errors import LinegeoError
 from .model import Model
 
@@ -162,8 +162,7 @@ def exit_faces(model: Model, camera: Camera, toward=None):
     eye; ``toward``, the ``(m,) bool`` of those faces from the view's
     contour pass (``contours.contour_ids``), saves computing them again.
     """
-    t = model.topology
-    if not (model.report.orientable and len(t.edge_face_count) and (t.edge_face_count == 2).all()):
+    if not (model.report.orientable and two_faces_everywhere(model)):
         return None
     lo, hi = model.bounds
     corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])

@@ -15,6 +15,7 @@ from scipy.spatial import ConvexHull
 
 import linegeo
 from linegeo import Camera, Kind
+from linegeo.contours import front_facing
 
 import meshes
 
@@ -405,6 +406,26 @@ def test_inconsistent_winding_gives_the_same_contours(ortho):
     assert a.keys() == b.keys() and "silhouette" in a
     for kind in a:
         assert a[kind] == pytest.approx(b[kind], rel=1e-9), kind
+
+
+@pytest.mark.parametrize("mesh", ["noisy sphere", "open cylinder"])
+def test_first_and_later_views_give_the_same_contours(mesh):
+    """A model's first view streams its int64 edge faces; later views an
+    int32 table of the two-face edges (on a closed mesh, of all edges):
+    the contours of one camera are the same whichever path runs, and equal
+    the definition (an edge whose two faces differ in facing)."""
+    build = {"noisy sphere": lambda: meshes.noisy_icosphere(3, sigma=0.05), "open cylinder": meshes.open_cylinder}
+    model = linegeo.load(build[mesh]())
+    cams = [Camera.look_at(e, (0, 0, 0), fov=40.0, size=(320, 240)) for e in [(3, -1, 1), (-1, 2.5, -2)]]
+    first = [linegeo.silhouette_edges(model, c).edge_ids for c in cams]
+    later = [linegeo.silhouette_edges(model, c).edge_ids for c in cams]
+    for c, a, b in zip(cams, first, later):
+        np.testing.assert_array_equal(a, b)
+        front = front_facing(model, c)
+        t = model.topology
+        two = t.edge_face_count == 2
+        want = np.flatnonzero(two & (front[t.edge_faces[:, 0]] != front[np.maximum(t.edge_faces[:, 1], 0)]))
+        np.testing.assert_array_equal(a[linegeo.silhouette_edges(model, c).kinds == Kind.SILHOUETTE], want)
 
 
 def test_silhouette_invariant_to_face_order_and_vertex_numbering():

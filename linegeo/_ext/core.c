@@ -1158,7 +1158,8 @@ fin:
 
 
 /* contour_edges(normals (3m,) f64, offsets (m,) f64, view (3,) f64, persp, tol,
- *               pairs (2K,) i32, pair_ids (K,) i64, front out (m,) u8)
+ *               pairs (2K,) i32 or i64, wide, pair_ids (K,) i64 or None, front out (m,) u8,
+ *               toward out (m,) u8 or None)
  *               -> bytearray of the i64 edge ids of the contours
  *
  * The per-view pass.  A face is front-facing when n . eye - d > tol
@@ -1167,7 +1168,9 @@ fin:
  * and edge-on: rays.exit_faces) in the same pass.  pairs lists the two faces of every two-face edge, once
  * per model (int32: a quarter of the bytes of the int64 edge_faces, which
  * the edge pass would otherwise stream), and pair_ids their edge ids; a pair
- * whose faces differ is a contour.  Both passes run on OpenMP threads in
+ * whose faces differ is a contour.  A model's first view streams its int64
+ * edge_faces instead (wide; pair_ids None: every edge has two faces), as
+ * the int32 table would cost more to build than it saves once.  Both passes run on OpenMP threads in
  * contiguous blocks, so the ids come out in pair order.  The pair pass is
  * branchless (a contour is a coin flip on a noisy mesh, so a branch would
  * mispredict): every row is written and the count advances by the test,
@@ -1178,10 +1181,10 @@ fin:
 static PyObject *contour_edges(PyObject *self, PyObject *args)
 {
     PyObject *on, *od, *ov, *op, *oi, *ofr, *otw;
-    int persp;
+    int persp, wide;
     double tol;
-    if (!PyArg_ParseTuple(args, "OOOpdOOOO", &on, &od, &ov, &persp, &tol, &op, &oi, &ofr, &otw)) return NULL;
-    int have_tw = otw != Py_None;
+    if (!PyArg_ParseTuple(args, "OOOpdOpOOO", &on, &od, &ov, &persp, &tol, &op, &wide, &oi, &ofr, &otw)) return NULL;
+    int have_tw = otw != Py_None, have_ids = oi != Py_None;
     Py_buffer bn, bd, bv, bp, bi, bfr, btw;
     int got = 0;
     PyObject *result = NULL;
@@ -1191,9 +1194,10 @@ static PyObject *contour_edges(PyObject *self, PyObject *args)
     got = 2;
     if (get_f64(ov, &bv, 0, "view") < 0) goto rel;
     got = 3;
-    if (get_i32(op, &bp, 0, "pairs") < 0) goto rel;
+    if ((wide ? get_i64(op, &bp, 0, "pairs") : get_i32(op, &bp, 0, "pairs")) < 0) goto rel;
     got = 4;
-    if (get_i64(oi, &bi, 0, "pair_ids") < 0) goto rel;
+    /* without ids, pairs stands in (never read as ids) */
+    if ((have_ids ? get_i64(oi, &bi, 0, "pair_ids") : PyObject_GetBuffer(op, &bi, PyBUF_SIMPLE)) < 0) goto rel;
     got = 5;
     if (get_u8(ofr, &bfr, 1, "front") < 0) goto rel;
     got = 6;
@@ -1201,11 +1205,12 @@ static PyObject *contour_edges(PyObject *self, PyObject *args)
     got = 7;
     {
         const double *N = (const double *)bn.buf, *D = (const double *)bd.buf, *v = (const double *)bv.buf;
-        const int32_t *PR = (const int32_t *)bp.buf;
-        const i64 *PI = (const i64 *)bi.buf;
+        const int32_t *PR = wide ? NULL : (const int32_t *)bp.buf;
+        const i64 *PW = wide ? (const i64 *)bp.buf : NULL;
+        const i64 *PI = have_ids ? (const i64 *)bi.buf : NULL;
         unsigned char *FR = (unsigned char *)bfr.buf, *TW = have_tw ? (unsigned char *)btw.buf : NULL;
-        i64 m = (i64)(bd.len / 8), K = (i64)(bi.len / 8);
-        if (bn.len / 8 < 3 * m || bv.len / 8 < 3 || bp.len / 4 < 2 * K || bfr.len < m || (TW && btw.len < m)) {
+        i64 m = (i64)(bd.len / 8), K = (i64)(bp.len / (wide ? 16 : 8));
+        if (bn.len / 8 < 3 * m || bv.len / 8 < 3 || (PI && bi.len / 8 < K) || bfr.len < m || (TW && btw.len < m)) {
             PyErr_SetString(PyExc_ValueError, "contour_edges: buffers too small");
             goto rel;
         }
@@ -1247,11 +1252,18 @@ static PyObject *contour_edges(PyObject *self, PyObject *args)
                 i64 lo = K * tid / team, hi = K * (tid + 1) / team, n = 0;
                 i64 *out = (i64 *)malloc((size_t)(hi - lo + 1) * sizeof(i64));
                 if (out) {
-                    for (i64 k = lo; k < hi; k++) {
-                        out[n] = k;
-                        n += FR[PR[2 * k]] != FR[PR[2 * k + 1]];
-                    }
-                    for (i64 j = 0; j < n; j++) out[j] = PI[out[j]];
+                    if (PR)
+                        for (i64 k = lo; k < hi; k++) {
+                            out[n] = k;
+                            n += FR[PR[2 * k]] != FR[PR[2 * k + 1]];
+                        }
+                    else
+                        for (i64 k = lo; k < hi; k++) {
+                            out[n] = k;
+                            n += FR[PW[2 * k]] != FR[PW[2 * k + 1]];
+                        }
+                    if (PI)
+                        for (i64 j = 0; j < n; j++) out[j] = PI[out[j]];
                 } else {
 #pragma omp atomic write
                     nomem = 1;
