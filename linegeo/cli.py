@@ -257,7 +257,10 @@ def cmd_compare(args) -> int:
     return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(argv=None) -> argparse.ArgumentParser:
+    """The command-line parser; ``argv`` (the arguments to parse) lets a
+    command other than batch skip importing the batch module for its
+    options (a fifth of a one-view draw's start-up)."""
     p = OneLineParser(prog="linegeo", description="Line drawings of triangle meshes.")
     sub = p.add_subparsers(dest="command", parser_class=OneLineParser)
     e = sub.add_parser("edges", help="feature edges (boundary, crease, material, non-manifold) of a mesh")
@@ -305,15 +308,19 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--tolerance", type=non_negative, default=1.5, metavar="PX", help="match tolerance (default 1.5)")
     c.set_defaults(func=cmd_compare)
 
-    from .batch import add_arguments as batch_arguments  # imported here: python -m linegeo.batch runs it too
+    b = sub.add_parser("batch", help="line drawings of many meshes from many views (pool or Dask)")
+    words = [a for a in (argv or []) if not a.startswith("-")]
+    if argv is None or not words or words[0] == "batch" or "-h" in argv or "--help" in argv:
+        from .batch import add_arguments as batch_arguments  # here: python -m linegeo.batch runs it too
 
-    batch_arguments(sub.add_parser("batch", help="line drawings of many meshes from many views (pool or Dask)"))
+        batch_arguments(b)
     return p
 
 
 def main(argv=None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(glue_negative_vectors(list(sys.argv[1:] if argv is None else argv)))
+    argv = glue_negative_vectors(list(sys.argv[1:] if argv is None else argv))
+    parser = build_parser(argv)
+    args = parser.parse_args(argv)
     if not getattr(args, "func", None):
         parser.print_help()
         return 2
