@@ -15,7 +15,10 @@ $(STAMP): pyproject.toml setup.py $(wildcard linegeo/_ext/*.c linegeo/_ext/*.h)
 
 venv: $(STAMP)
 
+# (byte-compiled first, as an installed package is: an editable install
+# is not, and with PYTHONDONTWRITEBYTECODE set every run compiles it again)
 draw: $(STAMP)
+	$(BIN)/python -m compileall -q linegeo
 	$(BIN)/linegeo draw -o out/character.svg --png out/character.png --json out/character.json
 
 test: $(STAMP)

@@ -259,6 +259,11 @@ def main(argv=None):
         print(f"note: {a.blender!r} is not on PATH: Freestyle and Line Art are skipped")
         tools = [t for t in tools if t == "linegeo"]
 
+    if "linegeo" in tools:
+        # Byte-compiled, as an installed package is (an editable install is
+        # not, and with PYTHONDONTWRITEBYTECODE set each run would compile
+        # linegeo's modules again: 30 ms); Blender ships its own compiled.
+        subprocess.run([sys.executable, "-m", "compileall", "-q", str(ROOT / "linegeo")], check=True)
     cache = Path(a.cache)
     objs = {}
     for m in meshes:
