@@ -275,9 +275,10 @@ def count_flags(count, cos, cos_max, one, many, sharp):
     return flags
 
 
-def edge_rows(ids, want_convex, topology):
-    """``(edges[ids], edge_faces[ids], edge_cos[ids], convex)`` of a
-    ``Topology`` in one threaded pass; ``convex`` (bool) is the ridge test of
+def edge_rows(ids, want_convex, topology, values=None):
+    """``(edges[ids], edge_faces[ids], values[ids], convex)`` of a
+    ``Topology`` in one threaded pass (``values`` default ``edge_cos``, or
+    an array NaN where it is); ``convex`` (bool) is the ridge test of
     ``Topology.convex_of`` where ``want_convex`` is set, else False."""
     t = topology
     ids = _i64(ids)
@@ -286,7 +287,8 @@ def edge_rows(ids, want_convex, topology):
     cos, convex = np.empty(K, np.float64), np.empty(K, np.bool_)
     want = np.broadcast_to(np.asarray(want_convex, np.bool_), (K,))
     _core.edge_rows(ids, np.ascontiguousarray(want), _i64(t.edges).reshape(-1), _i64(t.edge_faces).reshape(-1),
-                    np.ascontiguousarray(t.edge_cos, np.float64), _i64(t.faces).reshape(-1),
+                    np.ascontiguousarray(t.edge_cos if values is None else values, np.float64),
+                    _i64(t.faces).reshape(-1),
                     np.ascontiguousarray(t.vertices, np.float64).reshape(-1),
                     np.ascontiguousarray(t.face_normals, np.float64).reshape(-1),
                     pairs.reshape(-1), faces.reshape(-1), cos, convex)

@@ -166,6 +166,10 @@ def silhouette_edges(model: Model, camera: Camera, boundary: bool = True) -> Edg
     Edges
     """
     _, ids = contour_ids(model, camera)
+    if "two_face_pairs" in model.cache:
+        # a model seen again: its dihedral angles, once for all edges, cost
+        # less than an arccos per contour edge every view
+        model.topology.dihedral
     flags = np.full(len(ids), Kind.SILHOUETTE.flag, np.uint8)
     b = boundary_edges(model) if boundary else ids[:0]
     if len(b):
@@ -173,7 +177,8 @@ def silhouette_edges(model: Model, camera: Camera, boundary: bool = True) -> Edg
         flags = np.concatenate([flags, np.full(len(b), Kind.BOUNDARY.flag, np.uint8)])
         order = np.argsort(ids, kind="stable")
         ids, flags = ids[order], flags[order]
-    return edges_record(model, ids, flags)
+        return edges_record(model, ids, flags)
+    return edges_record(model, ids, flags, Kind.SILHOUETTE)
 
 
 def boundary_edges(model: Model) -> np.ndarray:

@@ -75,18 +75,26 @@ def kinds_from_flags(flags: np.ndarray) -> np.ndarray:
     return np.take(_KIND_OF_FLAGS, flags)
 
 
-def edges_record(model: Model, edge_ids: np.ndarray, flags: np.ndarray) -> Edges:
-    """An ``Edges`` record of the model edges ``edge_ids`` with their flags."""
+def edges_record(model: Model, edge_ids: np.ndarray, flags: np.ndarray, kind=None) -> Edges:
+    """An ``Edges`` record of the model edges ``edge_ids`` with their flags
+    (``kind``: the drawn kind of them all, when the caller knows it is one).
+
+    The dihedral angles come from the arccos of the selected cosines, or
+    from ``Topology.dihedral`` once that is made (for all edges, by the
+    repeated views of ``silhouette_edges``)."""
+    t = model.topology
     # Ridge or valley is asked of creases only; other edges (a contour every
     # view) skip the gathers it costs.
     is_crease = (flags & Kind.CREASE.flag) != 0
-    pairs, faces, dihedral, convex = _kernels.edge_rows(edge_ids, is_crease, model.topology)
-    np.clip(dihedral, -1.0, 1.0, out=dihedral)
-    np.degrees(np.arccos(dihedral, out=dihedral), out=dihedral)
+    made = "dihedral" in t.__dict__
+    pairs, faces, dihedral, convex = _kernels.edge_rows(edge_ids, is_crease, t, t.dihedral if made else None)
+    if not made:
+        np.clip(dihedral, -1.0, 1.0, out=dihedral)
+        np.degrees(np.arccos(dihedral, out=dihedral), out=dihedral)
     return Edges(
         vertices=model.vertices,
         pairs=pairs,
-        kinds=kinds_from_flags(flags),
+        kinds=kinds_from_flags(flags) if kind is None else np.full(len(flags), int(kind), np.int8),
         flags=flags,
         edge_ids=edge_ids,
         faces=faces,
