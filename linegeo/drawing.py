@@ -291,6 +291,14 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
     ids = np.flatnonzero(flags)
     edges = edges_record(model, ids, flags[ids])
     mesh_lines = chain(edges)
+    # What exit_faces rests on also hides every edge whose two faces turn
+    # away from the eye: a ray from it starts into a solid, which it must
+    # leave before the eye.  For visible-or-hidden, such edges (about half
+    # the creases) skip the image crossings and the rays.
+    away = None
+    if exits is not None and len(mesh_lines):
+        turned = ~toward[edges.faces[:, 0]] & ~toward[edges.faces[:, 1]]
+        away = turned[mesh_lines.edge_index] if turned.any() else None
     timings["lines"] = time.perf_counter() - t0
 
     # Occluding lines: mesh contours and boundaries, whatever is drawn.
@@ -306,8 +314,9 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
     if len(mesh_lines):
         cut = on_occluder[mesh_lines.point_ids]
         exclude = np.take(incident_faces(model, edges.edge_ids), mesh_lines.edge_index, axis=0)
-        for lines_k, cut_k, exclude_k, _ in _chunks(mesh_lines, cut, exclude, None):
-            pieces = classify(model, camera, lines_k, occluders, cut_k, exclude_k, max_qi=max_qi, scene=scene)
+        for lines_k, cut_k, exclude_k, _, away_k in _chunks(mesh_lines, cut, exclude, None, away):
+            pieces = classify(model, camera, lines_k, occluders, cut_k, exclude_k, max_qi=max_qi, scene=scene,
+                              hidden_segments=away_k)
             cols.append(_columns(pieces, exclude_k, None, hidden, left_out))
     if smooth and Kind.SILHOUETTE in wanted:
         sc = smooth_contours(model, camera)
@@ -319,7 +328,7 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
             # hits within two edge lengths of it are the mesh near the contour.
             near = 2.0 * face_size(model)[sc.faces[sl.edge_index]]
             occ_all = project_segments(camera, np.concatenate([model.vertices[occ_v], sc.points[sc.pairs]]))
-            for lines_k, cut_k, exclude_k, near_k in _chunks(sl, np.zeros(len(sl.points), bool), exclude, near):
+            for lines_k, cut_k, exclude_k, near_k, _ in _chunks(sl, np.zeros(len(sl.points), bool), exclude, near):
                 pieces = classify(model, camera, lines_k, occ_all, cut_k, exclude_k, near_k, max_qi=max_qi,
                                   scene=scene)
                 cols.append(_columns(pieces, exclude_k, near_k, hidden, left_out))
@@ -349,9 +358,10 @@ def incident_faces(model: Model, edge_ids: np.ndarray, k: int = 4) -> np.ndarray
 CHUNK = 50_000
 
 
-def _chunks(lines: Polylines, cut, exclude, near):
+def _chunks(lines: Polylines, cut, exclude, near, away=None):
     """Whole chains in batches of about ``CHUNK`` segments, with their cut
-    flags (per point), exclusions and near distances (per segment)."""
+    flags (per point), exclusions, near distances and known-hidden flags
+    (per segment; the last two may be None)."""
     so = lines.segment_offsets()
     L = len(lines)
     start = 0
@@ -360,7 +370,8 @@ def _chunks(lines: Polylines, cut, exclude, near):
         stop = min(max(stop - 1, start + 1), L)
         a, b = lines.offsets[start], lines.offsets[stop]
         s0, s1 = so[start], so[stop]
-        yield (lines.rows(start, stop), cut[a:b], exclude[s0:s1], None if near is None else near[s0:s1])
+        yield (lines.rows(start, stop), cut[a:b], exclude[s0:s1], None if near is None else near[s0:s1],
+               None if away is None else away[s0:s1])
         start = stop
 
 

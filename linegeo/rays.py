@@ -222,6 +222,8 @@ def occluder_count(model: Model, camera: Camera, points: np.ndarray, exclude: np
     """
     points = np.asarray(points, dtype=np.float64)
     R = len(points)
+    if R == 0:
+        return np.zeros(0, np.int64)
     exclude = np.asarray(exclude, dtype=np.int64).reshape(R, -1)
     limit = int(max(1, min(limit, MAX_HITS)))
     near = None if min_dist is None else np.broadcast_to(np.asarray(min_dist, np.float64), (R,))

@@ -151,6 +151,7 @@ def classify(
     min_dist=None,
     max_qi=None,
     scene=None,
+    hidden_segments=None,
 ) -> Pieces:
     """Cut ``lines`` where visibility can change and give each piece its QI.
 
@@ -172,6 +173,11 @@ def classify(
         1 answers visible-or-hidden with the fewest ray steps.
     scene : optional
         The Embree scene to cast in (``rays.occluder_count``).
+    hidden_segments : (S,) bool, optional
+        Segments known to be hidden (with ``max_qi=1``): they are not
+        tested for image crossings, and a piece whose ray would start on one
+        gets QI 1 without the ray.  Its QI is constant along it, so it is
+        hidden all along.
     """
     seg, _ = lines.segments()
     if len(seg) == 0:
@@ -183,7 +189,15 @@ def classify(
     # QI changes only where the occluding line passes in front (a smooth
     # contour lies off the surface that hides it: within its near distance
     # an occluder counts as in front).
-    ia, t = crossings(np.take(px, seg, axis=0), np.take(z, seg), occluders, camera.perspective, min_dist)
+    A, za = np.take(px, seg, axis=0), np.take(z, seg)
+    dark = hidden_segments is not None and max_qi == 1 and bool(np.any(hidden_segments))
+    if dark:
+        live = np.flatnonzero(~hidden_segments)
+        ia, t = crossings(np.take(A, live, axis=0), np.take(za, live, axis=0), occluders, camera.perspective,
+                          None if min_dist is None else min_dist[live])
+        ia = live[ia]
+    else:
+        ia, t = crossings(A, za, occluders, camera.perspective, min_dist)
     # Cuts at the crossings, at the vertices of occluding lines and where a
     # line passes the plane NEAR in front of the eye (the part behind is not
     # seen: QI ``rays.MAX_HITS``); the pieces between, their points, and the
@@ -191,8 +205,15 @@ def classify(
     # starts: one C walk per chain (``_kernels.pieces``).
     pc, npts, mseg, X, P3, pix, depth, si = _kernels.pieces(
         lines.offsets, lines.closed, lines.points, z, NEAR * model.scale, cut_points, ia, t, camera)
-    qi = occluder_count(model, camera, X, exclude[mseg], None if min_dist is None else min_dist[mseg],
-                        MAX_HITS if max_qi is None else max_qi, scene)
+    limit = MAX_HITS if max_qi is None else max_qi
+    if dark:
+        qi = np.full(len(pc), limit, np.int64)
+        cast = np.flatnonzero(~hidden_segments[mseg])
+        qi[cast] = occluder_count(model, camera, X[cast], exclude[mseg[cast]],
+                                  None if min_dist is None else min_dist[mseg[cast]], limit, scene)
+    else:
+        qi = occluder_count(model, camera, X, exclude[mseg], None if min_dist is None else min_dist[mseg], limit,
+                            scene)
 
     return _merge(lines, pc, qi, npts, P3, pix, depth, si)
 

@@ -509,7 +509,8 @@ def test_drawing_select_keeps_pieces():
     np.testing.assert_array_equal(vis.counts(), d.counts()[d.visible])
 
 
-@pytest.mark.parametrize("name, cam_index, max_qi", [("holed cube", 5, None), ("character", 3, 1), ("torus", 11, None)])
+@pytest.mark.parametrize("name, cam_index, max_qi", [("holed cube", 5, None), ("character", 3, 1), ("torus", 11, None),
+                                                     ("holed cube", 5, 1)])
 def test_draw_without_hidden_pieces_is_the_visible_part(monkeypatch, name, cam_index, max_qi):
     """``hidden=False`` keeps exactly the visible pieces of the full drawing
     (same points, chains and order), batch by batch, and its summary still
@@ -531,6 +532,36 @@ def test_draw_without_hidden_pieces_is_the_visible_part(monkeypatch, name, cam_i
     for kind, row in exact.items():
         for key, value in row.items():
             assert got[kind][key] == pytest.approx(value, rel=1e-12), (kind, key)
+
+
+@pytest.mark.parametrize("name", list(PROTOCOL))
+def test_edges_whose_faces_turn_away_are_hidden(name):
+    """Why ``draw(..., max_qi=1, hidden=False)`` may leave out, unchecked,
+    the lines on edges whose two faces both turn away from the eye: on a
+    closed mesh wound outwards, seen from outside its box, a ray from such
+    an edge starts into a solid.  The oracle (a ray every half pixel, all
+    faces counted) finds every sample along every such edge (crease or
+    not) hidden, over the 52 protocol views."""
+    from linegeo.contours import contour_ids
+
+    model = model_of(name)
+    t = model.topology
+    total = wrong = 0.0
+    for ortho in (False, True):
+        for cam in oracle.cameras(PROTOCOL[name][1], centre(model), ortho, SIZE):
+            _, _, toward = contour_ids(model, cam, toward=True)
+            ids = np.arange(len(t.edges))[::3]  # a third of the edges, to keep the rays few
+            ef = t.edge_faces[ids]
+            turned = ~toward[ef[:, 0]] & ~toward[ef[:, 1]]
+            away, own = ids[turned], ef[turned]
+            a, b = model.vertices[t.edges[away, 0]], model.vertices[t.edges[away, 1]]
+            s = np.linspace(0.05, 0.95, 7)
+            P = (a[:, None] + s[None, :, None] * (b - a)[:, None]).reshape(-1, 3)
+            qi = occluder_count(model, cam, P, np.repeat(own, len(s), axis=0))
+            total += len(P)
+            wrong += int((qi == 0).sum())
+    assert total > 1000  # the views do turn such edges away
+    assert wrong == 0, f"{name}: {wrong:.0f} of {total:.0f} samples on edges turned away are visible"
 
 
 def test_exit_faces_only_where_the_parity_argument_holds():
