@@ -1468,31 +1468,54 @@ static PyObject *path_data(PyObject *self, PyObject *args)
     }
     const double *P = (const double *)bp.buf;
     const i64 *ids = (const i64 *)bi.buf, *off = (const i64 *)bo.buf, *cl = (const i64 *)bc.buf;
-    i64 n = bo.len / 8 - 1, np_ = bp.len / 16;
-    PyObject *out = PyList_New(n > 0 ? n : 0);
+    i64 n = bo.len / 8 - 1, np_ = bp.len / 16, K = bi.len / 8;
+    if (n < 0) n = 0;
+    PyObject *out = NULL;
     char *buf = NULL;
-    size_t cap = 0;
-    for (i64 i = 0; out && i < n; i++) {
-        i64 a = off[i], b = off[i + 1];
-        size_t need = (size_t)(b - a) * 64 + 8;
-        if (need > cap) {
-            char *grown = (char *)realloc(buf, need);
-            if (!grown) { Py_CLEAR(out); PyErr_NoMemory(); break; }
-            buf = grown; cap = need;
+    size_t *start = NULL, *len = NULL;
+    int bad = bc.len / 8 < n || (n && (off[0] < 0 || off[n] > K));
+    for (i64 i = 0; !bad && i < n; i++) bad = off[i + 1] < off[i];
+    double most = 1.0;  /* the largest coordinate printed, for the room a point takes */
+    for (i64 k = 0; !bad && n && k < off[n]; k++) {
+        bad = ids[k] < 0 || ids[k] >= np_;
+        for (int d = 0; !bad && d < 2; d++) {
+            double a = fabs(P[2 * ids[k] + d]);
+            if (isfinite(a) && a > most) most = a;
         }
-        size_t len = 0;
-        for (i64 k = a; k < b; k++) {
+    }
+    if (bad) { PyErr_SetString(PyExc_IndexError, "path_data: bad offsets or point id out of range"); goto fin; }
+    /* each path formatted into its own slot of one buffer, on OpenMP threads:
+     * a point takes " L", two numbers of sign, digits, "." and three
+     * decimals, and a space ("nan" and "inf" are shorter) */
+    size_t per = 2 * ((size_t)log10(most) + 7) + 4;
+    start = (size_t *)malloc((size_t)(n + 1) * sizeof(size_t));
+    len = (size_t *)malloc((size_t)(n + 1) * sizeof(size_t));
+    if (!start || !len) { PyErr_NoMemory(); goto fin; }
+    start[0] = 0;
+    for (i64 i = 0; i < n; i++) start[i + 1] = start[i] + (size_t)(off[i + 1] - off[i]) * per + 8;
+    buf = (char *)malloc(start[n] + 1);
+    if (!buf) { PyErr_NoMemory(); goto fin; }
+    Py_BEGIN_ALLOW_THREADS
+#pragma omp parallel for schedule(dynamic, 256) if (n > 2000)
+    for (i64 i = 0; i < n; i++) {
+        char *dst = buf + start[i];
+        size_t cap = start[i + 1] - start[i], l = 0;
+        for (i64 k = off[i]; k < off[i + 1]; k++) {
             i64 v = ids[k];
-            if (v < 0 || v >= np_) { Py_CLEAR(out); PyErr_SetString(PyExc_IndexError, "path_data: point id out of range"); break; }
-            len += (size_t)snprintf(buf + len, cap - len, "%s%.3f %.3f", k == a ? "M" : " L", P[2 * v], P[2 * v + 1]);
+            l += (size_t)snprintf(dst + l, cap - l, "%s%.3f %.3f", k == off[i] ? "M" : " L", P[2 * v], P[2 * v + 1]);
         }
-        if (!out) break;
-        if (cl[i]) { memcpy(buf + len, " Z", 2); len += 2; }
-        PyObject *str = PyUnicode_FromStringAndSize(buf, (Py_ssize_t)len);
+        if (cl[i]) { memcpy(dst + l, " Z", 2); l += 2; }
+        len[i] = l;
+    }
+    Py_END_ALLOW_THREADS
+    out = PyList_New(n);
+    for (i64 i = 0; out && i < n; i++) {
+        PyObject *str = PyUnicode_FromStringAndSize(buf + start[i], (Py_ssize_t)len[i]);
         if (!str) { Py_CLEAR(out); break; }
         PyList_SET_ITEM(out, i, str);
     }
-    free(buf);
+fin:
+    free(buf); free(start); free(len);
     PyBuffer_Release(&bp); PyBuffer_Release(&bi); PyBuffer_Release(&bo); PyBuffer_Release(&bc);
     return out;
 }
