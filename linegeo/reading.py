@@ -111,13 +111,15 @@ def _read_obj(path: Path):
     """OBJ geometry and ``usemtl`` materials with linegeo's own reader (a
     tenth of trimesh's time on large files; faces stay in file order)."""
     # Mapped, not read: the parser reads the page cache in place (a copy
-    # of a 57 MB file cost 40 ms, fresh pages included).
+    # of a 57 MB file cost 40 ms, fresh pages included), never past its
+    # end.  What cannot be mapped (an empty file, a pipe, some file
+    # systems) is read.
     try:
         with open(path, "rb") as fh:
             try:
                 data = mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ)
-            except ValueError:  # an empty file cannot be mapped
-                data = b""
+            except (ValueError, OSError):
+                data = fh.read()
     except OSError as exc:
         raise MeshError(f"cannot read {path}: {exc.strerror or exc}") from None
     try:

@@ -461,6 +461,42 @@ def test_obj_reader_reports_the_first_error_with_its_line_in_any_block(tmp_path,
         linegeo.load(path)
 
 
+_GUARDED_READ = """
+import ctypes, mmap, sys
+from linegeo import _kernels
+text = sys.argv[1].encode()
+page = mmap.PAGESIZE
+buf = mmap.mmap(-1, 2 * page)  # text at the end of the first page, the second one unreadable
+libc = ctypes.CDLL(None, use_errno=True)
+addr = ctypes.addressof(ctypes.c_char.from_buffer(buf))
+assert libc.mprotect(ctypes.c_void_p(addr + page), page, 0) == 0
+buf[page - len(text):page] = text
+V, F, L, P, names, err = _kernels.read_obj(memoryview(buf)[page - len(text):page])
+print(len(V), len(F), err)
+"""
+
+
+@pytest.mark.parametrize("tail", ["f 1 2 3", "v 0.5 0.25 1.5e-1", "f 1 2 123456789012345678901"])
+def test_obj_reader_never_reads_past_the_text(tail):
+    """The OBJ reader maps files, so the text need not end in a line end or
+    a NUL: with the text ending right before an unreadable page, in a
+    number of the fast path or of strtod's, it reads nothing past it (a
+    read past it would crash the process)."""
+    text = "v 0 0 0\nv 1 0 0\nv 0 1 0\n" + tail
+    proc = subprocess.run([sys.executable, "-c", _GUARDED_READ, text], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    nv, nf = (4, 0) if tail.startswith("v") else (3, 1)
+    assert proc.stdout.split()[:2] == [str(nv), str(nf)] or "out of range" in proc.stdout
+
+
+def test_obj_face_index_too_large_is_an_error(tmp_path):
+    """A face index no mesh could have (beyond 2**60) is an error with its
+    line, not an index that wraps into range."""
+    (tmp_path / "big.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 -1\nf 1 2 %d\n" % (2**62 + 1))
+    with pytest.raises(linegeo.MeshError, match="line 5: face index .* out of range"):
+        linegeo.load(tmp_path / "big.obj")
+
+
 PLY_HEADER = """ply
 format ascii 1.0
 element vertex 4

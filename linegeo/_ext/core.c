@@ -950,6 +950,12 @@ static PyObject *crossings(PyObject *self, PyObject *args)
     const item_t *items = g->items;
     const box_t *boxes = g->boxes;
     i64 N = (i64)(ba.len / 32);
+    if (bza.len / 16 < N || (have_near && bn.len / 8 < N)) {
+        PyErr_SetString(PyExc_ValueError, "crossings: za or near too small");
+        PyBuffer_Release(&ba); PyBuffer_Release(&bza);
+        if (have_near) PyBuffer_Release(&bn);
+        return NULL;
+    }
     int nthreads = 1;
 #ifdef _OPENMP
     nthreads = omp_get_max_threads();

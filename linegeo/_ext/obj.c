@@ -38,29 +38,44 @@ static int gb_push(growbuf *g, const void *data, size_t n)
 static const double POW10[23] = {1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11,
                                  1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
 
-static double parse_double(const char *q, char **stop)
+/* The numbers are read up to `end` (the line's end) and never past it: a
+ * mapped file need not end in a line end or a NUL.  The slow paths copy the
+ * token into a NUL-ended buffer for strtod / strtoll. */
+static const char *copy_token(const char *q, const char *end, char *buf, size_t size)
+{
+    size_t n = 0;
+    while (q + n < end && n + 1 < size && q[n] != '\n' && q[n] != '\r') { buf[n] = q[n]; n++; }
+    buf[n] = '\0';
+    return buf;
+}
+
+static double parse_double(const char *q, const char *end, char **stop)
 {
     const char *s = q;
-    while (*s == ' ' || *s == '\t') s++;
+    while (s < end && (*s == ' ' || *s == '\t')) s++;
     int neg = 0;
-    if (*s == '-' || *s == '+') neg = *s++ == '-';
+    if (s < end && (*s == '-' || *s == '+')) neg = *s++ == '-';
     uint64_t m = 0;
     int digits = 0, e = 0, any = 0;
-    while (*s >= '0' && *s <= '9') {
+    while (s < end && *s >= '0' && *s <= '9') {
         if (digits < 19) { m = m * 10 + (uint64_t)(*s - '0'); if (m) digits++; }
         else e++;
         s++; any = 1;
     }
-    if (*s == '.') {
+    if (s < end && *s == '.') {
         s++;
-        while (*s >= '0' && *s <= '9') {
+        while (s < end && *s >= '0' && *s <= '9') {
             if (digits < 19) { m = m * 10 + (uint64_t)(*s - '0'); if (m) digits++; e--; }
             s++; any = 1;
         }
     }
-    int ends = *s == ' ' || *s == '\t' || *s == '\r' || *s == '\n' || *s == '\0';
-    if (!any || !ends || m >= (1ULL << 53) || e < -22 || e > 22)  /* exponents, nan, inf, hex... */
-        return strtod(q, stop);
+    int ends = s == end || *s == ' ' || *s == '\t' || *s == '\r' || *s == '\n' || *s == '\0';
+    if (!any || !ends || m >= (1ULL << 53) || e < -22 || e > 22) {  /* exponents, nan, inf, hex... */
+        char buf[128], *bstop;
+        double v = strtod(copy_token(q, end, buf, sizeof buf), &bstop);
+        *stop = (char *)q + (bstop - buf);
+        return v;
+    }
     *stop = (char *)s;
     double v = (double)m;
     v = e < 0 ? v / POW10[-e] : v * POW10[e];
@@ -68,16 +83,24 @@ static double parse_double(const char *q, char **stop)
 }
 
 /* A decimal integer at q (strtoll's job, without its locale and base work). */
-static long long parse_int(const char *q, char **stop)
+static long long parse_int(const char *q, const char *end, char **stop)
 {
     const char *s = q;
-    while (*s == ' ' || *s == '\t') s++;
+    while (s < end && (*s == ' ' || *s == '\t')) s++;
     int neg = 0;
-    if (*s == '-' || *s == '+') neg = *s++ == '-';
-    if (!(*s >= '0' && *s <= '9')) { *stop = (char *)q; return 0; }
+    if (s < end && (*s == '-' || *s == '+')) neg = *s++ == '-';
+    if (!(s < end && *s >= '0' && *s <= '9')) { *stop = (char *)q; return 0; }
     long long v = 0;
     int n = 0;
-    while (*s >= '0' && *s <= '9') { v = v * 10 + (*s++ - '0'); if (++n > 17) return strtoll(q, stop, 10); }
+    while (s < end && *s >= '0' && *s <= '9') {
+        v = v * 10 + (*s++ - '0');
+        if (++n > 17) {
+            char buf[128], *bstop;
+            long long w = strtoll(copy_token(q, end, buf, sizeof buf), &bstop, 10);
+            *stop = (char *)q + (bstop - buf);
+            return w;
+        }
+    }
     *stop = (char *)s;
     return neg ? -v : v;
 }
@@ -151,7 +174,7 @@ static void parse_block(block_t *b)
             const char *q = p + 2;
             for (int k = 0; k < 3; k++) {
                 char *stop;
-                xyz[k] = parse_double(q, &stop);
+                xyz[k] = parse_double(q, eol, &stop);
                 if (stop == q || stop > eol) { snprintf(b->err, sizeof b->err, "a vertex needs three numbers"); break; }
                 q = stop;
             }
@@ -164,9 +187,13 @@ static void parse_block(block_t *b)
                 while (q < eol && (*q == ' ' || *q == '\t' || *q == '\r')) q++;
                 if (q >= eol) break;
                 char *stop;
-                long long idx = parse_int(q, &stop);
+                long long idx = parse_int(q, eol, &stop);
                 if (stop == q) { snprintf(b->err, sizeof b->err, "bad face index"); break; }
                 if (idx == 0) { snprintf(b->err, sizeof b->err, "face index 0 (OBJ counts from 1)"); break; }
+                if (idx > REL / 4 || idx < -REL / 4) {  /* (far apart from the relative ones below) */
+                    snprintf(b->err, sizeof b->err, "face index %lld out of range", idx);
+                    break;
+                }
                 i64 v = (i64)idx - 1;
                 if (idx < 0) { v = REL + b->nv + (i64)idx; b->relative = 1; }
                 if (k == polycap) {
