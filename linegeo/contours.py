@@ -60,15 +60,6 @@ def contour_ids(model: Model, camera: Camera, toward: bool = False):
     return (front, ids, tw[0]) if toward else (front, ids)
 
 
-def front_and_contour(model: Model, camera: Camera):
-    """``(front (m,) bool, contour (E,) bool)`` of a view (``contour_ids``
-    as a mask over the model's edges)."""
-    front, ids = contour_ids(model, camera)
-    mask = np.zeros(len(model.topology.edges), bool)
-    mask[ids] = True
-    return front, mask
-
-
 def front_facing(model: Model, camera: Camera) -> np.ndarray:
     """Boolean per face: True where the face's front side faces the eye.
 
