@@ -25,7 +25,8 @@ OPT = ["-O3", "-std=gnu99", "-fopenmp"]
 setup(
     ext_modules=[
         Extension("linegeo._core", sources=["linegeo/_ext/core.c", "linegeo/_ext/pieces.c", "linegeo/_ext/obj.c"],
-                  depends=["linegeo/_ext/buffers.h", "linegeo/_ext/pieces.h", "linegeo/_ext/obj.h"],
+                  depends=["linegeo/_ext/buffers.h", "linegeo/_ext/pieces.h", "linegeo/_ext/obj.h",
+                           "linegeo/_ext/pinhole.h"],
                   extra_compile_args=OPT, extra_link_args=["-fopenmp"], libraries=["m"]),
         Extension("linegeo._rays", sources=["linegeo/_ext/rays.c"], depends=["linegeo/_ext/buffers.h"],
                   include_dirs=[embree_include()], extra_compile_args=OPT, extra_link_args=["-fopenmp"],

@@ -53,7 +53,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
 
     import linegeo
-    from linegeo.rays import EmbreeScene, rays_to_eye
+    from linegeo.rays import EmbreeScene
 
     V, F = noisy_sphere(args.subdivisions)
     model = linegeo.load((V, F))
@@ -62,7 +62,6 @@ def main(argv=None):
     first = d.offsets[:-1][np.diff(d.offsets) >= 2]
     X = 0.5 * (d.points[first] + d.points[first + 1])
     exclude = d.exclude[first].astype(np.int64)
-    direction, dist = rays_to_eye(cam, X)
     print(f"{len(F):,} faces, {len(X):,} rays (one per piece of the drawing)\n")
 
     ref, t_trimesh = trimesh_counts(model, cam, X, exclude)
@@ -78,8 +77,8 @@ def main(argv=None):
     EmbreeScene(model)  # the first build also starts Embree's threads: not counted
     for quality, robust in [(0, False), (1, False), (1, True)]:
         tb, _, sc = median_time(lambda: EmbreeScene(model, quality, robust), args.repeat)
-        t1, _, q1 = median_time(lambda: sc.count(X, direction, dist, exclude, None, 1), args.repeat)
-        tn, _, qn = median_time(lambda: sc.count(X, direction, dist, exclude, None, 64), args.repeat)
+        t1, _, q1 = median_time(lambda: sc.count(X, exclude, None, 1, cam), args.repeat)
+        tn, _, qn = median_time(lambda: sc.count(X, exclude, None, 64, cam), args.repeat)
         rows.append((f"linegeo, quality {quality}{', watertight' if robust else ''}", tb, t1, tn,
                      int((qn != ref).sum()), int(((q1 > 0) != (ref > 0)).sum())))
 

@@ -135,15 +135,9 @@ def pieces(offsets, closed, points, depths, near_z, cut, ia, t, camera):
                        float(near_z), np.ascontiguousarray(cut, np.bool_), _i64(ia),
                        np.ascontiguousarray(t, np.float64), M, float(camera.width), float(camera.height),
                        float(camera.focal), bool(camera.perspective))
-    n, N = len(raw[0]) // 8, len(raw[7]) // 8  # (an empty output is one byte)
-
-    def arr(buf, dtype, count, width=1):
-        a = np.frombuffer(buf, dtype, count=count * width)
-        return a.reshape(count, width) if width > 1 else a
-
-    pc, npts, mseg, X, P3, pix, depth, si = raw
-    return (arr(pc, np.int64, n), arr(npts, np.int64, n), arr(mseg, np.int64, n), arr(X, np.float64, n, 3),
-            arr(P3, np.float64, N, 3), arr(pix, np.float64, N, 2), arr(depth, np.float64, N), arr(si, np.int64, N))
+    pc, npts, mseg, X, P3, pix, depth, si = (np.frombuffer(b, np.float64 if k in (3, 4, 5, 6) else np.int64)
+                                             for k, b in enumerate(raw))
+    return pc, npts, mseg, X.reshape(-1, 3), P3.reshape(-1, 3), pix.reshape(-1, 2), depth, si
 
 
 def merge_pieces(closed, pc, qi, npts):

@@ -82,24 +82,20 @@ class EmbreeScene:
         self.handle = _rays.scene(np.ascontiguousarray(V, np.float64), np.ascontiguousarray(F, np.int64), faces,
                                   *map(float, self.centre), float(self.scale), quality, int(robust))
 
-    def count(self, points, directions, distances, exclude, near, limit: int, camera=None,
-              near_depth: float = 0.0) -> np.ndarray:
-        """Faces crossed by each ray (model units in, QI out; see
-        ``occluder_count``).  With ``directions`` and ``distances`` None the
-        rays go to ``camera``'s eye (``rays_to_eye``), made in C, and points
-        not deeper than ``near_depth`` get ``limit``."""
+    def count(self, points, exclude, near, limit: int, camera, near_depth: float = 0.0) -> np.ndarray:
+        """Faces crossed by the ray from each point to ``camera``'s eye (the
+        rays of ``rays_to_eye``, made in C); points not deeper than
+        ``near_depth`` get ``limit`` (model units in, QI out; see
+        ``occluder_count``)."""
         R = len(points)
         qi = np.zeros(R, np.int64)
         if R:
-            to_eye = directions is None
-            cam = np.zeros(7)
-            if to_eye:
-                cam = np.concatenate([camera.eye, camera.forward, [near_depth]]).astype(np.float64)
-            f64 = lambda a: None if a is None else np.ascontiguousarray(a, np.float64)  # noqa: E731
-            _rays.occluders(self.handle, f64(points), f64(directions), f64(distances),
-                            np.ascontiguousarray(exclude, np.int64), exclude.shape[1], f64(near), cam,
-                            bool(to_eye and camera.perspective), *map(float, self.centre), float(self.scale),
-                            int(limit), STEP, TOUCH, GRAZE, qi)
+            cam = np.concatenate([camera.eye, camera.forward, [near_depth]]).astype(np.float64)
+            _rays.occluders(self.handle, np.ascontiguousarray(points, np.float64),
+                            np.ascontiguousarray(exclude, np.int64), exclude.shape[1],
+                            None if near is None else np.ascontiguousarray(near, np.float64), cam,
+                            bool(camera.perspective), *map(float, self.centre), float(self.scale), int(limit), STEP,
+                            TOUCH, GRAZE, qi)
         return qi
 
 
@@ -231,4 +227,4 @@ def occluder_count(model: Model, camera: Camera, points: np.ndarray, exclude: np
     if isinstance(scene, SceneJob):
         scene = scene.result()
     # The rays (rays_to_eye) and the behind-the-eye test are made per ray in C.
-    return scene.count(points, None, None, exclude, near, limit, camera, NEAR * model.scale)
+    return scene.count(points, exclude, near, limit, camera, NEAR * model.scale)

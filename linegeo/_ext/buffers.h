@@ -51,4 +51,36 @@ static inline int get_u8(PyObject *obj, Py_buffer *view, int writable, const cha
     return get_buffer(obj, view, writable, name, 1, "B?", "uint8 or bool");
 }
 
+/* The buffers of objs[0..n-1], one type letter each in `types`: d f64,
+ * q i64, i i32, b uint8/bool, upper case when written.  Bit i of `optional`
+ * lets objs[i] be None, giving an empty view (buf NULL, len 0).  On failure
+ * nothing stays held.  release_buffers lets go of all n. */
+static inline void release_buffers(Py_buffer *views, int n)
+{
+    for (int i = 0; i < n; i++) PyBuffer_Release(&views[i]);  /* (a no-op on an empty view) */
+}
+
+static inline int get_buffers(PyObject *const *objs, Py_buffer *views, int n, const char *types,
+                              unsigned optional, const char *const *names)
+{
+    for (int i = 0; i < n; i++) {
+        char t = types[i];
+        int w = t >= 'A' && t <= 'Z', r;
+        if (objs[i] == Py_None && (optional >> i & 1u)) {
+            memset(&views[i], 0, sizeof views[i]);
+            continue;
+        }
+        if (w) t = (char)(t - 'A' + 'a');
+        r = t == 'd' ? get_f64(objs[i], &views[i], w, names[i])
+          : t == 'q' ? get_i64(objs[i], &views[i], w, names[i])
+          : t == 'i' ? get_i32(objs[i], &views[i], w, names[i])
+                     : get_u8(objs[i], &views[i], w, names[i]);
+        if (r < 0) {
+            release_buffers(views, i);
+            return -1;
+        }
+    }
+    return 0;
+}
+
 #endif

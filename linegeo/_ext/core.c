@@ -14,6 +14,7 @@
 #include "buffers.h"
 #include "pieces.h"
 #include "obj.h"
+#include "pinhole.h"
 #include <stdlib.h>
 #include <string.h>
 #include <math.h>
@@ -551,18 +552,16 @@ done:
  */
 static PyObject *plane_offsets(PyObject *self, PyObject *args)
 {
-    PyObject *ov, *of, *on, *oo;
-    if (!PyArg_ParseTuple(args, "OOOO", &ov, &of, &on, &oo)) return NULL;
-    Py_buffer bv, bf, bn, bo;
-    if (get_f64(ov, &bv, 0, "V") < 0) return NULL;
-    if (get_i64(of, &bf, 0, "F") < 0) { PyBuffer_Release(&bv); return NULL; }
-    if (get_f64(on, &bn, 0, "normals") < 0) { PyBuffer_Release(&bv); PyBuffer_Release(&bf); return NULL; }
-    if (get_f64(oo, &bo, 1, "out") < 0) { PyBuffer_Release(&bv); PyBuffer_Release(&bf); PyBuffer_Release(&bn); return NULL; }
-    const double *V = (const double *)bv.buf, *N = (const double *)bn.buf;
-    const i64 *F = (const i64 *)bf.buf;
-    double *out = (double *)bo.buf;
-    i64 m = (i64)(bo.len / 8), n = (i64)(bv.len / 24), bad = 0;
-    int ok = bf.len / 24 >= m && bn.len / 24 >= m;
+    PyObject *o[4];
+    if (!PyArg_ParseTuple(args, "OOOO", &o[0], &o[1], &o[2], &o[3])) return NULL;
+    static const char *const names[4] = {"V", "F", "normals", "out"};
+    Py_buffer b[4];
+    if (get_buffers(o, b, 4, "dqdD", 0, names) < 0) return NULL;
+    const double *V = (const double *)b[0].buf, *N = (const double *)b[2].buf;
+    const i64 *F = (const i64 *)b[1].buf;
+    double *out = (double *)b[3].buf;
+    i64 m = (i64)(b[3].len / 8), n = (i64)(b[0].len / 24), bad = 0;
+    int ok = b[1].len / 24 >= m && b[2].len / 24 >= m;
     if (ok) {
         Py_BEGIN_ALLOW_THREADS
 #pragma omp parallel for schedule(static) reduction(+ : bad) if (m > 100000)
@@ -574,7 +573,7 @@ static PyObject *plane_offsets(PyObject *self, PyObject *args)
         }
         Py_END_ALLOW_THREADS
     }
-    PyBuffer_Release(&bv); PyBuffer_Release(&bf); PyBuffer_Release(&bn); PyBuffer_Release(&bo);
+    release_buffers(b, 4);
     if (!ok || bad) {
         PyErr_SetString(PyExc_ValueError, ok ? "plane_offsets: vertex id out of range" : "plane_offsets: buffers too small");
         return NULL;
@@ -593,41 +592,27 @@ static PyObject *plane_offsets(PyObject *self, PyObject *args)
  */
 static PyObject *project(PyObject *self, PyObject *args)
 {
-    PyObject *op, *om, *opx, *oz;
+    PyObject *o[4];
     double W, H, fo;
     int persp;
-    if (!PyArg_ParseTuple(args, "OOdddpOO", &op, &om, &W, &H, &fo, &persp, &opx, &oz)) return NULL;
-    Py_buffer bp, bm, bpx, bz;
-    if (get_f64(op, &bp, 0, "P") < 0) return NULL;
-    if (get_f64(om, &bm, 0, "M") < 0) { PyBuffer_Release(&bp); return NULL; }
-    if (get_f64(opx, &bpx, 1, "px") < 0) { PyBuffer_Release(&bp); PyBuffer_Release(&bm); return NULL; }
-    if (get_f64(oz, &bz, 1, "z") < 0) { PyBuffer_Release(&bp); PyBuffer_Release(&bm); PyBuffer_Release(&bpx); return NULL; }
-    i64 N = (i64)(bz.len / 8);
-    int ok = bp.len / 24 >= N && bpx.len / 16 >= N && bm.len / 8 >= 12;
+    if (!PyArg_ParseTuple(args, "OOdddpOO", &o[0], &o[1], &W, &H, &fo, &persp, &o[2], &o[3])) return NULL;
+    static const char *const names[4] = {"P", "M", "px", "z"};
+    Py_buffer b[4];
+    if (get_buffers(o, b, 4, "ddDD", 0, names) < 0) return NULL;
+    i64 N = (i64)(b[3].len / 8);
+    int ok = b[0].len / 24 >= N && b[2].len / 16 >= N && b[1].len / 8 >= 12;
     if (ok) {
-        const double *P = (const double *)bp.buf, *M = (const double *)bm.buf;
-        double *PX = (double *)bpx.buf, *Z = (double *)bz.buf;
-        double r[9], e[3], cx = W / 2.0, cy = H / 2.0;
-        memcpy(r, M, sizeof r);
-        memcpy(e, M + 9, sizeof e);
+        const double *P = (const double *)b[0].buf;
+        double *PX = (double *)b[2].buf, *Z = (double *)b[3].buf;
+        double M[12];
+        memcpy(M, b[1].buf, sizeof M);
         Py_BEGIN_ALLOW_THREADS
 #pragma omp parallel for schedule(static) if (N > 200000)
-        for (i64 i = 0; i < N; i++) {
-            double dx = P[3 * i] - e[0], dy = P[3 * i + 1] - e[1], dz = P[3 * i + 2] - e[2];
-            double x = r[0] * dx + r[1] * dy + r[2] * dz;
-            double y = r[3] * dx + r[4] * dy + r[5] * dz;
-            double z = r[6] * dx + r[7] * dy + r[8] * dz;
-            if (persp) {
-                double inv = z > 0 ? 1.0 / z : NAN;
-                x *= inv; y *= inv;
-            }
-            PX[2 * i] = cx + x * fo;
-            PX[2 * i + 1] = cy - y * fo;
-            Z[i] = z;
-        }
+        for (i64 i = 0; i < N; i++)
+            pinhole(M, W / 2.0, H / 2.0, fo, persp, P + 3 * i, PX + 2 * i, PX + 2 * i + 1, Z + i);
         Py_END_ALLOW_THREADS
     }
-    PyBuffer_Release(&bp); PyBuffer_Release(&bm); PyBuffer_Release(&bpx); PyBuffer_Release(&bz);
+    release_buffers(b, 4);
     if (!ok) { PyErr_SetString(PyExc_ValueError, "project: buffers too small"); return NULL; }
     Py_RETURN_NONE;
 }
@@ -1186,37 +1171,26 @@ fin:
  */
 static PyObject *contour_edges(PyObject *self, PyObject *args)
 {
-    PyObject *on, *od, *ov, *op, *oi, *ofr, *otw;
+    enum { NB = 7 };
+    PyObject *o[NB];
     int persp, wide;
     double tol;
-    if (!PyArg_ParseTuple(args, "OOOpdOpOOO", &on, &od, &ov, &persp, &tol, &op, &wide, &oi, &ofr, &otw)) return NULL;
-    int have_tw = otw != Py_None, have_ids = oi != Py_None;
-    Py_buffer bn, bd, bv, bp, bi, bfr, btw;
-    int got = 0;
+    if (!PyArg_ParseTuple(args, "OOOpdOpOOO", &o[0], &o[1], &o[2], &persp, &tol, &o[3], &wide, &o[4], &o[5], &o[6]))
+        return NULL;
+    static const char *const names[NB] = {"normals", "offsets", "view", "pairs", "pair_ids", "front", "toward"};
+    Py_buffer b[NB];
     PyObject *result = NULL;
-    if (get_f64(on, &bn, 0, "normals") < 0) return NULL;
-    got = 1;
-    if (get_f64(od, &bd, 0, "offsets") < 0) goto rel;
-    got = 2;
-    if (get_f64(ov, &bv, 0, "view") < 0) goto rel;
-    got = 3;
-    if ((wide ? get_i64(op, &bp, 0, "pairs") : get_i32(op, &bp, 0, "pairs")) < 0) goto rel;
-    got = 4;
-    /* without ids, pairs stands in (never read as ids) */
-    if ((have_ids ? get_i64(oi, &bi, 0, "pair_ids") : PyObject_GetBuffer(op, &bi, PyBUF_SIMPLE)) < 0) goto rel;
-    got = 5;
-    if (get_u8(ofr, &bfr, 1, "front") < 0) goto rel;
-    got = 6;
-    if (get_u8(have_tw ? otw : ofr, &btw, 1, "toward") < 0) goto rel;  /* (front stands in, unwritten) */
-    got = 7;
+    /* pair_ids and toward may be None */
+    if (get_buffers(o, b, NB, wide ? "dddqqBB" : "dddiqBB", 1u << 4 | 1u << 6, names) < 0) return NULL;
     {
-        const double *N = (const double *)bn.buf, *D = (const double *)bd.buf, *v = (const double *)bv.buf;
-        const int32_t *PR = wide ? NULL : (const int32_t *)bp.buf;
-        const i64 *PW = wide ? (const i64 *)bp.buf : NULL;
-        const i64 *PI = have_ids ? (const i64 *)bi.buf : NULL;
-        unsigned char *FR = (unsigned char *)bfr.buf, *TW = have_tw ? (unsigned char *)btw.buf : NULL;
-        i64 m = (i64)(bd.len / 8), K = (i64)(bp.len / (wide ? 16 : 8));
-        if (bn.len / 8 < 3 * m || bv.len / 8 < 3 || (PI && bi.len / 8 < K) || bfr.len < m || (TW && btw.len < m)) {
+        const double *N = (const double *)b[0].buf, *D = (const double *)b[1].buf, *v = (const double *)b[2].buf;
+        const int32_t *PR = wide ? NULL : (const int32_t *)b[3].buf;
+        const i64 *PW = wide ? (const i64 *)b[3].buf : NULL;
+        const i64 *PI = (const i64 *)b[4].buf;
+        unsigned char *FR = (unsigned char *)b[5].buf, *TW = (unsigned char *)b[6].buf;
+        i64 m = (i64)(b[1].len / 8), K = (i64)(b[3].len / (wide ? 16 : 8));
+        if (b[0].len / 8 < 3 * m || b[2].len / 8 < 3 || (PI && b[4].len / 8 < K) || b[5].len < m ||
+            (TW && b[6].len < m)) {
             PyErr_SetString(PyExc_ValueError, "contour_edges: buffers too small");
             goto rel;
         }
@@ -1297,13 +1271,7 @@ static PyObject *contour_edges(PyObject *self, PyObject *args)
         free(outs); free(nouts);
     }
 rel:
-    if (got > 0) PyBuffer_Release(&bn);
-    if (got > 1) PyBuffer_Release(&bd);
-    if (got > 2) PyBuffer_Release(&bv);
-    if (got > 3) PyBuffer_Release(&bp);
-    if (got > 4) PyBuffer_Release(&bi);
-    if (got > 5) PyBuffer_Release(&bfr);
-    if (got > 6) PyBuffer_Release(&btw);
+    release_buffers(b, NB);
     return result;
 }
 
@@ -1319,22 +1287,21 @@ rel:
  */
 static PyObject *count_flags(PyObject *self, PyObject *args)
 {
-    PyObject *oc, *ocos, *ofl;
+    PyObject *o[3];
     double cmax;
     int one, many, sharp;
-    if (!PyArg_ParseTuple(args, "OOdiiiO", &oc, &ocos, &cmax, &one, &many, &sharp, &ofl)) return NULL;
-    Py_buffer bc, bcos, bfl;
-    if (get_i64(oc, &bc, 0, "count") < 0) return NULL;
-    if (get_f64(ocos, &bcos, 0, "cos") < 0) { PyBuffer_Release(&bc); return NULL; }
-    if (get_u8(ofl, &bfl, 1, "flags") < 0) { PyBuffer_Release(&bc); PyBuffer_Release(&bcos); return NULL; }
-    i64 E = (i64)bfl.len;
-    int ok = bc.len / 8 >= E && (bcos.len / 8 >= E || !sharp);  /* no creases: cos is not read */
+    if (!PyArg_ParseTuple(args, "OOdiiiO", &o[0], &o[1], &cmax, &one, &many, &sharp, &o[2])) return NULL;
+    static const char *const names[3] = {"count", "cos", "flags"};
+    Py_buffer b[3];
+    if (get_buffers(o, b, 3, "qdB", 0, names) < 0) return NULL;
+    i64 E = (i64)b[2].len;
+    int ok = b[0].len / 8 >= E && (b[1].len / 8 >= E || !sharp);  /* no creases: cos is not read */
     if (!ok) {
         PyErr_SetString(PyExc_ValueError, "count_flags: buffers too small");
     } else {
-        const i64 *C = (const i64 *)bc.buf;
-        const double *CS = (const double *)bcos.buf;
-        unsigned char *FL = (unsigned char *)bfl.buf;
+        const i64 *C = (const i64 *)b[0].buf;
+        const double *CS = (const double *)b[1].buf;
+        unsigned char *FL = (unsigned char *)b[2].buf;
         unsigned char b1 = (unsigned char)one, bm = (unsigned char)many, bs = (unsigned char)sharp;
         Py_BEGIN_ALLOW_THREADS
 #pragma omp parallel for schedule(static) if (E > 100000)
@@ -1342,7 +1309,7 @@ static PyObject *count_flags(PyObject *self, PyObject *args)
             FL[k] = (unsigned char)((C[k] == 1 ? b1 : 0) | (C[k] >= 3 ? bm : 0) | (bs && CS[k] <= cmax ? bs : 0));
         Py_END_ALLOW_THREADS
     }
-    PyBuffer_Release(&bc); PyBuffer_Release(&bcos); PyBuffer_Release(&bfl);
+    release_buffers(b, 3);
     if (!ok) return NULL;
     Py_RETURN_NONE;
 }
@@ -1369,16 +1336,10 @@ static PyObject *edge_rows(PyObject *self, PyObject *args)
     Py_buffer b[NB];
     int got = 0;
     PyObject *result = NULL;
-    static const char *names[NB] = {"ids", "want", "edges", "edge_faces", "edge_cos", "faces", "V", "normals",
-                                    "pairs", "faces out", "cos", "convex"};
-    static const char types[NB] = {'i', 'u', 'i', 'i', 'f', 'i', 'f', 'f', 'i', 'i', 'f', 'u'};
-    for (; got < NB; got++) {
-        int writable = got >= 8, r;
-        if (types[got] == 'i') r = get_i64(o[got], &b[got], writable, names[got]);
-        else if (types[got] == 'f') r = get_f64(o[got], &b[got], writable, names[got]);
-        else r = get_u8(o[got], &b[got], writable, names[got]);
-        if (r < 0) goto rel;
-    }
+    static const char *const names[NB] = {"ids", "want", "edges", "edge_faces", "edge_cos", "faces", "V",
+                                          "normals", "pairs", "faces out", "cos", "convex"};
+    if (get_buffers(o, b, NB, "qbqqdqddQQDB", 0, names) < 0) return NULL;
+    got = NB;
     {
         const i64 *I = (const i64 *)b[0].buf, *EV = (const i64 *)b[2].buf, *EF = (const i64 *)b[3].buf;
         const i64 *FA = (const i64 *)b[5].buf;

@@ -10,6 +10,7 @@
  */
 #include "buffers.h"
 #include "pieces.h"
+#include "pinhole.h"
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -108,22 +109,6 @@ static inline i64 point_at(const lines_t *c, i64 l, double s, double out[3])
     return i;
 }
 
-static inline void project_point(const lines_t *c, const double p[3], double *px, double *py, double *z)
-{
-    const double *r = c->M, *e = c->M + 9;
-    double dx = p[0] - e[0], dy = p[1] - e[1], dz = p[2] - e[2];
-    double x = r[0] * dx + r[1] * dy + r[2] * dz;
-    double y = r[3] * dx + r[4] * dy + r[5] * dz;
-    double w = r[6] * dx + r[7] * dy + r[8] * dz;
-    if (c->persp) {
-        double inv = w > 0 ? 1.0 / w : NAN;
-        x *= inv; y *= inv;
-    }
-    *px = c->cx + x * c->fo;
-    *py = c->cy - y * c->fo;
-    *z = w;
-}
-
 static inline double finite_or(double v)
 {
     if (isnan(v)) return 0.0;
@@ -141,18 +126,13 @@ PyObject *lg_pieces(PyObject *self, PyObject *args)
         return NULL;
     enum { NB = 8 };
     PyObject *objs[NB] = {o_off, o_closed, o_P, o_Z, o_cut, o_ia, o_t, o_M};
-    static const char types[NB] = {'i', 'u', 'f', 'f', 'u', 'i', 'f', 'f'};
-    static const char *names[NB] = {"offsets", "closed", "points", "depths", "cut", "ia", "t", "M"};
+    static const char *const names[NB] = {"offsets", "closed", "points", "depths", "cut", "ia", "t", "M"};
     Py_buffer b[NB];
     int got = 0;
     PyObject *result = NULL, *outs[8] = {NULL};
     i64 *seg_start = NULL, *npc = NULL, *ptc = NULL;
-    for (; got < NB; got++) {
-        int r = types[got] == 'i' ? get_i64(objs[got], &b[got], 0, names[got])
-              : types[got] == 'f' ? get_f64(objs[got], &b[got], 0, names[got])
-                                  : get_u8(objs[got], &b[got], 0, names[got]);
-        if (r < 0) goto done;
-    }
+    if (get_buffers(objs, b, NB, "qbddbqdd", 0, names) < 0) return NULL;
+    got = NB;
     lines_t c;
     memset(&c, 0, sizeof c);
     i64 L = (i64)(b[0].len / 8) - 1, NP = (i64)(b[3].len / 8);
@@ -217,7 +197,7 @@ PyObject *lg_pieces(PyObject *self, PyObject *args)
     /* pc, npts, mseg (n) i64; X (3n) f64; P3 (3 npt), pix (2 npt), depth (npt) f64; si (npt) i64 */
     const Py_ssize_t sizes[8] = {8 * n, 8 * n, 8 * n, 24 * n, 24 * npt, 16 * npt, 8 * npt, 8 * npt};
     for (int k = 0; k < 8; k++)
-        if (!(outs[k] = PyByteArray_FromStringAndSize(NULL, sizes[k] ? sizes[k] : 1))) goto done;
+        if (!(outs[k] = PyByteArray_FromStringAndSize(NULL, sizes[k]))) goto done;
     i64 *PC = (i64 *)PyByteArray_AS_STRING(outs[0]), *NPTS = (i64 *)PyByteArray_AS_STRING(outs[1]);
     i64 *MSEG = (i64 *)PyByteArray_AS_STRING(outs[2]);
     double *X = (double *)PyByteArray_AS_STRING(outs[3]), *P3 = (double *)PyByteArray_AS_STRING(outs[4]);
@@ -262,7 +242,7 @@ PyObject *lg_pieces(PyObject *self, PyObject *args)
                     i64 si = point_at(&c, l, pp[j], q);
                     if (c.closed[l] && pp[j] >= (double)s_end) si = seg_start[l];
                     SI[at + j] = si;
-                    project_point(&c, q, PIX + 2 * (at + j), PIX + 2 * (at + j) + 1, DEP + at + j);
+                    pinhole(c.M, c.cx, c.cy, c.fo, c.persp, q, PIX + 2 * (at + j), PIX + 2 * (at + j) + 1, DEP + at + j);
                     if (j) {
                         const double *a = P3 + 3 * (at + j - 1), *ap = PIX + 2 * (at + j - 1);
                         double dx = finite_or(PIX[2 * (at + j)] - ap[0]), dy = finite_or(PIX[2 * (at + j) + 1] - ap[1]);
@@ -299,19 +279,14 @@ PyObject *lg_merge_pieces(PyObject *self, PyObject *args)
         return NULL;
     enum { NB = 9 };
     PyObject *objs[NB] = {o_closed, o_pc, o_qi, o_np, o_src, o_ro, o_rq, o_rc, o_rcl};
-    static const char types[NB] = {'u', 'i', 'i', 'i', 'i', 'i', 'i', 'i', 'u'};
-    static const char *names[NB] = {"closed", "pc", "qi", "npts", "src", "run_offsets", "run_qi", "run_chain",
-                                    "run_closed"};
+    static const char *const names[NB] = {"closed", "pc", "qi", "npts", "src", "run_offsets", "run_qi",
+                                          "run_chain", "run_closed"};
     Py_buffer b[NB];
     int got = 0;
     PyObject *result = NULL;
     i64 *first = NULL;
-    for (; got < NB; got++) {
-        int w = got >= 4;
-        int r = types[got] == 'i' ? get_i64(objs[got], &b[got], w, names[got])
-                                  : get_u8(objs[got], &b[got], w, names[got]);
-        if (r < 0) goto done;
-    }
+    if (get_buffers(objs, b, NB, "bqqqQQQQB", 0, names) < 0) return NULL;
+    got = NB;
     {
         const unsigned char *CL = (const unsigned char *)b[0].buf;
         const i64 *PC = (const i64 *)b[1].buf, *QI = (const i64 *)b[2].buf, *NP = (const i64 *)b[3].buf;

@@ -261,79 +261,51 @@ static void count_hit(const struct RTCFilterFunctionNArguments *a)
     }
 }
 
-/* occluders(scene, P (3R,), D (3R,) or None, dist (R,) or None, exclude (kR,), k,
- *           near (R,) or None, cam (7,), persp, cx, cy, cz, scale, limit, step, touch,
- *           graze, qi out (R,))
+/* occluders(scene, P (3R,), exclude (kR,), k, near (R,) or None, cam (7,), persp,
+ *           cx, cy, cz, scale, limit, step, touch, graze, qi out (R,))
  *
- * For each point P (model units) and unit direction D towards the eye, over
- * the distance dist: the number of faces crossed, up to limit.  Hits closer
- * together than step (scene units) along a ray are one surface (a ray
- * through an edge meets both of its faces); faces whose plane passes within
- * touch of the point are surfaces through it, not in front; faces at less
- * than graze |cos| to the ray are seen edge-on and do not count.
- *
- * With D and dist None, the rays go to the camera cam = (eye, forward,
- * zmin): towards the eye (persp) or against forward over the depth
- * (orthographic), and a point whose depth (P - eye) . forward is not above
- * zmin is behind the eye and gets limit.  Made here, per ray, they cost no
- * (R, 3) temporaries: on a rough mesh there are ten million rays.
+ * For each point P (model units): the number of faces crossed by the ray
+ * towards the eye of cam = (eye, forward, zmin), up to limit.  The ray
+ * goes to the eye (persp) or against forward over the depth (orthographic);
+ * a point whose depth (P - eye) . forward is not above zmin is behind the
+ * eye and gets limit.  Made here, per ray, the rays cost no (R, 3)
+ * temporaries: on a rough mesh there are ten million of them
+ * (rays.rays_to_eye makes the same rays in numpy).  Hits closer together
+ * than step (scene units) along a ray are one surface (a ray through an
+ * edge meets both of its faces); faces whose plane passes within touch of
+ * the point are surfaces through it, not in front; faces at less than
+ * graze |cos| to the ray are seen edge-on and do not count.
  */
 static PyObject *occluders(PyObject *self, PyObject *args)
 {
-    PyObject *so, *po, *dobj, *ro, *eo, *no, *co, *qo;
+    enum { NB = 5 };
+    PyObject *so, *o[NB];
     int k, limit, persp;
     double cx, cy, cz, s, step, touch, graze;
-    if (!PyArg_ParseTuple(args, "OOOOOiOOpddddidddO", &so, &po, &dobj, &ro, &eo, &k, &no, &co, &persp, &cx, &cy,
-                          &cz, &s, &limit, &step, &touch, &graze, &qo))
+    if (!PyArg_ParseTuple(args, "OOOiOOpddddidddO", &so, &o[0], &o[1], &k, &o[2], &o[3], &persp, &cx, &cy, &cz,
+                          &s, &limit, &step, &touch, &graze, &o[4]))
         return NULL;
-    int to_eye = dobj == Py_None;
-    if (to_eye != (ro == Py_None)) {
-        PyErr_SetString(PyExc_ValueError, "occluders: give both directions and distances, or neither");
-        return NULL;
-    }
     const scene_t *st = (const scene_t *)PyCapsule_GetPointer(so, "linegeo.embree");
     if (!st)
         return NULL;
     RTCScene sc = st->scene;
-    Py_buffer pb, db, rb, eb, nb, qb;
-    int have_near = no != Py_None;
-    double cam[7];
-    {
-        Py_buffer cb;
-        if (get_f64(co, &cb, 0, "cam") < 0)
-            return NULL;
-        int short_cam = cb.len / 8 < 7;
-        if (!short_cam) memcpy(cam, cb.buf, sizeof cam);
-        PyBuffer_Release(&cb);
-        if (short_cam) { PyErr_SetString(PyExc_ValueError, "occluders: cam needs 7 numbers"); return NULL; }
-    }
-    if (get_f64(po, &pb, 0, "points") < 0)
+    static const char *const names[NB] = {"points", "exclude", "near", "cam", "qi"};
+    Py_buffer b[NB];
+    if (get_buffers(o, b, NB, "dqddQ", 1u << 2, names) < 0)
         return NULL;
-    /* without directions, stand-in buffers that are never read */
-    if (get_f64(to_eye ? po : dobj, &db, 0, "directions") < 0)
-        goto fail_p;
-    if (get_f64(to_eye ? po : ro, &rb, 0, "distances") < 0)
-        goto fail_d;
-    if (get_i64(eo, &eb, 0, "exclude") < 0)
-        goto fail_r;
-    if (have_near && get_f64(no, &nb, 0, "near") < 0)
-        goto fail_e;
-    if (get_i64(qo, &qb, 1, "qi") < 0)
-        goto fail_n;
-
-    const double *P = (const double *)pb.buf, *D = (const double *)db.buf, *dist = (const double *)rb.buf;
-    const double *near = have_near ? (const double *)nb.buf : NULL;
-    const i64 *ex = (const i64 *)eb.buf;
-    i64 *qi = (i64 *)qb.buf;
-    i64 R = qb.len / 8;
+    const double *P = (const double *)b[0].buf, *near = (const double *)b[2].buf;
+    const i64 *ex = (const i64 *)b[1].buf;
+    i64 *qi = (i64 *)b[4].buf;
+    i64 R = b[4].len / 8;
     if (limit < 1)
         limit = 1;
-    if (k < 0 || pb.len / 24 < R || db.len / 24 < R || rb.len / 8 < R || eb.len / 8 < (i64)k * R
-        || (have_near && nb.len / 8 < R)) {
+    if (k < 0 || b[0].len / 24 < R || b[1].len / 8 < (i64)k * R || (near && b[2].len / 8 < R) || b[3].len / 8 < 7) {
         PyErr_SetString(PyExc_ValueError, "occluders: buffers too small");
-        PyBuffer_Release(&qb);
-        goto fail_n;
+        release_buffers(b, NB);
+        return NULL;
     }
+    double cam[7];
+    memcpy(cam, b[3].buf, sizeof cam);
 
     Py_BEGIN_ALLOW_THREADS
     #pragma omp parallel
@@ -354,24 +326,19 @@ static PyObject *occluders(PyObject *self, PyObject *args)
         for (i64 r = 0; r < R; r++) {
             struct RTCRay ray;
             const double *p = P + 3 * r;
+            double tx = cam[0] - p[0], ty = cam[1] - p[1], tz = cam[2] - p[2];
+            double depth = -(tx * cam[3] + ty * cam[4] + tz * cam[5]);
             double dx, dy, dz, far;
-            if (to_eye) {
-                double ex = cam[0] - p[0], ey = cam[1] - p[1], ez = cam[2] - p[2];
-                double depth = -(ex * cam[3] + ey * cam[4] + ez * cam[5]);
-                if (persp) {
-                    far = sqrt(ex * ex + ey * ey + ez * ez);
-                    dx = ex / far; dy = ey / far; dz = ez / far;
-                } else {
-                    far = depth;
-                    dx = -cam[3]; dy = -cam[4]; dz = -cam[5];
-                }
-                if (!(depth > cam[6]) || !(far > 0) || !isfinite(dx) || !isfinite(dy) || !isfinite(dz)) {
-                    qi[r] = limit;  /* behind the eye: not seen */
-                    continue;
-                }
+            if (persp) {
+                far = sqrt(tx * tx + ty * ty + tz * tz);
+                dx = tx / far; dy = ty / far; dz = tz / far;
             } else {
-                dx = D[3 * r]; dy = D[3 * r + 1]; dz = D[3 * r + 2];
-                far = dist[r];
+                far = depth;
+                dx = -cam[3]; dy = -cam[4]; dz = -cam[5];
+            }
+            if (!(depth > cam[6]) || !(far > 0) || !isfinite(dx) || !isfinite(dy) || !isfinite(dz)) {
+                qi[r] = limit;  /* behind the eye: not seen */
+                continue;
             }
             ray.org_x = (float)((p[0] - cx) * s);
             ray.org_y = (float)((p[1] - cy) * s);
@@ -393,9 +360,9 @@ static PyObject *occluders(PyObject *self, PyObject *args)
              * more than a step beyond the last one counted */
             for (int a = 1; a < q.n; a++) {
                 float v = q.t[a];
-                int b = a - 1;
-                while (b >= 0 && q.t[b] > v) { q.t[b + 1] = q.t[b]; b--; }
-                q.t[b + 1] = v;
+                int c = a - 1;
+                while (c >= 0 && q.t[c] > v) { q.t[c + 1] = q.t[c]; c--; }
+                q.t[c + 1] = v;
             }
             int c = 0;
             float last = -INFINITY;
@@ -406,22 +373,8 @@ static PyObject *occluders(PyObject *self, PyObject *args)
     }
     Py_END_ALLOW_THREADS
 
-    PyBuffer_Release(&qb);
-    PyBuffer_Release(&pb); PyBuffer_Release(&db); PyBuffer_Release(&rb); PyBuffer_Release(&eb);
-    if (have_near) PyBuffer_Release(&nb);
+    release_buffers(b, NB);
     Py_RETURN_NONE;
-
-fail_n:
-    if (have_near) PyBuffer_Release(&nb);
-fail_e:
-    PyBuffer_Release(&eb);
-fail_r:
-    PyBuffer_Release(&rb);
-fail_d:
-    PyBuffer_Release(&db);
-fail_p:
-    PyBuffer_Release(&pb);
-    return NULL;
 }
 
 static PyMethodDef methods[] = {
