@@ -269,24 +269,26 @@ def count_flags(count, cos, cos_max, one, many, sharp):
     return flags
 
 
-def edge_rows(ids, want_convex, topology, values=None):
-    """``(edges[ids], edge_faces[ids], values[ids], convex)`` of a
+def edge_rows(ids, want_bend, topology, values=None, valley_tol=0.0):
+    """``(edges[ids], edge_faces[ids], values[ids], bend)`` of a
     ``Topology`` in one threaded pass (``values`` default ``edge_cos``, or
-    an array NaN where it is); ``convex`` (bool) is the ridge test of
-    ``Topology.convex_of`` where ``want_convex`` is set, else False."""
+    an array NaN where it is).  ``bend`` (int8), where ``want_bend`` is set:
+    1 for a ridge (``Topology.convex_of``), -1 for a valley whose second
+    face's far vertex lies more than ``valley_tol`` in front of the first
+    face's plane, else 0 (flat, undefined, or not asked)."""
     t = topology
     ids = _i64(ids)
     K = len(ids)
     pairs, faces = np.empty((K, 2), np.int64), np.empty((K, 2), np.int64)
-    cos, convex = np.empty(K, np.float64), np.empty(K, np.bool_)
-    want = np.broadcast_to(np.asarray(want_convex, np.bool_), (K,))
+    cos, bend = np.empty(K, np.float64), np.empty(K, np.int8)
+    want = np.broadcast_to(np.asarray(want_bend, np.bool_), (K,))
     _core.edge_rows(ids, np.ascontiguousarray(want), _i64(t.edges).reshape(-1), _i64(t.edge_faces).reshape(-1),
                     np.ascontiguousarray(t.edge_cos if values is None else values, np.float64),
                     _i64(t.faces).reshape(-1),
                     np.ascontiguousarray(t.vertices, np.float64).reshape(-1),
                     np.ascontiguousarray(t.face_normals, np.float64).reshape(-1),
-                    pairs.reshape(-1), faces.reshape(-1), cos, convex)
-    return pairs, faces, cos, convex
+                    pairs.reshape(-1), faces.reshape(-1), cos, bend, float(valley_tol))
+    return pairs, faces, cos, bend
 
 
 def repeated_corners(faces):

@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import _kernels
 from .camera import Camera
 from .chain import chain
 from .contours import boundary_edges, contour_ids, smooth_contours
@@ -22,6 +23,11 @@ from .rays import SceneJob, build_scene, exit_faces
 from .visibility import classify, project_segments
 
 DRAW_KINDS = ("silhouette", "boundary", "crease", "material")
+
+#: a contour edge is known hidden in a valley when its second face's far
+#: vertex lies more than this (times the model scale) in front of the
+#: first face's plane: well above rounding, so no flat edge counts
+VALLEY = 1e-12
 
 
 @dataclass(frozen=True, eq=False)
@@ -291,24 +297,40 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
     ids = np.flatnonzero(flags)
     edges = edges_record(model, ids, flags[ids])
     mesh_lines = chain(edges)
-    # What exit_faces rests on also hides every edge whose two faces turn
-    # away from the eye: a ray from it starts into a solid, which it must
-    # leave before the eye.  For visible-or-hidden, such edges (about half
-    # the creases) skip the image crossings and the rays.
-    away = None
-    if exits is not None and len(mesh_lines):
-        turned = ~toward[edges.faces[:, 0]] & ~toward[edges.faces[:, 1]]
-        away = turned[mesh_lines.edge_index] if turned.any() else None
+    # What exit_faces rests on also hides two kinds of edges, for
+    # visible-or-hidden: a ray from them starts into a solid, which it must
+    # leave before the eye.  They skip the image crossings and the rays.
+    # - Edges whose two faces turn away from the eye (about half the creases).
+    # - Contour edges in a valley (about half the contours of a noisy mesh):
+    #   the surface bends towards the eye, so the ray to it runs between the
+    #   two faces into the solid they enclose.
+    away = valley = None
+    if exits is not None:
+        valley = _kernels.edge_rows(contour, True, t, valley_tol=VALLEY * model.scale)[3] < 0
+        if len(mesh_lines):
+            known = ~toward[edges.faces[:, 0]] & ~toward[edges.faces[:, 1]]
+            if valley.any():
+                is_valley = np.zeros(len(t.edges), bool)
+                is_valley[contour[valley]] = True
+                known |= np.take(is_valley, edges.edge_ids)
+            away = known[mesh_lines.edge_index] if known.any() else None
     timings["lines"] = time.perf_counter() - t0
 
-    # Occluding lines: mesh contours and boundaries, whatever is drawn.
+    # Occluding lines: mesh contours and boundaries, whatever is drawn.  Their
+    # vertices cut the lines.  For visible-or-hidden the hidden valley
+    # contours do not cut them at crossings: a line that passes behind a
+    # hidden point is hidden there on both sides (what hides the one hides
+    # the other), so its visibility cannot change there.
     t1 = time.perf_counter()
     b = boundary_edges(model)
     occ = np.union1d(contour, b) if len(b) else contour
     occ_v = np.take(t.edges, occ, axis=0)
-    occluders = project_segments(camera, np.take(model.vertices, occ_v, axis=0))
     on_occluder = np.zeros(len(model.vertices), bool)
     on_occluder[occ_v.reshape(-1)] = True
+    seen_v = occ_v
+    if valley is not None and valley.any():  # (a closed mesh: no boundaries)
+        seen_v = np.take(t.edges, contour[~valley], axis=0)
+    occluders = project_segments(camera, np.take(model.vertices, seen_v, axis=0))
 
     cols, left_out = [], []
     if len(mesh_lines):

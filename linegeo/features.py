@@ -87,7 +87,7 @@ def edges_record(model: Model, edge_ids: np.ndarray, flags: np.ndarray, kind=Non
     # view) skip the gathers it costs.
     is_crease = (flags & Kind.CREASE.flag) != 0
     made = "dihedral" in t.__dict__
-    pairs, faces, dihedral, convex = _kernels.edge_rows(edge_ids, is_crease, t, t.dihedral if made else None)
+    pairs, faces, dihedral, bend = _kernels.edge_rows(edge_ids, is_crease, t, t.dihedral if made else None)
     if not made:
         np.clip(dihedral, -1.0, 1.0, out=dihedral)
         np.degrees(np.arccos(dihedral, out=dihedral), out=dihedral)
@@ -99,7 +99,7 @@ def edges_record(model: Model, edge_ids: np.ndarray, flags: np.ndarray, kind=Non
         edge_ids=edge_ids,
         faces=faces,
         dihedral=dihedral,
-        convex=convex,
+        convex=bend > 0,
     )
 
 

@@ -74,7 +74,7 @@ class Topology:
         """For edges ``e``: True where the edge is a ridge (the second face
         bends away from the first face's normal); False for valleys, flat
         edges and where the angle is undefined."""
-        return _kernels.edge_rows(e, True, self)[3]
+        return _kernels.edge_rows(e, True, self)[3] > 0
 
     @cached_property
     def edge_face_ids(self) -> np.ndarray:

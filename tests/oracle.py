@@ -149,3 +149,24 @@ def protocol(model, radius, target=(0.0, 0.0, 0.0), smooth=False, size=(320, 240
     total = sum(v.total_px for _, v in rows)
     worst = max(((v.fraction, label) for label, v in rows), default=(0.0, ""))
     return (wrong / total if total > 0 else 0.0), worst, rows
+
+
+def crosses_exactly(model, point, direction, own) -> bool:
+    """Whether the ray from ``point`` along ``direction`` crosses a face
+    other than ``own``, by a float64 test against every face (Moeller and
+    Trumbore; no BVH and no tolerances): the check of last resort for the
+    few samples where the float32 rays' tolerances decide, at an exit a
+    millionth of the model away along a grazing ray."""
+    T = model.vertices[model.faces]
+    e1, e2 = T[:, 1] - T[:, 0], T[:, 2] - T[:, 0]
+    h = np.cross(direction, e2)
+    det = np.einsum("ij,ij->i", e1, h)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = point - T[:, 0]
+        u = np.einsum("ij,ij->i", s, h) / det
+        q = np.cross(s, e1)
+        v = (q @ direction) / det
+        t = np.einsum("ij,ij->i", e2, q) / det
+    hit = (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0) & np.isfinite(t)
+    hit[np.asarray(own)[np.asarray(own) >= 0]] = False
+    return bool(hit.any())

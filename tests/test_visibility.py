@@ -86,8 +86,12 @@ def test_oracle_protocol_mesh_contours(name):
 def test_oracle_protocol_visible_or_hidden(name):
     """max_qi=1, as ``linegeo draw`` asks when hidden lines are left out:
     on a closed mesh its rays meet only the faces they can leave a solid
-    through (``rays.exit_faces``), and the oracle, which counts every face,
-    still agrees on all but 0.1% of the length (mesh contours)."""
+    through (``rays.exit_faces``), and edges known hidden get no ray
+    (``test_edges_known_hidden_are_hidden``).  The oracle, which counts
+    every face, still agrees on all but 0.1% of the length (mesh contours).
+    Measured: 0 on the first three meshes; 0.0028% on the character, 6
+    samples on valley contours, where an exact float64 ray test agrees with
+    draw (hidden) and the oracle's float32 rays miss an exit a hair away."""
     from linegeo.rays import exit_faces
 
     model = model_of(name)
@@ -95,6 +99,20 @@ def test_oracle_protocol_visible_or_hidden(name):
     fraction, worst, worst_view, hidden, rows = run_protocol(name, smooth=False, max_qi=1)
     assert 0.05 < hidden < 0.7, hidden
     assert fraction <= 1e-3, f"{name}: {fraction:.3%} of the length disagrees; worst view {worst:.3%} ({worst_view})"
+    wrong = [(label, v, r) for label, v in rows for r in np.flatnonzero(v.wrong)]
+    assert len(wrong) <= 100
+    for ortho in (False, True):  # every disagreement is the oracle's: the exact test sides with draw
+        for i, cam in enumerate(oracle.cameras(PROTOCOL[name][1], centre(model), ortho, SIZE)):
+            label = f"{'ortho' if ortho else 'persp'} #{i}"
+            rows_here = [r for lab, _, r in wrong if lab.startswith(label + " ")]
+            if not rows_here:
+                continue
+            d = linegeo.draw(model, cam, max_qi=1)
+            P, first, piece, _ = oracle.samples(d)
+            for r in rows_here:
+                ray = cam.eye - P[r] if cam.perspective else -cam.forward
+                assert oracle.crosses_exactly(model, P[r], ray / np.linalg.norm(ray), d.exclude[first[r]]) == \
+                    (d.qi[piece[r]] > 0), (label, r)
 
 
 @pytest.mark.parametrize("name", list(PROTOCOL))
@@ -535,33 +553,49 @@ def test_draw_without_hidden_pieces_is_the_visible_part(monkeypatch, name, cam_i
 
 
 @pytest.mark.parametrize("name", list(PROTOCOL))
-def test_edges_whose_faces_turn_away_are_hidden(name):
-    """Why ``draw(..., max_qi=1, hidden=False)`` may leave out, unchecked,
-    the lines on edges whose two faces both turn away from the eye: on a
-    closed mesh wound outwards, seen from outside its box, a ray from such
-    an edge starts into a solid.  The oracle (a ray every half pixel, all
-    faces counted) finds every sample along every such edge (crease or
-    not) hidden, over the 52 protocol views."""
+def test_edges_known_hidden_are_hidden(name):
+    """Why ``draw(..., max_qi=1)`` may decide, without rays or image
+    crossings, that two kinds of edges are hidden: on a closed mesh wound
+    outwards, seen from outside its box, a ray from them starts into a
+    solid.
+    - Edges whose two faces both turn away from the eye (crease or not).
+    - Contour edges in a valley: the ray to the eye enters, at the edge
+      itself, the solid the two faces enclose.
+    Over the 52 protocol views the oracle (a ray every half pixel, all
+    faces counted) finds every sample along such edges hidden, except 33
+    of 196,084 valley samples on the character.  Each of those rays grazes
+    a face and leaves the solid within a ten-thousandth of the model, where
+    the float32 rays' tolerances decide: an exact float64 test finds every
+    one of them crossing a face."""
+    from linegeo import _kernels
     from linegeo.contours import contour_ids
+    from linegeo.drawing import VALLEY
 
     model = model_of(name)
     t = model.topology
-    total = wrong = 0.0
+    total = {"turned away": 0, "valley contour": 0}
+    seen = dict.fromkeys(total, 0)
     for ortho in (False, True):
         for cam in oracle.cameras(PROTOCOL[name][1], centre(model), ortho, SIZE):
-            _, _, toward = contour_ids(model, cam, toward=True)
+            _, contour, toward = contour_ids(model, cam, toward=True)
             ids = np.arange(len(t.edges))[::3]  # a third of the edges, to keep the rays few
             ef = t.edge_faces[ids]
             turned = ~toward[ef[:, 0]] & ~toward[ef[:, 1]]
-            away, own = ids[turned], ef[turned]
-            a, b = model.vertices[t.edges[away, 0]], model.vertices[t.edges[away, 1]]
-            s = np.linspace(0.05, 0.95, 7)
-            P = (a[:, None] + s[None, :, None] * (b - a)[:, None]).reshape(-1, 3)
-            qi = occluder_count(model, cam, P, np.repeat(own, len(s), axis=0))
-            total += len(P)
-            wrong += int((qi == 0).sum())
-    assert total > 1000  # the views do turn such edges away
-    assert wrong == 0, f"{name}: {wrong:.0f} of {total:.0f} samples on edges turned away are visible"
+            valley = _kernels.edge_rows(contour, True, t, valley_tol=VALLEY * model.scale)[3] < 0
+            for key, edge_ids in (("turned away", ids[turned]), ("valley contour", contour[valley])):
+                a, b = model.vertices[t.edges[edge_ids, 0]], model.vertices[t.edges[edge_ids, 1]]
+                s = np.linspace(0.05, 0.95, 7)
+                P = (a[:, None] + s[None, :, None] * (b - a)[:, None]).reshape(-1, 3)
+                own = np.repeat(t.edge_faces[edge_ids], len(s), axis=0)
+                qi = occluder_count(model, cam, P, own)
+                total[key] += len(P)
+                for r in np.flatnonzero(qi == 0):
+                    seen[key] += 1
+                    d = cam.eye - P[r] if cam.perspective else -cam.forward
+                    assert oracle.crosses_exactly(model, P[r], d / np.linalg.norm(d), own[r]), (key, cam)
+    assert total["turned away"] > 10_000 and total["valley contour"] > 500  # the views do have such edges
+    assert seen["turned away"] == 0
+    assert seen["valley contour"] <= 1e-3 * total["valley contour"], (total, seen)
 
 
 def test_exit_faces_only_where_the_parity_argument_holds():

@@ -45,14 +45,14 @@ static inline int get_i32(PyObject *obj, Py_buffer *view, int writable, const ch
     return get_buffer(obj, view, writable, name, 4, "i", "int32");
 }
 
-/* one byte per item: uint8 or bool */
+/* one byte per item: uint8, int8 or bool */
 static inline int get_u8(PyObject *obj, Py_buffer *view, int writable, const char *name)
 {
-    return get_buffer(obj, view, writable, name, 1, "B?", "uint8 or bool");
+    return get_buffer(obj, view, writable, name, 1, "B?b", "uint8, int8 or bool");
 }
 
 /* The buffers of objs[0..n-1], one type letter each in `types`: d f64,
- * q i64, i i32, b uint8/bool, upper case when written.  Bit i of `optional`
+ * q i64, i i32, b one byte (uint8, int8, bool), upper case when written.  Bit i of `optional`
  * lets objs[i] be None, giving an empty view (buf NULL, len 0).  On failure
  * nothing stays held.  release_buffers lets go of all n. */
 static inline void release_buffers(Py_buffer *views, int n)

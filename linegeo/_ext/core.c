@@ -1317,12 +1317,13 @@ static PyObject *count_flags(PyObject *self, PyObject *args)
 
 /* edge_rows(ids (K,) i64, want (K,) u8, edges (2E,) i64, edge_faces (2E,) i64,
  *           edge_cos (E,) f64, faces (3m,) i64, V (3n,) f64, normals (3m,) f64,
- *           pairs out (2K,), faces out (2K,), cos out (K,), convex out (K,) u8) -> None
+ *           pairs out (2K,), faces out (2K,), cos out (K,), bend out (K,) i8, tol) -> None
  *
  * The rows of the edges `ids` of the per-edge tables, in one pass on OpenMP
- * threads, and for the rows where `want` is set (creases) whether the edge
- * is a ridge: the vertex of the second face off the edge lies behind the
- * first face's plane.  Selected edges are a sparse pick over tables of tens
+ * threads, and for the rows where `want` is set (creases, contours) how the
+ * edge bends: 1 for a ridge (the vertex of the second face off the edge lies
+ * behind the first face's plane), -1 for a valley (it lies more than `tol`
+ * in front), else 0.  Selected edges are a sparse pick over tables of tens
  * of MB, so each row is a cache miss; numpy's takes pay them one table at a
  * time on one core.
  */
@@ -1330,14 +1331,15 @@ static PyObject *edge_rows(PyObject *self, PyObject *args)
 {
     enum { NB = 12 };
     PyObject *o[NB];
-    if (!PyArg_ParseTuple(args, "OOOOOOOOOOOO", &o[0], &o[1], &o[2], &o[3], &o[4], &o[5], &o[6], &o[7], &o[8],
-                          &o[9], &o[10], &o[11]))
+    double tol;
+    if (!PyArg_ParseTuple(args, "OOOOOOOOOOOOd", &o[0], &o[1], &o[2], &o[3], &o[4], &o[5], &o[6], &o[7], &o[8],
+                          &o[9], &o[10], &o[11], &tol))
         return NULL;
     Py_buffer b[NB];
     int got = 0;
     PyObject *result = NULL;
     static const char *const names[NB] = {"ids", "want", "edges", "edge_faces", "edge_cos", "faces", "V",
-                                          "normals", "pairs", "faces out", "cos", "convex"};
+                                          "normals", "pairs", "faces out", "cos", "bend"};
     if (get_buffers(o, b, NB, "qbqqdqddQQDB", 0, names) < 0) return NULL;
     got = NB;
     {
@@ -1347,7 +1349,7 @@ static PyObject *edge_rows(PyObject *self, PyObject *args)
         const double *EC = (const double *)b[4].buf, *V = (const double *)b[6].buf, *N = (const double *)b[7].buf;
         i64 *P = (i64 *)b[8].buf, *FO = (i64 *)b[9].buf;
         double *CO = (double *)b[10].buf;
-        unsigned char *CV = (unsigned char *)b[11].buf;
+        signed char *CV = (signed char *)b[11].buf;
         i64 K = (i64)(b[0].len / 8), E = (i64)(b[4].len / 8), m = (i64)(b[5].len / 24), n = (i64)(b[6].len / 24);
         if (b[1].len < K || b[2].len / 8 < 2 * E || b[3].len / 8 < 2 * E || b[7].len / 24 < m ||
             b[8].len / 8 < 2 * K || b[9].len / 8 < 2 * K || b[10].len / 8 < K || b[11].len < K) {
@@ -1373,7 +1375,7 @@ static PyObject *edge_rows(PyObject *self, PyObject *args)
             if (opp < 0 || opp >= n || lo < 0 || lo >= n) { bad++; continue; }
             const double *q = V + 3 * opp, *p = V + 3 * lo, *nn = N + 3 * f0;
             double d = (q[0] - p[0]) * nn[0] + (q[1] - p[1]) * nn[1] + (q[2] - p[2]) * nn[2];
-            CV[k] = d < 0;
+            CV[k] = (signed char)(d < 0 ? 1 : d > tol ? -1 : 0);
         }
         Py_END_ALLOW_THREADS
         if (bad) {
