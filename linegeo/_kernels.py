@@ -206,12 +206,16 @@ def crossings(grid, A, za, near, perspective):
 
 
 def read_obj(data: bytes):
-    """Geometry of OBJ text: ``(V (n, 3), F (m, 3) triangles, labels (m,),
-    polygon (m,), material names, error or None)``; labels are -1 before
-    any ``usemtl``, polygon is the face line each triangle comes from."""
-    V, F, L, P, names, error = _core.read_obj(data)
+    """Geometry of OBJ text: ``(V (n, 3), F (m, 3) triangles, labels,
+    polygon, material names, error or None, bounds)``.  ``labels`` is an
+    index into the names per triangle, -1 before any ``usemtl``, or one int
+    when all triangles share it; ``polygon`` the face line each triangle
+    comes from, or None when every face is a triangle; ``bounds`` is
+    ``(lo, hi, number of non-finite vertices)`` as ``bounds`` gives."""
+    V, F, L, P, names, error, box, bad = _core.read_obj(data)
     return (np.frombuffer(V, np.float64).reshape(-1, 3), np.frombuffer(F, np.int64).reshape(-1, 3),
-            np.frombuffer(L, np.int64), np.frombuffer(P, np.int64), names, error)
+            L if isinstance(L, int) else np.frombuffer(L, np.int64), None if P is None else np.frombuffer(P, np.int64),
+            names, error, (np.array(box[:3]), np.array(box[3:]), bad))
 
 
 def path_data_csr(pixels, ids, offsets, closed):

@@ -231,7 +231,7 @@ def load(source, labels=None, weld=True, name=None) -> Model:
     colors = raw.vertex_colors
     n_in, m_in = len(V), len(F)
 
-    bounds = _kernels.bounds(V)[:2]
+    bounds = _kernels.bounds(V)[:2] if raw.bounds is None else raw.bounds
     vertex_map = np.arange(n_in, dtype=np.int64)
     if isinstance(weld, (bool, np.bool_)):
         tol = None if weld else False
@@ -269,8 +269,11 @@ def load(source, labels=None, weld=True, name=None) -> Model:
         inconsistent_edges=fix.inconsistent,
         components=fix.components,
     )
-    return Model(
+    model = Model(
         vertices=V, faces=topo.faces, labels=face_labels, label_names=tuple(label_names),
         vertex_map=vertex_map, face_map=face_map, topology=topo, report=report, scale=scale,
         vertex_colors=colors, name=name,
     )
+    if len(V) == n_in:  # no vertex merged: the box is the input's (cached as the property would)
+        model.__dict__["bounds"] = bounds
+    return model

@@ -29,13 +29,14 @@ class RawMesh:
     label_names: list
     vertex_colors: np.ndarray | None = None  # (n, 4) uint8, when the source has them
     polygon: np.ndarray | None = None  # (m,) int64: the input face of each triangle
+    bounds: tuple | None = None  # (lo, hi) of the vertices, where the reader found them
 
 
 def read_source(source, labels=None) -> RawMesh:
     """Vertices, triangles and face labels of ``source`` (see ``load``)."""
-    polygon = None
+    polygon = bounds = None
     if isinstance(source, (str, Path)):
-        V, F, lab, names, colors, polygon = _read_path(Path(source))
+        V, F, lab, names, colors, polygon, bounds = _read_path(Path(source))
     elif _is_trimesh(source, "Scene"):
         V, F, lab, names, colors = _from_scene(source)
     elif _is_trimesh(source, "Trimesh"):
@@ -56,7 +57,7 @@ def read_source(source, labels=None) -> RawMesh:
     polygon = np.arange(len(F)) if polygon is None else polygon
     if labels is not None:
         lab, names = _labels_from_array(labels, int(polygon.max()) + 1, polygon)
-    return RawMesh(V, F, lab, names, colors, polygon)
+    return RawMesh(V, F, lab, names, colors, polygon, bounds)
 
 
 def _is_trimesh(obj, cls: str) -> bool:
@@ -104,7 +105,7 @@ def _read_path(path: Path):
         raise MeshError(f"{path} holds no triangle mesh (trimesh read a {type(loaded).__name__})")
     if len(F) == 0:
         raise MeshError(f"{path} holds no faces")
-    return V, F, lab, names, colors, polygon
+    return V, F, lab, names, colors, polygon, None
 
 
 def _read_obj(path: Path):
@@ -123,7 +124,7 @@ def _read_obj(path: Path):
     except OSError as exc:
         raise MeshError(f"cannot read {path}: {exc.strerror or exc}") from None
     try:
-        V, F, lab, polygon, names, error = _kernels.read_obj(data)
+        V, F, lab, polygon, names, error, (lo, hi, bad) = _kernels.read_obj(data)
     finally:
         if isinstance(data, mmap.mmap):
             data.close()
@@ -131,16 +132,19 @@ def _read_obj(path: Path):
         raise MeshError(f"cannot read {path}: {error}")
     if len(F) == 0:
         raise MeshError(f"{path} holds no faces")
-    V = _check_vertices(V)
-    if F.min() < 0 or F.max() >= len(V):
-        raise MeshError(f"{path}: faces index missing vertices (there are {len(V)})")
+    V = _check_vertices(V, bad)
+    if polygon is None:  # every face a triangle
+        polygon = np.arange(len(F))
+    if isinstance(lab, int):  # one material for every face, or none: no label array to read
+        names = [names[lab]] if lab >= 0 else ["default"]
+        return V, F, np.zeros(len(F), np.int64), names, None, polygon, (lo, hi)
     if (lab < 0).any() or not names:
         names = list(names) + ["default"]
         lab = np.where(lab < 0, len(names) - 1, lab)
     used = np.flatnonzero(np.bincount(lab, minlength=len(names)))  # keep the materials faces use
     remap = np.zeros(len(names), np.int64)
     remap[used] = np.arange(len(used))
-    return V, F, remap[lab], [names[i] for i in used], None, polygon
+    return V, F, remap[lab], [names[i] for i in used], None, polygon, (lo, hi)
 
 
 def _from_trimesh(mesh):
@@ -210,7 +214,9 @@ def _ply_faces_labels(mesh):
     return F, lab, names, per_input
 
 
-def _check_vertices(vertices) -> np.ndarray:
+def _check_vertices(vertices, nonfinite=None) -> np.ndarray:
+    """``vertices`` as a checked (n, 3) float64 array; ``nonfinite``, where
+    the reader counted them, saves a pass."""
     try:
         V = np.asarray(vertices, dtype=np.float64)
     except (TypeError, ValueError):
@@ -220,7 +226,7 @@ def _check_vertices(vertices) -> np.ndarray:
     if len(V) == 0:
         raise MeshError("mesh has no vertices")
     V = np.ascontiguousarray(V)
-    if _kernels.bounds(V)[2]:
+    if _kernels.bounds(V)[2] if nonfinite is None else nonfinite:
         bad = ~np.isfinite(V).all(axis=1)
         raise MeshError(
             f"{int(bad.sum())} vertices have NaN or infinite coordinates (first: vertex {int(np.flatnonzero(bad)[0])})"

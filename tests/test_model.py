@@ -14,7 +14,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import linegeo
-from linegeo import LabelError, LinegeoError, MeshError
+from linegeo import LabelError, LinegeoError, MeshError, _kernels
 
 import meshes
 
@@ -413,8 +413,9 @@ def _read_obj_by_lines(text):
 _OBJ_BLOCKS_CHECK = """
 import sys, numpy as np
 from linegeo import _kernels
-V, F, L, P, names, err = _kernels.read_obj(open(sys.argv[1], "rb").read())
-np.savez(sys.argv[2], V=V, F=F, L=L, P=P, names=np.array(names), err=str(err))
+V, F, L, P, names, err, (lo, hi, bad) = _kernels.read_obj(open(sys.argv[1], "rb").read())
+np.savez(sys.argv[2], V=V, F=F, L=L, P=np.zeros(0) if P is None else P, names=np.array(names), err=str(err),
+         lo=lo, hi=hi, bad=bad)
 """
 
 
@@ -432,10 +433,11 @@ def big_obj(tmp_path_factory):
 @pytest.mark.parametrize("threads", [1, 2, 5])
 def test_obj_reader_matches_a_line_by_line_reading_in_any_number_of_blocks(tmp_path, big_obj, threads):
     """linegeo's OBJ reader parses the text in blocks on OpenMP threads (one
-    per 4 MB, one per thread at most) and joins them: on a 10 MB file with
+    per 4 MB, four per thread at most) and joins them: on a 10 MB file with
     negative indices, polygons and materials that straddle the blocks, the
     result equals a line-by-line reading exactly (numbers as Python's float
-    reads them), for 1, 2 and 5 threads (1, 2 and 3 blocks)."""
+    reads them), for 1, 2 and 5 threads (3 blocks taken by 1, 2 or 3
+    threads), and so does the box of the vertices."""
     path, (V, F, lab, poly, names) = big_obj
     env = dict(os.environ, OMP_NUM_THREADS=str(threads))
     subprocess.run([sys.executable, "-c", _OBJ_BLOCKS_CHECK, str(path), str(tmp_path / "out.npz")], env=env,
@@ -447,6 +449,43 @@ def test_obj_reader_matches_a_line_by_line_reading_in_any_number_of_blocks(tmp_p
     np.testing.assert_array_equal(got["L"], lab)
     np.testing.assert_array_equal(got["P"], poly)
     assert list(got["names"]) == names
+    np.testing.assert_array_equal(got["lo"], V.min(axis=0))
+    np.testing.assert_array_equal(got["hi"], V.max(axis=0))
+    assert int(got["bad"]) == 0
+
+
+@pytest.mark.parametrize("material", [None, "skin"])
+def test_obj_reader_one_material_and_only_triangles(tmp_path, material):
+    """A 10 MB file of triangles with one material or none, the common case:
+    the reader hands back one label for all and no polygon array (neither
+    is made, a saving of 20 MB), and the model has the same labels and face
+    map as a line-by-line reading gives."""
+    V, F = meshes.icosphere(7)
+    V = np.round(V, 6)
+    m = len(F)
+    path = tmp_path / "one.obj"
+    with open(path, "w") as f:
+        f.write(f"usemtl {material}\n" if material else "")
+        np.savetxt(f, V, fmt="v %.6f %.6f %.6f")
+        np.savetxt(f, F + 1, fmt="f %d %d %d")
+    assert path.stat().st_size > 2 * 2**22  # several blocks
+    got, Fr, lab, poly, names, err, (lo, hi, bad) = _kernels.read_obj(path.read_bytes())
+    assert err is None and poly is None and lab == (0 if material else -1) and bad == 0
+    np.testing.assert_array_equal(got, V)
+    np.testing.assert_array_equal(Fr, F)
+    model = linegeo.load(path, weld=False)
+    assert model.label_names == ((material,) if material else ("default",))
+    np.testing.assert_array_equal(model.labels, np.zeros(m, np.int64))
+    np.testing.assert_array_equal(model.face_map, np.arange(m))
+    np.testing.assert_array_equal(model.bounds[0], V.min(axis=0))
+    np.testing.assert_array_equal(model.bounds[1], V.max(axis=0))
+
+
+@pytest.mark.parametrize("faces", ["f 1 2 4", "f 1 2 -4", "f 1 2 3\nf 1 5 2"])
+def test_obj_faces_indexing_missing_vertices_is_an_error(tmp_path, faces):
+    (tmp_path / "bad.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\n" + faces + "\n")
+    with pytest.raises(linegeo.MeshError, match="faces index missing vertices"):
+        linegeo.load(tmp_path / "bad.obj")
 
 
 def test_obj_reader_reports_the_first_error_with_its_line_in_any_block(tmp_path, big_obj):
@@ -471,7 +510,7 @@ libc = ctypes.CDLL(None, use_errno=True)
 addr = ctypes.addressof(ctypes.c_char.from_buffer(buf))
 assert libc.mprotect(ctypes.c_void_p(addr + page), page, 0) == 0
 buf[page - len(text):page] = text
-V, F, L, P, names, err = _kernels.read_obj(memoryview(buf)[page - len(text):page])
+V, F, L, P, names, err, _ = _kernels.read_obj(memoryview(buf)[page - len(text):page])
 print(len(V), len(F), err)
 """
 

@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <stdio.h>
+#include <math.h>
 #ifdef _OPENMP
 #include <omp.h>
 #endif
@@ -111,15 +112,24 @@ static long long parse_int(const char *q, const char *end, char **stop)
  * indices far below. */
 #define REL ((i64)1 << 62)
 
-/* What a block parsed.  Labels are the block's own usemtl slots, or -2
- * for the faces before its first usemtl (they take the material in force
- * where the block starts). */
+/* What a block parsed.  Materials are kept as runs, (first triangle,
+ * slot) where the material changes: a slot is one of the block's own
+ * usemtl names, or -2 for the faces before its first usemtl (they take the
+ * material in force where the block starts).  Most files have one material
+ * or none, and a label per triangle would be tens of MB written and copied
+ * for nothing.  Likewise the polygon of each triangle is kept only once a
+ * face with more than three corners appears (P, from then on; before it,
+ * polygon and triangle are the same). */
 typedef struct {
     const char *p, *end;
-    growbuf V, F, L, P;
+    growbuf V, F, P;
+    growbuf runs;        /* (first triangle, slot) pairs, as two i64 */
     growbuf mats;        /* (start, length) of each usemtl name, as two i64 */
-    i64 nv, npoly, lines, err_line;
+    i64 nv, npoly, lines, err_line, max_index;
+    double lo[3], hi[3]; /* box of the finite vertices */
+    i64 nonfinite;       /* vertices with a NaN or infinite coordinate */
     int relative;        /* some face index was negative */
+    int fans;            /* P is kept: some face had more than three corners */
     char err[96];
 } block_t;
 
@@ -153,15 +163,14 @@ static void reserve_block(block_t *b)
     double scale = 1.1 * (double)(end - b->p) / (double)(p - b->p > 0 ? p - b->p : 1);
     gb_reserve(&b->V, (size_t)(nv * scale + 64) * 24);  /* a failure here only means growing later */
     gb_reserve(&b->F, (size_t)(nt * scale + 64) * 24);
-    gb_reserve(&b->L, (size_t)(nt * scale + 64) * 8);
-    gb_reserve(&b->P, (size_t)(nt * scale + 64) * 8);
 }
 
 static void parse_block(block_t *b)
 {
     reserve_block(b);
     const char *p = b->p, *end = b->end;
-    i64 mat = -2, line = 0;
+    i64 mat = -2, line = 0, run_mat = -3;  /* (no run yet) */
+    for (int k = 0; k < 3; k++) { b->lo[k] = INFINITY; b->hi[k] = -INFINITY; }
     i64 *poly = NULL;
     size_t polycap = 0;
     while (p < end && !b->err[0]) {
@@ -179,6 +188,14 @@ static void parse_block(block_t *b)
                 q = stop;
             }
             if (!b->err[0] && gb_push(&b->V, xyz, sizeof xyz) < 0) snprintf(b->err, sizeof b->err, "out of memory");
+            if (isfinite(xyz[0]) && isfinite(xyz[1]) && isfinite(xyz[2])) {
+                for (int k = 0; k < 3; k++) {
+                    if (xyz[k] < b->lo[k]) b->lo[k] = xyz[k];
+                    if (xyz[k] > b->hi[k]) b->hi[k] = xyz[k];
+                }
+            } else {
+                b->nonfinite++;
+            }
             b->nv++;
         } else if (p + 1 < eol && p[0] == 'f' && (p[1] == ' ' || p[1] == '\t')) {
             const char *q = p + 2;
@@ -196,6 +213,7 @@ static void parse_block(block_t *b)
                 }
                 i64 v = (i64)idx - 1;
                 if (idx < 0) { v = REL + b->nv + (i64)idx; b->relative = 1; }
+                else if (v > b->max_index) b->max_index = v;
                 if (k == polycap) {
                     polycap = polycap ? 2 * polycap : 16;
                     i64 *grown = (i64 *)realloc(poly, polycap * sizeof(i64));
@@ -207,10 +225,19 @@ static void parse_block(block_t *b)
                 while (q < eol && *q != ' ' && *q != '\t' && *q != '\r') q++;  /* skip /vt/vn */
             }
             if (!b->err[0] && k < 3) snprintf(b->err, sizeof b->err, "a face needs at least 3 corners");
+            if (!b->err[0] && mat != run_mat) {  /* a new material run starts here */
+                i64 run[2] = {(i64)(b->F.len / 24), mat};
+                if (gb_push(&b->runs, run, sizeof run) < 0) snprintf(b->err, sizeof b->err, "out of memory");
+                run_mat = mat;
+            }
+            if (!b->err[0] && k > 3 && !b->fans) {  /* the first fan: triangles so far were polygons */
+                b->fans = 1;
+                for (i64 t = 0; t < b->npoly && !b->err[0]; t++)
+                    if (gb_push(&b->P, &t, sizeof t) < 0) snprintf(b->err, sizeof b->err, "out of memory");
+            }
             for (size_t j = 1; !b->err[0] && j + 1 < k; j++) {
                 i64 tri[3] = {poly[0], poly[j], poly[j + 1]};
-                if (gb_push(&b->F, tri, sizeof tri) < 0 || gb_push(&b->L, &mat, sizeof mat) < 0 ||
-                    gb_push(&b->P, &b->npoly, sizeof b->npoly) < 0)
+                if (gb_push(&b->F, tri, sizeof tri) < 0 || (b->fans && gb_push(&b->P, &b->npoly, sizeof b->npoly) < 0))
                     snprintf(b->err, sizeof b->err, "out of memory");
             }
             b->npoly++;
@@ -231,7 +258,7 @@ static void parse_block(block_t *b)
 
 static void block_free(block_t *b)
 {
-    free(b->V.buf); free(b->F.buf); free(b->L.buf); free(b->P.buf); free(b->mats.buf);
+    free(b->V.buf); free(b->F.buf); free(b->P.buf); free(b->runs.buf); free(b->mats.buf);
 }
 
 PyObject *lg_read_obj(PyObject *self, PyObject *args)
@@ -241,13 +268,14 @@ PyObject *lg_read_obj(PyObject *self, PyObject *args)
     const char *p = (const char *)text.buf, *end = p + text.len;
     PyObject *names = NULL, *result = NULL, *outs[4] = {NULL};
     i64 **slot = NULL;
-    /* blocks of at least 4 MB, one per thread at most */
+    /* blocks of at least 4 MB, four per thread at most */
     int T = 1;
 #ifdef _OPENMP
     T = omp_get_max_threads();
 #endif
     i64 nb = (i64)(text.len >> 22) + 1;
-    if (nb > T) nb = T;
+    if (nb > 4 * T) nb = 4 * T;  /* a few per thread, taken as threads come free: vertex and face
+                                  * lines parse at different speeds, and the file has them apart */
     if (nb > 64) nb = 64;
     block_t *bl = (block_t *)calloc((size_t)nb, sizeof(block_t));
     if (!bl) { PyErr_NoMemory(); goto done; }
@@ -263,7 +291,7 @@ PyObject *lg_read_obj(PyObject *self, PyObject *args)
         bl[k].end = e;
     }
     Py_BEGIN_ALLOW_THREADS
-#pragma omp parallel for schedule(static, 1) num_threads((int)nb) if (nb > 1)
+#pragma omp parallel for schedule(dynamic, 1) if (nb > 1)
     for (i64 k = 0; k < nb; k++) parse_block(&bl[k]);
     Py_END_ALLOW_THREADS
 
@@ -302,55 +330,98 @@ PyObject *lg_read_obj(PyObject *self, PyObject *args)
     }
     {
         size_t nV = 0, nF = 0;
-        for (i64 k = 0; k < nb; k++) { nV += bl[k].V.len; nF += bl[k].F.len; }
+        int fans = 0;
+        for (i64 k = 0; k < nb; k++) { nV += bl[k].V.len; nF += bl[k].F.len; fans |= bl[k].fans; }
         if (err[0]) nV = nF = 0;
-        /* bytearrays: numpy wraps them writable, with no second copy */
-        const size_t sz[4] = {nV, nF, nF / 3, nF / 3};
-        for (int i = 0; i < 4; i++)
-            if (!(outs[i] = PyByteArray_FromStringAndSize(NULL, (Py_ssize_t)sz[i]))) goto done;
+        i64 nv = (i64)(nV / 24), nt = (i64)(nF / 24);
+        /* where each block's rows go, and what it takes from the blocks before */
+        i64 *vbase = (i64 *)calloc((size_t)nb * 4, sizeof(i64));
+        if (!vbase) { PyErr_NoMemory(); goto done; }
+        i64 *tbase = vbase + nb, *pbase = vbase + 2 * nb, *inherit = vbase + 3 * nb;
+        i64 mat = -1, label = -1, labels_differ = 0;
+        for (i64 k = 0; k < nb; k++) {
+            if (k) {
+                vbase[k] = vbase[k - 1] + bl[k - 1].nv;
+                tbase[k] = tbase[k - 1] + (i64)(bl[k - 1].F.len / 24);
+                pbase[k] = pbase[k - 1] + bl[k - 1].npoly;
+            }
+            inherit[k] = mat;
+            if (err[0]) continue;  /* (the slots of the blocks after an error are not made) */
+            i64 nm = (i64)(bl[k].mats.len / (2 * sizeof(i64)));
+            if (nm) mat = slot[k][nm - 1];
+            const i64 *run = (const i64 *)bl[k].runs.buf;
+            for (i64 j = 0; j < (i64)(bl[k].runs.len / 16); j++) {  /* one label for all, or not */
+                i64 g = run[2 * j + 1] == -2 ? inherit[k] : slot[k][run[2 * j + 1]];
+                if (tbase[k] + run[2 * j] == 0) label = g;
+                else labels_differ |= g != label;
+            }
+            if (bl[k].max_index >= nv)
+                snprintf(err, sizeof err, "faces index missing vertices (there are %lld)", (long long)nv);
+        }
+        if (err[0]) nv = nt = 0, nV = nF = 0, fans = 0, labels_differ = 0;
+        /* bytearrays: numpy wraps them writable, with no second copy; one
+         * label for every triangle comes back as that number, and polygons
+         * that are all triangles as None */
+        if (!(outs[0] = PyByteArray_FromStringAndSize(NULL, (Py_ssize_t)nV))) { free(vbase); goto done; }
+        if (!(outs[1] = PyByteArray_FromStringAndSize(NULL, (Py_ssize_t)nF))) { free(vbase); goto done; }
+        outs[2] = labels_differ ? PyByteArray_FromStringAndSize(NULL, (Py_ssize_t)nt * 8) : PyLong_FromLongLong(label);
+        if (!outs[2]) { free(vbase); goto done; }
+        if (fans) outs[3] = PyByteArray_FromStringAndSize(NULL, (Py_ssize_t)nt * 8);
+        else { Py_INCREF(Py_None); outs[3] = Py_None; }
+        if (!outs[3]) { free(vbase); goto done; }
+        i64 below = 0;
         if (!err[0]) {
             char *dV = PyByteArray_AS_STRING(outs[0]), *dF = PyByteArray_AS_STRING(outs[1]);
-            i64 *dL = (i64 *)PyByteArray_AS_STRING(outs[2]), *dP = (i64 *)PyByteArray_AS_STRING(outs[3]);
-            /* where each block's rows go, and what it takes from the blocks before */
-            i64 *vbase = (i64 *)calloc((size_t)nb * 4, sizeof(i64));
-            if (!vbase) { PyErr_NoMemory(); goto done; }
-            i64 *tbase = vbase + nb, *pbase = vbase + 2 * nb, *inherit = vbase + 3 * nb;
-            i64 mat = -1;
-            for (i64 k = 0; k < nb; k++) {
-                if (k) {
-                    vbase[k] = vbase[k - 1] + bl[k - 1].nv;
-                    tbase[k] = tbase[k - 1] + (i64)(bl[k - 1].F.len / 24);
-                    pbase[k] = pbase[k - 1] + bl[k - 1].npoly;
-                }
-                inherit[k] = mat;
-                i64 nm = (i64)(bl[k].mats.len / (2 * sizeof(i64)));
-                if (nm) mat = slot[k][nm - 1];
-            }
+            i64 *dL = labels_differ ? (i64 *)PyByteArray_AS_STRING(outs[2]) : NULL;
+            i64 *dP = fans ? (i64 *)PyByteArray_AS_STRING(outs[3]) : NULL;
             Py_BEGIN_ALLOW_THREADS
-#pragma omp parallel for schedule(static, 1) num_threads((int)nb) if (nb > 1)
+#pragma omp parallel for schedule(dynamic, 1) reduction(+ : below) if (nb > 1)
             for (i64 k = 0; k < nb; k++) {
                 const block_t *b = &bl[k];
-                i64 nt = (i64)(b->F.len / 24), t0 = tbase[k];
+                i64 bt = (i64)(b->F.len / 24), t0 = tbase[k];
                 if (b->V.len) memcpy(dV + 24 * vbase[k], b->V.buf, b->V.len);
                 i64 *F = (i64 *)(dF + 24 * t0);
                 if (b->F.len) memcpy(F, b->F.buf, b->F.len);
                 if (b->relative)
-                    for (i64 j = 0; j < 3 * nt; j++)
-                        if (F[j] >= REL / 2) F[j] = F[j] - REL + vbase[k];
-                const i64 *L = (const i64 *)b->L.buf, *P = (const i64 *)b->P.buf;
-                for (i64 j = 0; j < nt; j++) {
-                    dL[t0 + j] = L[j] == -2 ? inherit[k] : slot[k][L[j]];
-                    dP[t0 + j] = P[j] + pbase[k];
+                    for (i64 j = 0; j < 3 * bt; j++)
+                        if (F[j] >= REL / 2) {
+                            F[j] = F[j] - REL + vbase[k];
+                            below += F[j] < 0;
+                        }
+                if (dL) {
+                    const i64 *run = (const i64 *)b->runs.buf;
+                    i64 nr = (i64)(b->runs.len / 16);
+                    for (i64 j = 0; j < nr; j++) {
+                        i64 g = run[2 * j + 1] == -2 ? inherit[k] : slot[k][run[2 * j + 1]];
+                        i64 stop = j + 1 < nr ? run[2 * j + 2] : bt;
+                        for (i64 t = run[2 * j]; t < stop; t++) dL[t0 + t] = g;
+                    }
+                }
+                if (dP) {
+                    const i64 *P = (const i64 *)b->P.buf;
+                    if (b->fans) for (i64 t = 0; t < bt; t++) dP[t0 + t] = P[t] + pbase[k];
+                    else for (i64 t = 0; t < bt; t++) dP[t0 + t] = t + pbase[k];
                 }
             }
             Py_END_ALLOW_THREADS
-            free(vbase);
         }
-    }
-    {
+        free(vbase);
+        if (below && !err[0])
+            snprintf(err, sizeof err, "faces index missing vertices (a negative index before the first vertex)");
+        /* the box of the finite vertices and how many are not finite */
+        double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+        i64 nonfinite = 0;
+        for (i64 k = 0; k < nb; k++) {
+            for (int c = 0; c < 3; c++) {
+                if (bl[k].lo[c] < lo[c]) lo[c] = bl[k].lo[c];
+                if (bl[k].hi[c] > hi[c]) hi[c] = bl[k].hi[c];
+            }
+            nonfinite += bl[k].nonfinite;
+        }
         PyObject *err_obj = err[0] ? PyUnicode_FromString(err) : (Py_INCREF(Py_None), Py_None);
         if (!err_obj) goto done;
-        result = Py_BuildValue("(OOOOOO)", outs[0], outs[1], outs[2], outs[3], names, err_obj);
+        result = Py_BuildValue("(OOOOOO(dddddd)L)", outs[0], outs[1], outs[2], outs[3], names, err_obj,
+                               lo[0], lo[1], lo[2], hi[0], hi[1], hi[2], (long long)nonfinite);
         Py_DECREF(err_obj);
     }
 done:
