@@ -62,7 +62,9 @@ def project_segments(camera: Camera, segments: np.ndarray) -> Occluders:
         y = np.where(ok[:, None], px[..., 1], np.nan)
         lo = np.array([np.fmin.reduce(x, axis=None), np.fmin.reduce(y, axis=None)])
         hi = np.array([np.fmax.reduce(x, axis=None), np.fmax.reduce(y, axis=None)])
-        median = float(np.median(length[ok]))
+        # (the middle element: np.median's NaN check imports numpy.ma, 7 ms)
+        lengths = length[ok]
+        median = float(np.partition(lengths, len(lengths) // 2)[len(lengths) // 2])
     else:
         lo, hi, median = np.zeros(2), np.ones(2), 1.0
     span = float(max(hi[0] - lo[0], hi[1] - lo[1], 1e-9))
