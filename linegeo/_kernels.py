@@ -264,22 +264,28 @@ def contour_edges(normals, offsets, view, perspective, tol, pairs, pair_ids, tow
     return (front, ids, tw) if toward else (front, ids)
 
 
-def count_flags(count, cos, cos_max, one, many, sharp):
-    """``(E,) uint8``: bit ``one`` where ``count == 1``, ``many`` where
-    ``count >= 3``, ``sharp`` where ``cos <= cos_max`` (0 leaves one out)."""
-    flags = np.empty(len(count), np.uint8)
-    _core.count_flags(_i64(count), np.ascontiguousarray(cos, np.float64), float(cos_max), int(one), int(many),
-                      int(sharp), flags)
+def count_flags(topology, cos, cos_max, one, many, sharp):
+    """``(E,) uint8``: bit ``one`` where an edge has one face, ``many`` where
+    it has three or more, ``sharp`` where the cosine between its face
+    normals is at most ``cos_max`` (0 leaves one out).  ``cos``: the
+    cosines (``Topology.edge_cos``) where made, else None (made as needed)."""
+    t = topology
+    flags = np.empty(len(t.edge_face_count), np.uint8)
+    _core.count_flags(_i64(t.edge_face_count), None if cos is None else np.ascontiguousarray(cos, np.float64),
+                      _i64(t.edge_faces).reshape(-1), np.ascontiguousarray(t.degenerate),
+                      np.ascontiguousarray(t.face_normals, np.float64).reshape(-1), float(cos_max), int(one),
+                      int(many), int(sharp), flags)
     return flags
 
 
 def edge_rows(ids, want_bend, topology, values=None, valley_tol=0.0):
     """``(edges[ids], edge_faces[ids], values[ids], bend)`` of a
-    ``Topology`` in one threaded pass (``values`` default ``edge_cos``, or
-    an array NaN where it is).  ``bend`` (int8), where ``want_bend`` is set:
-    1 for a ridge (``Topology.convex_of``), -1 for a valley whose second
-    face's far vertex lies more than ``valley_tol`` in front of the first
-    face's plane, else 0 (flat, undefined, or not asked)."""
+    ``Topology`` in one threaded pass.  ``values``: an array NaN where the
+    angle is undefined (``edge_cos``, the dihedral angles), or None for the
+    cosines, made from the normals.  ``bend`` (int8), where ``want_bend`` is
+    set: 1 for a ridge (``Topology.convex_of``), -1 for a valley whose
+    second face's far vertex lies more than ``valley_tol`` in front of the
+    first face's plane, else 0 (flat, undefined, or not asked)."""
     t = topology
     ids = _i64(ids)
     K = len(ids)
@@ -287,11 +293,12 @@ def edge_rows(ids, want_bend, topology, values=None, valley_tol=0.0):
     cos, bend = np.empty(K, np.float64), np.empty(K, np.int8)
     want = np.broadcast_to(np.asarray(want_bend, np.bool_), (K,))
     _core.edge_rows(ids, np.ascontiguousarray(want), _i64(t.edges).reshape(-1), _i64(t.edge_faces).reshape(-1),
-                    np.ascontiguousarray(t.edge_cos if values is None else values, np.float64),
+                    None if values is None else np.ascontiguousarray(values, np.float64),
                     _i64(t.faces).reshape(-1),
                     np.ascontiguousarray(t.vertices, np.float64).reshape(-1),
                     np.ascontiguousarray(t.face_normals, np.float64).reshape(-1),
-                    pairs.reshape(-1), faces.reshape(-1), cos, bend, float(valley_tol))
+                    pairs.reshape(-1), faces.reshape(-1), cos, bend, _i64(t.edge_face_count),
+                    np.ascontiguousarray(t.degenerate), float(valley_tol))
     return pairs, faces, cos, bend
 
 

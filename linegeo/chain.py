@@ -58,7 +58,7 @@ def chain(edges, points=None, kinds=None) -> Polylines:
     pts, po, segs, so, closed = _kernels.chain_segments(pairs, kinds, len(points))
     line_kinds = np.asarray(kinds)[segs[so[:-1]]] if len(so) > 1 else np.zeros(0, np.int8)
     return Polylines(
-        points=points[pts],
+        points=np.take(points, pts, axis=0),  # (take: a third of the time of points[pts])
         offsets=po,
         kinds=line_kinds.astype(np.int8),
         closed=closed,

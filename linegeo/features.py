@@ -32,7 +32,7 @@ def edge_flags(model: Model, crease_angle: float, kinds) -> np.ndarray:
     # Creases compare cosines, as VTK does (n0 . n1 <= cos(angle)): NaN
     # (boundary, non-manifold, zero-area neighbour) is never a crease.
     crease = Kind.CREASE in kinds
-    flags = _kernels.count_flags(count, t.edge_cos if crease else np.zeros(0), math.cos(math.radians(crease_angle)),
+    flags = _kernels.count_flags(t, t.made("edge_cos"), math.cos(math.radians(crease_angle)),
                                  Kind.BOUNDARY.flag if Kind.BOUNDARY in kinds else 0,
                                  Kind.NONMANIFOLD.flag if Kind.NONMANIFOLD in kinds else 0,
                                  Kind.CREASE.flag if crease else 0)
@@ -86,9 +86,10 @@ def edges_record(model: Model, edge_ids: np.ndarray, flags: np.ndarray, kind=Non
     # Ridge or valley is asked of creases only; other edges (a contour every
     # view) skip the gathers it costs.
     is_crease = (flags & Kind.CREASE.flag) != 0
-    made = "dihedral" in t.__dict__
-    pairs, faces, dihedral, bend = _kernels.edge_rows(edge_ids, is_crease, t, t.dihedral if made else None)
-    if not made:
+    made = t.made("dihedral")
+    pairs, faces, dihedral, bend = _kernels.edge_rows(edge_ids, is_crease, t,
+                                                      t.made("edge_cos") if made is None else made)
+    if made is None:
         np.clip(dihedral, -1.0, 1.0, out=dihedral)
         np.degrees(np.arccos(dihedral, out=dihedral), out=dihedral)
     return Edges(

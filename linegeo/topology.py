@@ -58,6 +58,12 @@ class Topology:
         (made on first use: feature edges never need it)."""
         return face_edges_of(self.edge_halfedges, self.edge_face_offsets, len(self.faces))
 
+    def made(self, name: str):
+        """The cached property ``name`` (``"edge_cos"``, ``"dihedral"``, ...)
+        if something has made it, else None: a pass that can make the few
+        values it needs skips a table for every edge."""
+        return self.__dict__.get(name)
+
     @cached_property
     def edge_cos(self) -> np.ndarray:
         """Cosine of the angle between the two face normals of each edge; NaN

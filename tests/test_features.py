@@ -395,6 +395,13 @@ def test_feature_edges_match_an_independent_definition(seed, subdivisions, keep,
     assert {e: k for e, (k, _) in got.items()} == expected
     for e, d in expected_dihedral.items():
         assert got[e][1] == pytest.approx(d, abs=1e-6)
+    # The cosines are made from the normals as needed until the table of
+    # them is made; then they are read from it, with the same result.
+    assert model.topology.made("edge_cos") is None
+    model.topology.edge_cos
+    again = linegeo.feature_edges(model, angle, kinds=("boundary", "crease"))
+    for key in ("pairs", "kinds", "flags", "dihedral", "convex"):
+        np.testing.assert_array_equal(getattr(again, key), getattr(edges, key), err_msg=key)
 
 
 @given(**patch_args, n_labels=st.integers(1, 4))

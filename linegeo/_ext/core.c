@@ -711,6 +711,18 @@ rel:
 }
 
 
+/* n0 . n1 of edge k's two faces, or NaN where it has not exactly two faces
+ * or one is of zero area (edge_cos's value, made where it is needed by the
+ * passes that would otherwise read a table of them: the table for every
+ * edge is 16 MB of a 1.3M-face mesh written once and read once). */
+static inline double cos_of(i64 k, const i64 *EF, const i64 *CNT, const unsigned char *DG, const double *N)
+{
+    i64 a = EF[2 * k], b = EF[2 * k + 1];
+    if (CNT[k] != 2 || a < 0 || b < 0 || DG[a] || DG[b]) return NAN;
+    const double *p = N + 3 * a, *q = N + 3 * b;
+    return p[0] * q[0] + p[1] * q[1] + p[2] * q[2];
+}
+
 /* edge_cos(normals, edge_faces, degenerate, out)
  *
  * out: (E,) n0 . n1 of every edge with exactly two faces, both of non-zero
@@ -741,9 +753,7 @@ static PyObject *edge_cos(PyObject *self, PyObject *args)
         for (i64 k = 0; k < E; k++) {
             i64 a = EF[2 * k], b = EF[2 * k + 1];
             if (a >= m || b >= m) { bad++; out[k] = NAN; continue; }
-            if (CNT[k] != 2 || a < 0 || b < 0 || DG[a] || DG[b]) { out[k] = NAN; continue; }
-            const double *p = N + 3 * a, *q = N + 3 * b;
-            out[k] = p[0] * q[0] + p[1] * q[1] + p[2] * q[2];
+            out[k] = cos_of(k, EF, CNT, DG, N);
         }
         Py_END_ALLOW_THREADS
         if (bad) { PyErr_SetString(PyExc_ValueError, "edge_cos: face id out of range"); ok = 0; }
@@ -1276,71 +1286,92 @@ rel:
 }
 
 
-/* count_flags(count (E,) i64, cos (E,) f64, cos_max, one, many, sharp, flags out (E,) u8) -> None
+/* count_flags(count (E,) i64, cos (E,) f64 or None, edge_faces (2E,) i64, degenerate (m,) u8,
+ *             normals (3m,) f64, cos_max, one, many, sharp, flags out (E,) u8) -> None
  *
  * Per edge the bit flags of the kinds that need no labels: `one` where the
  * edge has one face (boundary), `many` where it has three or more
  * (non-manifold), `sharp` where n0 . n1 <= cos_max (crease; NaN compares
- * False, so undefined angles are never creases).  A zero bit leaves its
- * kind out (with `sharp` 0, cos may be empty).  One threaded pass instead
- * of numpy's mask-and-or per kind.
+ * False, so undefined angles are never creases).  The cosines come from
+ * `cos` (Topology.edge_cos, once made) or, with None, from the normals as
+ * they are needed.  A zero bit leaves its kind out.  One threaded pass
+ * instead of numpy's mask-and-or per kind.
  */
 static PyObject *count_flags(PyObject *self, PyObject *args)
 {
-    PyObject *o[3];
+    enum { NB = 6 };
+    PyObject *o[NB];
     double cmax;
     int one, many, sharp;
-    if (!PyArg_ParseTuple(args, "OOdiiiO", &o[0], &o[1], &cmax, &one, &many, &sharp, &o[2])) return NULL;
-    static const char *const names[3] = {"count", "cos", "flags"};
-    Py_buffer b[3];
-    if (get_buffers(o, b, 3, "qdB", 0, names) < 0) return NULL;
-    i64 E = (i64)b[2].len;
-    int ok = b[0].len / 8 >= E && (b[1].len / 8 >= E || !sharp);  /* no creases: cos is not read */
+    if (!PyArg_ParseTuple(args, "OOOOOdiiiO", &o[0], &o[1], &o[2], &o[3], &o[4], &cmax, &one, &many, &sharp, &o[5]))
+        return NULL;
+    static const char *const names[NB] = {"count", "cos", "edge_faces", "degenerate", "normals", "flags"};
+    Py_buffer b[NB];
+    if (get_buffers(o, b, NB, "qdqbdB", 1u << 1, names) < 0) return NULL;
+    i64 E = (i64)b[5].len, m = (i64)b[3].len;
+    int have_cos = b[1].buf != NULL;
+    int ok = b[0].len / 8 >= E && (!sharp || (have_cos ? b[1].len / 8 >= E : b[2].len / 8 >= 2 * E && b[4].len / 24 >= m));
     if (!ok) {
         PyErr_SetString(PyExc_ValueError, "count_flags: buffers too small");
     } else {
-        const i64 *C = (const i64 *)b[0].buf;
-        const double *CS = (const double *)b[1].buf;
-        unsigned char *FL = (unsigned char *)b[2].buf;
+        const i64 *C = (const i64 *)b[0].buf, *EF = (const i64 *)b[2].buf;
+        const double *CS = (const double *)b[1].buf, *N = (const double *)b[4].buf;
+        const unsigned char *DG = (const unsigned char *)b[3].buf;
+        unsigned char *FL = (unsigned char *)b[5].buf;
         unsigned char b1 = (unsigned char)one, bm = (unsigned char)many, bs = (unsigned char)sharp;
+        i64 bad = 0;
         Py_BEGIN_ALLOW_THREADS
-#pragma omp parallel for schedule(static) if (E > 100000)
-        for (i64 k = 0; k < E; k++)
-            FL[k] = (unsigned char)((C[k] == 1 ? b1 : 0) | (C[k] >= 3 ? bm : 0) | (bs && CS[k] <= cmax ? bs : 0));
+#pragma omp parallel for schedule(static) reduction(+ : bad) if (E > 100000)
+        for (i64 k = 0; k < E; k++) {
+            unsigned char f = (unsigned char)((C[k] == 1 ? b1 : 0) | (C[k] >= 3 ? bm : 0));
+            if (bs) {
+                double c;
+                if (have_cos) c = CS[k];
+                else if (EF[2 * k] >= m || EF[2 * k + 1] >= m) { bad++; c = NAN; }
+                else c = cos_of(k, EF, C, DG, N);
+                if (c <= cmax) f |= bs;
+            }
+            FL[k] = f;
+        }
         Py_END_ALLOW_THREADS
+        if (bad) { PyErr_SetString(PyExc_ValueError, "count_flags: face id out of range"); ok = 0; }
     }
-    release_buffers(b, 3);
+    release_buffers(b, NB);
     if (!ok) return NULL;
     Py_RETURN_NONE;
 }
 
 
 /* edge_rows(ids (K,) i64, want (K,) u8, edges (2E,) i64, edge_faces (2E,) i64,
- *           edge_cos (E,) f64, faces (3m,) i64, V (3n,) f64, normals (3m,) f64,
- *           pairs out (2K,), faces out (2K,), cos out (K,), bend out (K,) i8, tol) -> None
+ *           values (E,) f64 or None, faces (3m,) i64, V (3n,) f64, normals (3m,) f64,
+ *           pairs out (2K,), faces out (2K,), values out (K,), bend out (K,) i8,
+ *           counts (E,) i64, degenerate (m,) u8, tol) -> None
  *
  * The rows of the edges `ids` of the per-edge tables, in one pass on OpenMP
  * threads, and for the rows where `want` is set (creases, contours) how the
  * edge bends: 1 for a ridge (the vertex of the second face off the edge lies
  * behind the first face's plane), -1 for a valley (it lies more than `tol`
- * in front), else 0.  Selected edges are a sparse pick over tables of tens
+ * in front), else 0.  The values are the rows of `values` (edge_cos or
+ * the dihedral angles, NaN where undefined) or, with None, the cosines made
+ * from the normals (cos_of).  Selected edges are a sparse pick over tables of tens
  * of MB, so each row is a cache miss; numpy's takes pay them one table at a
  * time on one core.
  */
 static PyObject *edge_rows(PyObject *self, PyObject *args)
 {
-    enum { NB = 12 };
+    enum { NB = 14 };
     PyObject *o[NB];
     double tol;
-    if (!PyArg_ParseTuple(args, "OOOOOOOOOOOOd", &o[0], &o[1], &o[2], &o[3], &o[4], &o[5], &o[6], &o[7], &o[8],
-                          &o[9], &o[10], &o[11], &tol))
+    if (!PyArg_ParseTuple(args, "OOOOOOOOOOOOOOd", &o[0], &o[1], &o[2], &o[3], &o[4], &o[5], &o[6], &o[7], &o[8],
+                          &o[9], &o[10], &o[11], &o[12], &o[13], &tol))
         return NULL;
     Py_buffer b[NB];
     int got = 0;
     PyObject *result = NULL;
     static const char *const names[NB] = {"ids", "want", "edges", "edge_faces", "edge_cos", "faces", "V",
-                                          "normals", "pairs", "faces out", "cos", "bend"};
-    if (get_buffers(o, b, NB, "qbqqdqddQQDB", 0, names) < 0) return NULL;
+                                          "normals", "pairs", "faces out", "values out", "bend", "counts",
+                                          "degenerate"};
+    if (get_buffers(o, b, NB, "qbqqdqddQQDBqb", 1u << 4, names) < 0) return NULL;
     got = NB;
     {
         const i64 *I = (const i64 *)b[0].buf, *EV = (const i64 *)b[2].buf, *EF = (const i64 *)b[3].buf;
@@ -1350,9 +1381,12 @@ static PyObject *edge_rows(PyObject *self, PyObject *args)
         i64 *P = (i64 *)b[8].buf, *FO = (i64 *)b[9].buf;
         double *CO = (double *)b[10].buf;
         signed char *CV = (signed char *)b[11].buf;
-        i64 K = (i64)(b[0].len / 8), E = (i64)(b[4].len / 8), m = (i64)(b[5].len / 24), n = (i64)(b[6].len / 24);
+        const i64 *CNT = (const i64 *)b[12].buf;
+        const unsigned char *DG = (const unsigned char *)b[13].buf;
+        i64 K = (i64)(b[0].len / 8), E = (i64)(b[12].len / 8), m = (i64)(b[5].len / 24), n = (i64)(b[6].len / 24);
         if (b[1].len < K || b[2].len / 8 < 2 * E || b[3].len / 8 < 2 * E || b[7].len / 24 < m ||
-            b[8].len / 8 < 2 * K || b[9].len / 8 < 2 * K || b[10].len / 8 < K || b[11].len < K) {
+            b[8].len / 8 < 2 * K || b[9].len / 8 < 2 * K || b[10].len / 8 < K || b[11].len < K ||
+            (EC && b[4].len / 8 < E) || b[13].len < m) {
             PyErr_SetString(PyExc_ValueError, "edge_rows: buffers too small");
             goto rel;
         }
@@ -1363,7 +1397,8 @@ static PyObject *edge_rows(PyObject *self, PyObject *args)
             i64 e = I[k];
             if (e < 0 || e >= E) { bad++; continue; }
             i64 lo = EV[2 * e], hi = EV[2 * e + 1], f0 = EF[2 * e], f1 = EF[2 * e + 1];
-            double c = EC[e];
+            if (f0 >= m || f1 >= m) { bad++; continue; }
+            double c = EC ? EC[e] : cos_of(e, EF, CNT, DG, N);
             P[2 * k] = lo; P[2 * k + 1] = hi;
             FO[2 * k] = f0; FO[2 * k + 1] = f1;
             CO[k] = c;
