@@ -218,14 +218,15 @@ def read_obj(data: bytes):
             names, error, (np.array(box[:3]), np.array(box[3:]), bad))
 
 
-def path_data_csr(pixels, ids, offsets, closed):
-    """SVG path data ``"Mx y Lx y ... [Z]"`` (three decimals) of each path
-    ``ids[offsets[i]:offsets[i + 1]]``, point ids into ``pixels (P, 2)``;
-    ``closed`` adds the ``Z``."""
+def path_elements(pixels, ids, offsets, closed, qi, head):
+    """The SVG path elements ``f'{head}{qi}" d="{data}"/>'`` of paths
+    ``ids[offsets[i]:offsets[i + 1]]`` (point ids into ``pixels (P, 2)``),
+    one per line, as one string; ``data`` is ``"Mx y Lx y ... [Z]"`` with
+    three decimals (as ``"%.3f"``), ``closed`` adding the ``Z``."""
     if len(offsets) < 2:
-        return []
-    return _core.path_data(np.ascontiguousarray(pixels, np.float64).reshape(-1), _i64(ids), _i64(offsets),
-                           _i64(np.asarray(closed, bool)))
+        return ""
+    return _core.path_elements(np.ascontiguousarray(pixels, np.float64).reshape(-1), _i64(ids), _i64(offsets),
+                               _i64(np.asarray(closed, bool)), _i64(qi), str(head))
 
 
 def order_paths(heads, tails, closed, start):

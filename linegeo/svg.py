@@ -261,9 +261,9 @@ def svg_document(drawing: Drawing, style=None, hidden="omit", mm_per_px=0.25, jo
                         f'stroke-opacity="{h["opacity"]:g}"'
         body.append(f'  <g inkscape:groupmode="layer" inkscape:label="{label}" id="layer{number}" '
                     f'fill="none" {attrs} stroke-linecap="round" stroke-linejoin="round">')
-        head = f'    <path data-kind="{kind.label}" data-qi="'
-        body += [f'{head}{q}" d="{data}"/>'
-                 for q, data in zip(qs.tolist(), _kernels.path_data_csr(d.pixels, lpt, loff, cs))]
+        if len(loff) > 1:
+            body.append(_kernels.path_elements(d.pixels, lpt, loff, cs, qs,
+                                               f'    <path data-kind="{kind.label}" data-qi="'))
         body.append("  </g>")
         npaths = len(loff) - 1
         report.segments += int(np.diff(loff).sum()) - npaths + int(cs.sum())

@@ -823,3 +823,23 @@ def test_first_of_each_is_numpy_unique(n, seed, span):
     lo[: len(dup)], hi[: len(dup)] = lo[dup], hi[dup]
     want = np.unique(np.column_stack([lo, hi]), axis=0, return_index=True)[1]
     np.testing.assert_array_equal(np.sort(_first_of_each(lo, hi)), np.sort(want))
+
+
+_NEAR_TIES = st.integers(-10**7, 10**7).map(lambda k: (k + 0.5) / 1000)  # halves, as close as doubles get
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.one_of(st.floats(allow_nan=True, allow_infinity=True, width=64), _NEAR_TIES,
+                          st.floats(-2e6, 2e6), st.floats(-1e-3, 1e-3)), min_size=2, max_size=40),
+       st.booleans(), st.integers(0, 70))
+def test_path_elements_write_numbers_as_printf_does(values, closed, qi):
+    """The path elements' numbers are exactly Python's (printf's) "%.3f",
+    for any double: ties of the exact binary value, "-0.000", huge values,
+    NaN and infinities; the element around them as the SVG writer makes it."""
+    from linegeo import _kernels
+
+    xy = np.array(values[: len(values) // 2 * 2], np.float64).reshape(-1, 2)
+    ids = np.arange(len(xy))[::-1].copy()
+    text = _kernels.path_elements(xy, ids, np.array([0, len(ids)]), np.array([closed]), np.array([qi]), '<p q="')
+    data = " L".join(f"{x:.3f} {y:.3f}" for x, y in xy[ids])
+    assert text == f'<p q="{qi}" d="M{data}{" Z" if closed else ""}"/>'

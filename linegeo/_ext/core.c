@@ -1452,32 +1452,60 @@ static PyObject *repeated_corners(PyObject *self, PyObject *args)
     return PyLong_FromLongLong(count);
 }
 
-/* path_data(pixels (2P,) f64, ids (K,) i64, offsets (n+1,) i64, closed (n,) i64) -> list of str
- *
- * The SVG path data of n paths, path i being the points ids[offsets[i]:
- * offsets[i+1]]: "Mx y Lx y ... [Z]", coordinates with three decimals
- * (printf's correctly rounded %.3f, the text Python's format gives).
- * Formatting was most of the SVG writer's time in Python.
- */
-static PyObject *path_data(PyObject *self, PyObject *args)
+/* x as printf's "%.3f" writes it (correctly rounded, ties to even on the
+ * exact binary value, "-0.000" for small negatives; NaN as "nan", as
+ * Python writes it), at dst; returns the
+ * end.  The nearest integer to 1000 x is exact below 1e6 unless 1000 x lies
+ * within 1e-6 of a half (its rounding error is below 1.2e-7 there): then,
+ * and for huge or non-finite values, snprintf decides.  printf's exact
+ * decimal expansion was most of the SVG writer's time. */
+static char *put_fixed3(char *dst, double x)
 {
-    PyObject *op, *oi, *oo, *oc;
-    if (!PyArg_ParseTuple(args, "OOOO", &op, &oi, &oo, &oc)) return NULL;
-    Py_buffer bp, bi, bo, bc;
-    if (get_f64(op, &bp, 0, "pixels") < 0) return NULL;
-    if (get_i64(oi, &bi, 0, "ids") < 0) { PyBuffer_Release(&bp); return NULL; }
-    if (get_i64(oo, &bo, 0, "offsets") < 0) { PyBuffer_Release(&bp); PyBuffer_Release(&bi); return NULL; }
-    if (get_i64(oc, &bc, 0, "closed") < 0) {
-        PyBuffer_Release(&bp); PyBuffer_Release(&bi); PyBuffer_Release(&bo); return NULL;
-    }
-    const double *P = (const double *)bp.buf;
-    const i64 *ids = (const i64 *)bi.buf, *off = (const i64 *)bo.buf, *cl = (const i64 *)bc.buf;
-    i64 n = bo.len / 8 - 1, np_ = bp.len / 16, K = bi.len / 8;
+    double r = x * 1000.0;
+    if (isnan(x)) { memcpy(dst, "nan", 3); return dst + 3; }  /* (printf may write "-nan") */
+    if (!(fabs(x) < 1e6)) return dst + sprintf(dst, "%.3f", x);
+    double fl = floor(r), frac = r - fl;
+    if (fabs(frac - 0.5) < 1e-6) return dst + sprintf(dst, "%.3f", x);
+    long long n = (long long)fl + (frac > 0.5);
+    unsigned long long a = (unsigned long long)(n < 0 ? -n : n);
+    if (signbit(x)) *dst++ = '-';
+    char tmp[24];
+    int k = 0;
+    unsigned long long ip = a / 1000;
+    do { tmp[k++] = (char)('0' + ip % 10); ip /= 10; } while (ip);
+    while (k) *dst++ = tmp[--k];
+    unsigned f = (unsigned)(a % 1000);
+    dst[0] = '.'; dst[1] = (char)('0' + f / 100); dst[2] = (char)('0' + f / 10 % 10); dst[3] = (char)('0' + f % 10);
+    return dst + 4;
+}
+
+/* path_elements(pixels (2P,) f64, ids (K,) i64, offsets (n+1,) i64, closed (n,) i64, qi (n,) i64, head str)
+ *     -> str
+ *
+ * The SVG path elements of n paths, one per line: head, the path's qi,
+ * '" d="', its path data and '"/>'.  Path i is the points ids[offsets[i]:
+ * offsets[i+1]]; its data "Mx y Lx y ... [Z]", coordinates with three
+ * decimals as "%.3f" gives them (put_fixed3).  One string for a layer:
+ * a Python string per path and their join cost more than the formatting.
+ */
+static PyObject *path_elements(PyObject *self, PyObject *args)
+{
+    PyObject *o[5];
+    const char *head;
+    Py_ssize_t hlen;
+    if (!PyArg_ParseTuple(args, "OOOOOs#", &o[0], &o[1], &o[2], &o[3], &o[4], &head, &hlen)) return NULL;
+    static const char *const names[5] = {"pixels", "ids", "offsets", "closed", "qi"};
+    Py_buffer b[5];
+    if (get_buffers(o, b, 5, "dqqqq", 0, names) < 0) return NULL;
+    const double *P = (const double *)b[0].buf;
+    const i64 *ids = (const i64 *)b[1].buf, *off = (const i64 *)b[2].buf, *cl = (const i64 *)b[3].buf;
+    const i64 *QI = (const i64 *)b[4].buf;
+    i64 n = b[2].len / 8 - 1, np_ = b[0].len / 16, K = b[1].len / 8;
     if (n < 0) n = 0;
     PyObject *out = NULL;
     char *buf = NULL;
     size_t *start = NULL, *len = NULL;
-    int bad = bc.len / 8 < n || (n && (off[0] < 0 || off[n] > K));
+    int bad = b[3].len / 8 < n || b[4].len / 8 < n || (n && (off[0] < 0 || off[n] > K));
     for (i64 i = 0; !bad && i < n; i++) bad = off[i + 1] < off[i];
     double most = 1.0;  /* the largest coordinate printed, for the room a point takes */
     for (i64 k = 0; !bad && n && k < off[n]; k++) {
@@ -1487,40 +1515,50 @@ static PyObject *path_data(PyObject *self, PyObject *args)
             if (isfinite(a) && a > most) most = a;
         }
     }
-    if (bad) { PyErr_SetString(PyExc_IndexError, "path_data: bad offsets or point id out of range"); goto fin; }
+    if (bad) { PyErr_SetString(PyExc_IndexError, "path_elements: bad offsets or point id out of range"); goto fin; }
     /* each path formatted into its own slot of one buffer, on OpenMP threads:
      * a point takes " L", two numbers of sign, digits, "." and three
-     * decimals, and a space ("nan" and "inf" are shorter) */
-    size_t per = 2 * ((size_t)log10(most) + 7) + 4;
+     * decimals, and a space ("nan" and "inf" are shorter); the slots are
+     * then closed up in place */
+    size_t per = 2 * ((size_t)log10(most) + 7) + 4, fixed = (size_t)hlen + 48;
     start = (size_t *)malloc((size_t)(n + 1) * sizeof(size_t));
     len = (size_t *)malloc((size_t)(n + 1) * sizeof(size_t));
     if (!start || !len) { PyErr_NoMemory(); goto fin; }
     start[0] = 0;
-    for (i64 i = 0; i < n; i++) start[i + 1] = start[i] + (size_t)(off[i + 1] - off[i]) * per + 8;
+    for (i64 i = 0; i < n; i++) start[i + 1] = start[i] + (size_t)(off[i + 1] - off[i]) * per + fixed;
     buf = (char *)malloc(start[n] + 1);
     if (!buf) { PyErr_NoMemory(); goto fin; }
+    size_t total = 0;
     Py_BEGIN_ALLOW_THREADS
 #pragma omp parallel for schedule(dynamic, 256) if (n > 2000)
     for (i64 i = 0; i < n; i++) {
-        char *dst = buf + start[i];
-        size_t cap = start[i + 1] - start[i], l = 0;
+        char *dst = buf + start[i], *p = dst;
+        if (i) *p++ = '\n';
+        memcpy(p, head, (size_t)hlen);
+        p += hlen;
+        p += sprintf(p, "%lld\" d=\"", (long long)QI[i]);
         for (i64 k = off[i]; k < off[i + 1]; k++) {
             i64 v = ids[k];
-            l += (size_t)snprintf(dst + l, cap - l, "%s%.3f %.3f", k == off[i] ? "M" : " L", P[2 * v], P[2 * v + 1]);
+            if (k == off[i]) *p++ = 'M';
+            else { p[0] = ' '; p[1] = 'L'; p += 2; }
+            p = put_fixed3(p, P[2 * v]);
+            *p++ = ' ';
+            p = put_fixed3(p, P[2 * v + 1]);
         }
-        if (cl[i]) { memcpy(dst + l, " Z", 2); l += 2; }
-        len[i] = l;
+        if (cl[i]) { memcpy(p, " Z", 2); p += 2; }
+        memcpy(p, "\"/>", 3);
+        p += 3;
+        len[i] = (size_t)(p - dst);
+    }
+    for (i64 i = 0; i < n; i++) {
+        memmove(buf + total, buf + start[i], len[i]);
+        total += len[i];
     }
     Py_END_ALLOW_THREADS
-    out = PyList_New(n);
-    for (i64 i = 0; out && i < n; i++) {
-        PyObject *str = PyUnicode_FromStringAndSize(buf + start[i], (Py_ssize_t)len[i]);
-        if (!str) { Py_CLEAR(out); break; }
-        PyList_SET_ITEM(out, i, str);
-    }
+    out = PyUnicode_DecodeASCII(buf, (Py_ssize_t)total, "strict");
 fin:
     free(buf); free(start); free(len);
-    PyBuffer_Release(&bp); PyBuffer_Release(&bi); PyBuffer_Release(&bo); PyBuffer_Release(&bc);
+    release_buffers(b, 5);
     return out;
 }
 
@@ -1536,7 +1574,7 @@ static PyMethodDef methods[] = {
     {"count_flags", count_flags, METH_VARARGS, "Boundary, non-manifold and crease flags of every edge."},
     {"edge_rows", edge_rows, METH_VARARGS, "Rows of chosen edges of the per-edge tables."},
     {"contour_edges", contour_edges, METH_VARARGS, "Front-facing faces and two-face contour edges of a view."},
-    {"path_data", path_data, METH_VARARGS, "SVG path data of point-id paths."},
+    {"path_elements", path_elements, METH_VARARGS, "SVG path elements of point-id paths, one per line."},
     {"order_paths", order_paths, METH_VARARGS, "Greedy nearest-neighbour path order with reversal."},
     {"read_obj", lg_read_obj, METH_VARARGS, "Vertices, triangles and materials of OBJ text."},
     {"crossing_grid", crossing_grid, METH_VARARGS, "Uniform grid of the cutting segments of a view."},
