@@ -27,6 +27,7 @@ Records are plain numpy arrays: ``Model``, ``Edges``, ``Polylines``,
 ``LinegeoError`` (a ``ValueError``) naming the problem.
 """
 
+from . import _openmp  # noqa: F401  (first: the C extensions load with short OpenMP spin waits)
 from .camera import Camera
 from .chain import chain
 from .contours import ContourSegments, silhouette_edges, smooth_contours

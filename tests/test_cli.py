@@ -200,3 +200,16 @@ def test_output_files_get_ordinary_permissions(tmp_path):
     os.umask(umask)
     for path in (npz, js):
         assert path.stat().st_mode & 0o777 == 0o666 & ~umask
+
+
+@pytest.mark.parametrize("user", [None, "5"])
+def test_importing_linegeo_leaves_the_environment_as_it_was(user):
+    """linegeo sets libgomp's spin count only while its extensions load
+    (``linegeo/_openmp.py``): afterwards the environment is as it was, and a
+    count the user set is kept."""
+    env = {k: v for k, v in os.environ.items() if k not in ("GOMP_SPINCOUNT", "OMP_WAIT_POLICY")}
+    if user is not None:
+        env["GOMP_SPINCOUNT"] = user
+    code = "import os, linegeo; print(os.environ.get('GOMP_SPINCOUNT'))"
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == str(user)
