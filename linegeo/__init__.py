@@ -27,7 +27,7 @@ Records are plain numpy arrays: ``Model``, ``Edges``, ``Polylines``,
 ``LinegeoError`` (a ``ValueError``) naming the problem.
 """
 
-from . import _openmp  # noqa: F401  (first: the C extensions load with short OpenMP spin waits)
+from . import _threads  # noqa: F401  (first: how the thread pools it loads behave)
 from .camera import Camera
 from .chain import chain
 from .contours import ContourSegments, silhouette_edges, smooth_contours

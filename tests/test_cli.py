@@ -203,13 +203,18 @@ def test_output_files_get_ordinary_permissions(tmp_path):
 
 
 @pytest.mark.parametrize("user", [None, "5"])
-def test_importing_linegeo_leaves_the_environment_as_it_was(user):
+@pytest.mark.parametrize("argv0", ["linegeo", "script.py"])
+def test_importing_linegeo_leaves_the_environment_as_it_was(user, argv0):
     """linegeo sets libgomp's spin count only while its extensions load
-    (``linegeo/_openmp.py``): afterwards the environment is as it was, and a
-    count the user set is kept."""
-    env = {k: v for k, v in os.environ.items() if k not in ("GOMP_SPINCOUNT", "OMP_WAIT_POLICY")}
+    (``linegeo/_threads.py``): afterwards the environment is as it was, and
+    a count the user set is kept.  Only the ``linegeo`` command gives
+    OpenBLAS one thread, unless the user chose a number."""
+    env = {k: v for k, v in os.environ.items() if k not in ("GOMP_SPINCOUNT", "OMP_WAIT_POLICY",
+                                                             "OPENBLAS_NUM_THREADS")}
     if user is not None:
-        env["GOMP_SPINCOUNT"] = user
-    code = "import os, linegeo; print(os.environ.get('GOMP_SPINCOUNT'))"
+        env["GOMP_SPINCOUNT"] = env["OPENBLAS_NUM_THREADS"] = user
+    code = (f"import os, sys; sys.argv[0] = {argv0!r}; import linegeo; "
+            "print(os.environ.get('GOMP_SPINCOUNT'), os.environ.get('OPENBLAS_NUM_THREADS'))")
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
-    assert out.stdout.strip() == str(user)
+    blas = user if user is not None else ("1" if argv0 == "linegeo" else None)
+    assert out.stdout.split() == [str(user), str(blas)]
