@@ -20,7 +20,7 @@ from .features import check_crease_angle, edge_flags, edges_record
 from .lines import Kind, Polylines, kind_code
 from .model import Model
 from .rays import SceneJob, build_scene, exit_faces
-from .visibility import classify, project_segments
+from .visibility import classify, image_occluders, project_segments, visible_segments
 
 DRAW_KINDS = ("silhouette", "boundary", "crease", "material")
 
@@ -129,13 +129,17 @@ class Drawing:
         o = self.omitted or {"kinds": np.zeros(0, np.int8), "chain": np.zeros(0, np.int64),
                              "segments": np.zeros(0, np.int64), "length_px": np.zeros(0)}
         out = {}
+        chains = max(int(self.chain.max(initial=-1)), int(o["chain"].max(initial=-1))) + 1
         for k in Kind:
             sel, osel = self.kinds == k, o["kinds"] == k
             if not sel.any() and not osel.any():
                 continue
+            seen = np.zeros(chains, bool)  # (chain ids are small: a mask, not np.unique's hash)
+            seen[self.chain[sel]] = True
+            seen[o["chain"][osel]] = True
             out[k.label] = {
                 "pieces": int(sel.sum() + osel.sum()),
-                "chains": int(len(np.unique(np.concatenate([self.chain[sel], o["chain"][osel]])))),
+                "chains": int(np.count_nonzero(seen)),
                 "segments": int(segments[sel].sum() + o["segments"][osel].sum()),
                 "visible_px": float(lengths[sel & self.visible].sum()),
                 "hidden_px": float(lengths[sel & ~self.visible].sum() + o["length_px"][osel].sum()),
@@ -336,10 +340,31 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
     if len(mesh_lines):
         cut = on_occluder[mesh_lines.point_ids]
         exclude = np.take(incident_faces(model, edges.edge_ids), mesh_lines.edge_index, axis=0)
-        for lines_k, cut_k, exclude_k, _, away_k in _chunks(mesh_lines, cut, exclude, None, away):
-            pieces = classify(model, camera, lines_k, occluders, cut_k, exclude_k, max_qi=max_qi, scene=scene,
-                              hidden_segments=away_k)
-            cols.append(_columns(pieces, exclude_k, None, hidden, left_out))
+        # The same argument in two passes, for visible-or-hidden with the
+        # contours drawn: the silhouettes first, then the other lines cut only
+        # where they pass behind the silhouettes' visible pieces.  On a rough
+        # mesh a tenth of the contour length is visible.
+        passes = [(mesh_lines, cut, exclude, away)]
+        if valley is not None and Kind.SILHOUETTE in wanted and not smooth:
+            is_sil = mesh_lines.kinds == int(Kind.SILHOUETTE)
+            if 0 < is_sil.sum() < len(is_sil):
+                passes = []
+                for rows in (np.flatnonzero(is_sil), np.flatnonzero(~is_sil)):
+                    lines_p, pts, segs = mesh_lines.take(rows)
+                    passes.append((lines_p, cut[pts], np.take(exclude, segs, axis=0),
+                                   None if away is None else away[segs]))
+        del mesh_lines, cut, exclude, away  # (held once, by the passes)
+        seen = []
+        for i, (lines_p, cut_p, exclude_p, away_p) in enumerate(passes):
+            if i == 1:
+                px, z = zip(*seen) if seen else (np.zeros((0, 2, 2)), np.zeros((0, 2)))
+                occluders = image_occluders(np.concatenate(px), np.concatenate(z))
+            for lines_k, cut_k, exclude_k, _, away_k in _chunks(lines_p, cut_p, exclude_p, None, away_p):
+                pieces = classify(model, camera, lines_k, occluders, cut_k, exclude_k, max_qi=max_qi, scene=scene,
+                                  hidden_segments=away_k)
+                if len(passes) == 2 and i == 0:
+                    seen.append(visible_segments(pieces))
+                cols.append(_columns(pieces, exclude_k, None, hidden, left_out))
     if smooth and Kind.SILHOUETTE in wanted:
         sc = smooth_contours(model, camera)
         if len(sc):
@@ -392,7 +417,7 @@ def _chunks(lines: Polylines, cut, exclude, near, away=None):
         stop = min(max(stop - 1, start + 1), L)
         a, b = lines.offsets[start], lines.offsets[stop]
         s0, s1 = so[start], so[stop]
-        yield (lines.rows(start, stop), cut[a:b], exclude[s0:s1], None if near is None else near[s0:s1],
+        yield (lines.rows(start, stop, so), cut[a:b], exclude[s0:s1], None if near is None else near[s0:s1],
                None if away is None else away[s0:s1])
         start = stop
 

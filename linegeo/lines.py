@@ -200,12 +200,26 @@ class Polylines:
         nseg = np.maximum(self.counts() - 1 + self.closed.astype(np.int64), 0)
         return np.concatenate([[0], np.cumsum(nseg)]).astype(np.int64)
 
-    def rows(self, start: int, stop: int) -> "Polylines":
-        """Lines ``start`` to ``stop - 1`` as their own ``Polylines``."""
+    def rows(self, start: int, stop: int, segment_offsets=None) -> "Polylines":
+        """Lines ``start`` to ``stop - 1`` as their own ``Polylines``
+        (``segment_offsets``: this one's, when the caller has them)."""
         a, b = self.offsets[start], self.offsets[stop]
-        so = self.segment_offsets()
+        so = self.segment_offsets() if segment_offsets is None else segment_offsets
         return Polylines(self.points[a:b], self.offsets[start:stop + 1] - a, self.kinds[start:stop],
                          self.closed[start:stop], self.point_ids[a:b], self.edge_index[so[start]:so[stop]])
+
+    def take(self, rows) -> tuple["Polylines", np.ndarray, np.ndarray]:
+        """Lines ``rows`` (indices, in that order) as their own ``Polylines``,
+        with the rows of this one's points and segments they keep."""
+        rows = np.asarray(rows, np.int64)
+        counts = self.counts()[rows]
+        so = self.segment_offsets()
+        nseg = (so[1:] - so[:-1])[rows]
+        pts = np.repeat(self.offsets[rows] - (np.cumsum(counts) - counts), counts) + np.arange(counts.sum())
+        segs = np.repeat(so[rows] - (np.cumsum(nseg) - nseg), nseg) + np.arange(nseg.sum())
+        lines = Polylines(np.take(self.points, pts, axis=0), np.concatenate([[0], np.cumsum(counts)]).astype(np.int64),
+                          self.kinds[rows], self.closed[rows], self.point_ids[pts], self.edge_index[segs])
+        return lines, pts, segs
 
     def segments(self) -> tuple[np.ndarray, np.ndarray]:
         """All segments as point-index pairs ``(S, 2)`` and their line ids."""

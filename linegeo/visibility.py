@@ -50,7 +50,13 @@ class Occluders:
 def project_segments(camera: Camera, segments: np.ndarray) -> Occluders:
     """``Occluders`` of 3D segments ``(M, 2, 3)`` seen by ``camera``."""
     px, z = camera.project(np.asarray(segments, np.float64).reshape(-1, 3))
-    px, z = px.reshape(-1, 2, 2), z.reshape(-1, 2)
+    return image_occluders(px.reshape(-1, 2, 2), z.reshape(-1, 2))
+
+
+def image_occluders(px: np.ndarray, z: np.ndarray) -> Occluders:
+    """``Occluders`` of segments given by their end pixels ``(M, 2, 2)`` and
+    camera depths ``(M, 2)`` (non-finite ones are left out)."""
+    px, z = np.ascontiguousarray(px, np.float64), np.ascontiguousarray(z, np.float64)
     d = px[:, 1] - px[:, 0]
     length = np.hypot(d[:, 0], d[:, 1])
     ok = np.isfinite(length)  # both ends finite
@@ -106,6 +112,14 @@ def crossings(A: np.ndarray, za: np.ndarray, occluders: Occluders, perspective: 
     if len(A) == 0 or occluders.count == 0:
         return np.zeros(0, np.int64), np.zeros(0)
     return _kernels.crossings(occluders.grid, A, za, near, perspective)
+
+
+def visible_segments(pieces: "Pieces") -> tuple[np.ndarray, np.ndarray]:
+    """End pixels ``(S, 2, 2)`` and depths ``(S, 2)`` of the segments of the
+    visible pieces (``image_occluders`` takes them)."""
+    seg, piece = Polylines(pieces.points, pieces.offsets, pieces.kinds, pieces.closed).segments()
+    seg = seg[pieces.qi[piece] == 0]
+    return np.take(pieces.pixels, seg, axis=0), np.take(pieces.depth, seg)
 
 
 @dataclass(frozen=True, eq=False)

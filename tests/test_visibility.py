@@ -670,3 +670,23 @@ def test_no_camera_for_bad_values(args):
     """The cameras draw() would need cannot be made: CameraError."""
     with pytest.raises(linegeo.CameraError):
         Camera.look_at(**args)
+
+
+@pytest.mark.parametrize("name", list(PROTOCOL))
+def test_visible_or_hidden_sees_what_the_full_count_sees(name):
+    """``max_qi=1`` (exit faces, lines known hidden, and the other lines cut
+    only behind the silhouettes' visible pieces) draws visible what the full
+    count draws visible, per kind, over the 52 protocol views.  Measured: the
+    same length to 3e-16 on the first three meshes; 6e-5 of it on the
+    character, on valley contours the full count's float32 rays call seen
+    (see ``test_edges_known_hidden_are_hidden``)."""
+    model = model_of(name)
+    total = differ = 0.0
+    for ortho in (False, True):
+        for cam in oracle.cameras(PROTOCOL[name][1], centre(model), ortho, SIZE):
+            fast, full = linegeo.draw(model, cam, max_qi=1), linegeo.draw(model, cam)
+            for k in np.unique(full.kinds):
+                a = fast.lengths()[(fast.kinds == k) & fast.visible].sum()
+                b = full.lengths()[(full.kinds == k) & full.visible].sum()
+                total, differ = total + b, differ + abs(a - b)
+    assert total > 0 and differ <= 1e-4 * total, (name, differ / total)
