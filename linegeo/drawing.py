@@ -308,7 +308,7 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
     # - Contour edges in a valley (about half the contours of a noisy mesh):
     #   the surface bends towards the eye, so the ray to it runs between the
     #   two faces into the solid they enclose.
-    away = valley = None
+    known = valley = None
     if exits is not None:
         valley = _kernels.edge_rows(contour, True, t, valley_tol=VALLEY * model.scale)[3] < 0
         if len(mesh_lines):
@@ -317,7 +317,7 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
                 is_valley = np.zeros(len(t.edges), bool)
                 is_valley[contour[valley]] = True
                 known |= np.take(is_valley, edges.edge_ids)
-            away = known[mesh_lines.edge_index] if known.any() else None
+            known = known if known.any() else None
     timings["lines"] = time.perf_counter() - t0
 
     # Occluding lines: mesh contours and boundaries, whatever is drawn.  Their
@@ -338,27 +338,25 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
 
     cols, left_out = [], []
     if len(mesh_lines):
-        cut = on_occluder[mesh_lines.point_ids]
-        exclude = np.take(incident_faces(model, edges.edge_ids), mesh_lines.edge_index, axis=0)
         # The same argument in two passes, for visible-or-hidden with the
         # contours drawn: the silhouettes first, then the other lines cut only
         # where they pass behind the silhouettes' visible pieces.  On a rough
         # mesh a tenth of the contour length is visible.
-        passes = [(mesh_lines, cut, exclude, away)]
+        passes = [mesh_lines]
         if valley is not None and Kind.SILHOUETTE in wanted and not smooth:
             is_sil = mesh_lines.kinds == int(Kind.SILHOUETTE)
             if 0 < is_sil.sum() < len(is_sil):
-                passes = []
-                for rows in (np.flatnonzero(is_sil), np.flatnonzero(~is_sil)):
-                    lines_p, pts, segs = mesh_lines.take(rows)
-                    passes.append((lines_p, cut[pts], np.take(exclude, segs, axis=0),
-                                   None if away is None else away[segs]))
-        del mesh_lines, cut, exclude, away  # (held once, by the passes)
+                passes = [mesh_lines.take(np.flatnonzero(is_sil))[0], mesh_lines.take(np.flatnonzero(~is_sil))[0]]
+        del mesh_lines  # (held once, by the passes)
+        inc = incident_faces(model, edges.edge_ids)
         seen = []
-        for i, (lines_p, cut_p, exclude_p, away_p) in enumerate(passes):
+        for i, lines_p in enumerate(passes):
             if i == 1:
                 px, z = zip(*seen) if seen else (np.zeros((0, 2, 2)), np.zeros((0, 2)))
                 occluders = image_occluders(np.concatenate(px), np.concatenate(z))
+            cut_p = on_occluder[lines_p.point_ids]
+            exclude_p = np.take(inc, lines_p.edge_index, axis=0)
+            away_p = None if known is None else known[lines_p.edge_index]
             for lines_k, cut_k, exclude_k, _, away_k in _chunks(lines_p, cut_p, exclude_p, None, away_p):
                 pieces = classify(model, camera, lines_k, occluders, cut_k, exclude_k, max_qi=max_qi, scene=scene,
                                   hidden_segments=away_k)
@@ -385,13 +383,14 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
 
 def incident_faces(model: Model, edge_ids: np.ndarray, k: int = 4) -> np.ndarray:
     """The first ``k`` faces of each edge, -1 padded: the faces a ray from a
-    point on the edge must not count (a non-manifold edge has more than two)."""
+    point on the edge must not count (a non-manifold edge has more than two).
+    Two columns where no edge has more than two faces."""
     t = model.topology
-    out = np.full((len(edge_ids), k), -1, np.int64)
-    out[:, :2] = np.take(t.edge_faces, edge_ids, axis=0)
     many = np.flatnonzero(t.edge_face_count[edge_ids] > 2)
     if len(many) == 0:  # skips the (3m,) edge_face_ids a manifold mesh never needs
-        return out
+        return np.take(t.edge_faces, edge_ids, axis=0)
+    out = np.full((len(edge_ids), k), -1, np.int64)
+    out[:, :2] = np.take(t.edge_faces, edge_ids, axis=0)
     for j in range(2, k):  # the third and fourth face of non-manifold edges
         has = many[t.edge_face_count[edge_ids[many]] > j]
         out[has, j] = t.edge_face_ids[t.edge_face_offsets[edge_ids[has]] + j]
