@@ -76,8 +76,9 @@ def weld(vertices, lo, tolerance):
     return inverse, (first if U == n else first[:U].copy())
 
 
-def chain_segments(pairs, kinds, n_points):
-    """Walk segments into maximal chains (see ``linegeo.chain``).
+def chain_segments(pairs, kinds, n_points, first=-1):
+    """Walk segments into maximal chains (see ``linegeo.chain``); the chains
+    of kind code ``first`` come first (same chains, in another order).
 
     Returns ``(points, point_offsets, segments, segment_offsets, closed)``:
     point ids and segment ids of every chain in CSR form, and a closed flag.
@@ -90,7 +91,7 @@ def chain_segments(pairs, kinds, n_points):
     po = np.empty(K + 1, np.int64)
     so = np.empty(K + 1, np.int64)
     closed = np.empty(max(K, 1), np.int64)
-    L, NP = _core.chain(P, kinds, int(n_points), pts, segs, po, so, closed)
+    L, NP = _core.chain(P, kinds, int(n_points), pts, segs, po, so, closed, int(first))
     return pts[:NP].copy(), po[: L + 1].copy(), segs, so[: L + 1].copy(), closed[:L].astype(bool)
 
 

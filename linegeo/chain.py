@@ -9,7 +9,7 @@ from .errors import LinegeoError
 from .lines import Edges, Polylines
 
 
-def chain(edges, points=None, kinds=None) -> Polylines:
+def chain(edges, points=None, kinds=None, first=None) -> Polylines:
     """Chain edges into maximal polylines.
 
     A chain passes through a point only where exactly two edges meet and
@@ -25,6 +25,9 @@ def chain(edges, points=None, kinds=None) -> Polylines:
         Required when ``edges`` is an array.
     kinds : (K,) int array, optional
         Kind code per pair (default all 0) when ``edges`` is an array.
+    first : int, optional
+        A kind code whose chains come first (the same chains; by default
+        they follow the points).
 
     Returns
     -------
@@ -55,7 +58,8 @@ def chain(edges, points=None, kinds=None) -> Polylines:
         loops = pairs[:, 0] == pairs[:, 1]
         if loops.any():
             raise LinegeoError(f"{int(loops.sum())} segments join a point to itself (first: row {int(np.flatnonzero(loops)[0])})")
-    pts, po, segs, so, closed = _kernels.chain_segments(pairs, kinds, len(points))
+    pts, po, segs, so, closed = _kernels.chain_segments(pairs, kinds, len(points),
+                                                        -1 if first is None else int(first))
     line_kinds = np.asarray(kinds)[segs[so[:-1]]] if len(so) > 1 else np.zeros(0, np.int8)
     return Polylines(
         points=np.take(points, pts, axis=0),  # (take: a third of the time of points[pts])

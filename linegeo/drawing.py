@@ -300,7 +300,9 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
         flags[contour] |= Kind.SILHOUETTE.flag
     ids = np.flatnonzero(flags)
     edges = edges_record(model, ids, flags[ids])
-    mesh_lines = chain(edges)
+    # (silhouettes first, for the two passes below)
+    two_passes = exits is not None and Kind.SILHOUETTE in wanted and not smooth
+    mesh_lines = chain(edges, first=int(Kind.SILHOUETTE) if two_passes else None)
     # What exit_faces rests on also hides two kinds of edges, for
     # visible-or-hidden: a ray from them starts into a solid, which it must
     # leave before the eye.  They skip the image crossings and the rays.
@@ -343,11 +345,10 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
         # where they pass behind the silhouettes' visible pieces.  On a rough
         # mesh a tenth of the contour length is visible.
         passes = [mesh_lines]
-        if valley is not None and Kind.SILHOUETTE in wanted and not smooth:
-            is_sil = mesh_lines.kinds == int(Kind.SILHOUETTE)
-            if 0 < is_sil.sum() < len(is_sil):
-                passes = [mesh_lines.take(np.flatnonzero(is_sil))[0], mesh_lines.take(np.flatnonzero(~is_sil))[0]]
-        del mesh_lines  # (held once, by the passes)
+        n_sil = int(np.count_nonzero(mesh_lines.kinds == int(Kind.SILHOUETTE))) if two_passes else 0
+        if 0 < n_sil < len(mesh_lines):  # (views of its arrays)
+            so = mesh_lines.segment_offsets()
+            passes = [mesh_lines.rows(0, n_sil, so), mesh_lines.rows(n_sil, len(mesh_lines), so)]
         inc = incident_faces(model, edges.edge_ids)
         seen = []
         for i, lines_p in enumerate(passes):

@@ -208,19 +208,6 @@ class Polylines:
         return Polylines(self.points[a:b], self.offsets[start:stop + 1] - a, self.kinds[start:stop],
                          self.closed[start:stop], self.point_ids[a:b], self.edge_index[so[start]:so[stop]])
 
-    def take(self, rows) -> tuple["Polylines", np.ndarray, np.ndarray]:
-        """Lines ``rows`` (indices, in that order) as their own ``Polylines``,
-        with the rows of this one's points and segments they keep."""
-        rows = np.asarray(rows, np.int64)
-        counts = self.counts()[rows]
-        so = self.segment_offsets()
-        nseg = (so[1:] - so[:-1])[rows]
-        pts = np.repeat(self.offsets[rows] - (np.cumsum(counts) - counts), counts) + np.arange(counts.sum())
-        segs = np.repeat(so[rows] - (np.cumsum(nseg) - nseg), nseg) + np.arange(nseg.sum())
-        lines = Polylines(np.take(self.points, pts, axis=0), np.concatenate([[0], np.cumsum(counts)]).astype(np.int64),
-                          self.kinds[rows], self.closed[rows], self.point_ids[pts], self.edge_index[segs])
-        return lines, pts, segs
-
     def segments(self) -> tuple[np.ndarray, np.ndarray]:
         """All segments as point-index pairs ``(S, 2)`` and their line ids."""
         counts = self.counts()

@@ -143,26 +143,23 @@ def test_chaining_random_graphs_partitions_the_segments(graph):
     assert lines.lengths().sum() == pytest.approx(seg_len)
 
 
-@given(graphs(), st.data())
-def test_polylines_take_is_the_lines_one_by_one(graph, data):
-    """``Polylines.take(rows)``: the chosen lines in that order, each equal to
-    the line it came from, and the point and segment rows it kept."""
+@given(graphs(), st.integers(1, 3))
+def test_chains_of_one_kind_first_are_the_same_chains(graph, first):
+    """``chain(..., first=k)``: the chains of kind ``k`` come first, and the
+    chains are the same ones (points, segments, closed) in another order."""
     n, pairs, kinds = graph
     points = np.random.default_rng(n).normal(size=(n, 3))
-    lines = linegeo.chain(pairs, points=points, kinds=kinds)
-    rows = data.draw(st.lists(st.integers(0, max(len(lines) - 1, 0)), max_size=len(lines)) if len(lines) else
-                     st.just([]))
-    got, pts, segs = lines.take(rows)
-    assert len(got) == len(rows)
-    so = lines.segment_offsets()
-    gso = got.segment_offsets()
-    for i, r in enumerate(rows):
-        np.testing.assert_array_equal(got[i], lines[r])
-        assert got.kinds[i] == lines.kinds[r] and got.closed[i] == lines.closed[r]
-        np.testing.assert_array_equal(got.edge_index[gso[i]:gso[i + 1]], lines.edge_index[so[r]:so[r + 1]])
-    np.testing.assert_array_equal(got.points, lines.points[pts])
-    np.testing.assert_array_equal(got.point_ids, lines.point_ids[pts])
-    np.testing.assert_array_equal(got.edge_index, lines.edge_index[segs])
+    plain = linegeo.chain(pairs, points=points, kinds=kinds)
+    ordered = linegeo.chain(pairs, points=points, kinds=kinds, first=first)
+    k = ordered.kinds == first
+    assert not (k[1:] & ~k[:-1]).any()  # no chain of kind `first` after another kind
+
+    def chains(lines):
+        so = lines.segment_offsets()
+        return sorted((tuple(lines.point_ids[lines.offsets[i]:lines.offsets[i + 1]]), bool(lines.closed[i]),
+                       tuple(lines.edge_index[so[i]:so[i + 1]]), int(lines.kinds[i])) for i in range(len(lines)))
+
+    assert chains(ordered) == chains(plain)
 
 
 @given(seed=st.integers(0, 100_000), keep=st.floats(0.3, 1.0), angle=st.floats(1.0, 60.0),

@@ -374,7 +374,7 @@ done:
     return PyLong_FromLongLong(U);
 }
 
-/* chain(pairs, kinds, n_points, pts, segs, pt_off, seg_off, closed) -> (L, P)
+/* chain(pairs, kinds, n_points, pts, segs, pt_off, seg_off, closed, first) -> (L, P)
  *
  * pairs: (2K,) point ids of K segments (no segment may join a point to itself).
  * kinds: (K,) a code per segment; chains never mix codes.
@@ -385,12 +385,15 @@ done:
  *          next point of its chain (the last one of a closed chain wraps).
  * pt_off:  out (K+1,) CSR offsets into pts.  seg_off: out (K+1,) into segs.
  * closed:  out (K,) 1 for a closed loop (its first point is not repeated).
+ * first:   a code whose chains come first (the walk is the same, only the
+ *          order of the chains changes), or -1.
  */
 static PyObject *chain(PyObject *self, PyObject *args)
 {
     PyObject *op, *ok, *opts, *osegs, *opo, *oso, *ocl;
     Py_ssize_t n;
-    if (!PyArg_ParseTuple(args, "OOnOOOOO", &op, &ok, &n, &opts, &osegs, &opo, &oso, &ocl)) return NULL;
+    long long first;
+    if (!PyArg_ParseTuple(args, "OOnOOOOOL", &op, &ok, &n, &opts, &osegs, &opo, &oso, &ocl, &first)) return NULL;
     Py_buffer b[7];
     PyObject *objs[7] = {op, ok, opts, osegs, opo, oso, ocl};
     const char *names[7] = {"pairs", "kinds", "pts", "segs", "pt_off", "seg_off", "closed"};
@@ -433,13 +436,15 @@ static PyObject *chain(PyObject *self, PyObject *args)
         if (deg[v] - s == 2 && kind[adj[s]] == kind[adj[s + 1]]) pass[v] = 1;
     }
     po[0] = 0; so[0] = 0;
+    /* in two rounds when the chains of code `first` come first */
+    for (int round = first < 0 ? 1 : 0; round < 2; round++) {
     /* open chains: start at every end point, along each unused segment */
     for (i64 v = 0; v < n; v++) {
         if (pass[v]) continue;
         i64 s0 = v ? deg[v - 1] : 0;
         for (i64 a = s0; a < deg[v]; a++) {
             i64 e = adj[a];
-            if (used[e]) continue;
+            if (used[e] || (round == 0 && kind[e] != first)) continue;
             i64 cur = v;
             pts[np_++] = cur;
             for (;;) {
@@ -457,9 +462,9 @@ static PyObject *chain(PyObject *self, PyObject *args)
             po[L] = np_; so[L] = ns;
         }
     }
-    /* what is left is closed loops of pass-through points */
+    /* what is left (of the round's code) is closed loops of pass-through points */
     for (i64 e0 = 0; e0 < K; e0++) {
-        if (used[e0]) continue;
+        if (used[e0] || (round == 0 && kind[e0] != first)) continue;
         i64 start = P[2 * e0], cur = start, e = e0;
         pts[np_++] = cur;
         for (;;) {
@@ -474,6 +479,7 @@ static PyObject *chain(PyObject *self, PyObject *args)
         cl[L] = 1;
         L++;
         po[L] = np_; so[L] = ns;
+    }
     }
     Py_END_ALLOW_THREADS
     result = Py_BuildValue("(LL)", (long long)L, (long long)np_);
