@@ -141,18 +141,22 @@ def pieces(offsets, closed, points, depths, near_z, cut, ia, t, camera):
     return pc, npts, mseg, X.reshape(-1, 3), P3.reshape(-1, 3), pix.reshape(-1, 2), depth, si
 
 
-def merge_pieces(closed, pc, qi, npts):
+def merge_pieces(closed, pc, qi, npts, pixels, keep_hidden=True):
     """Runs of consecutive pieces of a chain with one QI (see
     ``_ext/pieces.h``).  Returns ``(src, run_offsets, run_qi, run_chain,
-    run_closed)``: the kept piece points run after run, as ids into the
-    pieces' points, and per run its CSR offsets, QI, chain and closed flag."""
+    run_closed, run_length, run_segments)``: the kept piece points run after
+    run, as ids into the pieces' points (none for hidden runs without
+    ``keep_hidden``), and per run its CSR offsets into them, QI, chain,
+    closed flag, image length and number of segments."""
     pc, qi, npts = _i64(pc), _i64(qi), _i64(npts)
     n = len(pc)
     src = np.empty(int(npts.sum()), np.int64)
     ro, rq, rc = np.empty(n + 1, np.int64), np.empty(n, np.int64), np.empty(n, np.int64)
-    rcl = np.empty(n, np.bool_)
-    runs, points = _core.merge_pieces(np.ascontiguousarray(closed, np.bool_), pc, qi, npts, src, ro, rq, rc, rcl)
-    return src[:points], ro[: runs + 1], rq[:runs], rc[:runs], rcl[:runs]
+    rcl, rlen, rseg = np.empty(n, np.bool_), np.empty(n, np.float64), np.empty(n, np.int64)
+    runs, points = _core.merge_pieces(np.ascontiguousarray(closed, np.bool_), pc, qi, npts,
+                                      np.ascontiguousarray(pixels, np.float64).reshape(-1), src, ro, rq, rc, rcl,
+                                      rlen, rseg, bool(keep_hidden))
+    return src[:points], ro[: runs + 1], rq[:runs], rc[:runs], rcl[:runs], rlen[:runs], rseg[:runs]
 
 
 def plane_offsets(vertices, faces, normals):

@@ -169,18 +169,16 @@ def _wanted(lines) -> set:
     return wanted
 
 
-def _columns(pieces, exclude, min_dist, hidden: bool, left_out: list) -> dict:
-    """A batch's ``Pieces`` as the arrays of a ``Drawing``, taken as soon as
-    the batch is decided; ``hidden=False`` keeps only its visible pieces and
-    puts the summary figures of the others in ``left_out`` (before the
-    per-point exclusions are gathered: on a noisy mesh most points are
-    hidden)."""
-    c = {"points": pieces.points, "pixels": pieces.pixels, "depth": pieces.depth, "segment": pieces.segment,
-         "offsets": pieces.offsets, "kinds": pieces.kinds, "qi": pieces.qi, "closed": pieces.closed,
-         "chain": pieces.chain, "chains": int(pieces.chain.max()) + 1 if len(pieces.chain) else 0}
-    if not hidden:
-        c = _visible_only(c, left_out)
-    seg = c.pop("segment")
+def _columns(pieces, chains: int, exclude, min_dist, left_out: list) -> dict:
+    """A batch's ``Pieces`` (of ``chains`` chains) as the arrays of a
+    ``Drawing``, taken as soon as the batch is decided; where its hidden
+    pieces were left out (``classify(..., keep_hidden=False)``), their
+    summary figures go to ``left_out``."""
+    c = {"points": pieces.points, "pixels": pieces.pixels, "depth": pieces.depth, "offsets": pieces.offsets,
+         "kinds": pieces.kinds, "qi": pieces.qi, "closed": pieces.closed, "chain": pieces.chain, "chains": chains}
+    if pieces.omitted is not None:
+        left_out.append(pieces.omitted)
+    seg = pieces.segment
     ex = np.full((len(seg), 4), -1, np.int32)
     ex[:, : exclude.shape[1]] = np.take(exclude, seg, axis=0)
     c["exclude"] = ex
@@ -221,24 +219,6 @@ def _concat(cols, left_out, hidden, camera, name, timings) -> Drawing:
                                       ("length_px", np.float64)]}
     return Drawing(points, pixels, depth, offsets, kinds, qi, closed, chains, exclude, near, camera, name, timings,
                    omitted)
-
-
-def _visible_only(c: dict, left_out: list) -> dict:
-    """The visible pieces of one batch's columns; the summary figures of the
-    hidden ones go to ``left_out``."""
-    visible = c["qi"] == 0
-    counts = np.diff(c["offsets"])
-    lengths = piece_lengths(c["pixels"], c["offsets"], c["kinds"], c["closed"])
-    h = ~visible
-    left_out.append({"kinds": c["kinds"][h], "chain": c["chain"][h],
-                     "segments": (counts - 1 + c["closed"])[h], "length_px": lengths[h]})
-    keep = np.repeat(visible, counts)
-    rows = np.flatnonzero(keep)
-    out = {key: np.take(c[key], rows, axis=0) for key in ("points", "pixels", "depth", "segment")}
-    out.update({key: c[key][visible] for key in ("kinds", "qi", "closed", "chain")})
-    out["chains"] = c["chains"]
-    out["offsets"] = np.concatenate([[0], np.cumsum(counts[visible])]).astype(np.int64)
-    return out
 
 
 def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 30.0,
@@ -360,10 +340,10 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
             away_p = None if known is None else known[lines_p.edge_index]
             for lines_k, cut_k, exclude_k, _, away_k in _chunks(lines_p, cut_p, exclude_p, None, away_p):
                 pieces = classify(model, camera, lines_k, occluders, cut_k, exclude_k, max_qi=max_qi, scene=scene,
-                                  hidden_segments=away_k)
+                                  hidden_segments=away_k, keep_hidden=hidden)
                 if len(passes) == 2 and i == 0:
                     seen.append(visible_segments(pieces))
-                cols.append(_columns(pieces, exclude_k, None, hidden, left_out))
+                cols.append(_columns(pieces, len(lines_k), exclude_k, None, left_out))
     if smooth and Kind.SILHOUETTE in wanted:
         sc = smooth_contours(model, camera)
         if len(sc):
@@ -376,8 +356,8 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
             occ_all = project_segments(camera, np.concatenate([model.vertices[occ_v], sc.points[sc.pairs]]))
             for lines_k, cut_k, exclude_k, near_k, _ in _chunks(sl, np.zeros(len(sl.points), bool), exclude, near):
                 pieces = classify(model, camera, lines_k, occ_all, cut_k, exclude_k, near_k, max_qi=max_qi,
-                                  scene=scene)
-                cols.append(_columns(pieces, exclude_k, near_k, hidden, left_out))
+                                  scene=scene, keep_hidden=hidden)
+                cols.append(_columns(pieces, len(lines_k), exclude_k, near_k, left_out))
     timings["visibility"] = time.perf_counter() - t1
     return _concat(cols, left_out, hidden, camera, model.name, timings)
 

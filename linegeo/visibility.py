@@ -144,6 +144,10 @@ class Pieces:
     segment : (P,) int64
         For every point, the chain segment (``lines.segments()`` row) that
         runs from it to the next point of its piece.
+    omitted : dict or None
+        Where the hidden pieces were left out (``classify(...,
+        keep_hidden=False)``), their ``kinds``, ``chain``, ``segments`` and
+        ``length_px`` (in the image), as ``Drawing.omitted`` keeps them.
     """
 
     points: np.ndarray
@@ -155,6 +159,7 @@ class Pieces:
     closed: np.ndarray
     chain: np.ndarray
     segment: np.ndarray
+    omitted: dict | None = None
 
 
 def classify(
@@ -168,6 +173,7 @@ def classify(
     max_qi=None,
     scene=None,
     hidden_segments=None,
+    keep_hidden=True,
 ) -> Pieces:
     """Cut ``lines`` where visibility can change and give each piece its QI.
 
@@ -194,12 +200,18 @@ def classify(
         tested for image crossings, and a piece whose ray would start on one
         gets QI 1 without the ray.  Its QI is constant along it, so it is
         hidden all along.
+    keep_hidden : bool
+        False leaves the hidden pieces out, with only their summary figures
+        in ``Pieces.omitted``: their points are never gathered (on a rough
+        mesh most are hidden).
     """
     seg, _ = lines.segments()
     if len(seg) == 0:
         z = np.zeros(0, np.int64)
+        none = None if keep_hidden else {"kinds": np.zeros(0, np.int8), "chain": z, "segments": z,
+                                         "length_px": np.zeros(0)}
         return Pieces(np.zeros((0, 3)), np.zeros((0, 2)), np.zeros(0), np.zeros(1, np.int64), z,
-                      np.zeros(0, np.int8), np.zeros(0, bool), z, z)
+                      np.zeros(0, np.int8), np.zeros(0, bool), z, z, none)
 
     px, z = camera.project(lines.points)
     # QI changes only where the occluding line passes in front (a smooth
@@ -231,16 +243,27 @@ def classify(
         qi = occluder_count(model, camera, X, exclude[mseg], None if min_dist is None else min_dist[mseg], limit,
                             scene)
 
-    return _merge(lines, pc, qi, npts, P3, pix, depth, si)
+    return _merge(lines, pc, qi, npts, P3, pix, depth, si, keep_hidden)
 
 
-def _merge(lines, pc, qi, npts, P3, pix, depth, si):
+def _merge(lines, pc, qi, npts, P3, pix, depth, si, keep_hidden=True):
     """Join consecutive pieces of a chain that have the same QI; a closed
     chain's last run joins its first, and a closed chain of one QI stays
-    closed (``_kernels.merge_pieces``)."""
-    src, offsets, run_qi, run_chain, run_closed = _kernels.merge_pieces(lines.closed, pc, qi, npts)
+    closed (``_kernels.merge_pieces``).  ``keep_hidden=False`` gathers the
+    points of the visible runs only."""
+    src, offsets, run_qi, run_chain, run_closed, length, segments = _kernels.merge_pieces(
+        lines.closed, pc, qi, npts, pix, keep_hidden)
+    kinds = np.take(lines.kinds, run_chain)
+    omitted = None
+    if not keep_hidden:  # the hidden runs kept no points
+        hidden = run_qi != 0
+        omitted = {"kinds": kinds[hidden], "chain": run_chain[hidden], "segments": segments[hidden],
+                   "length_px": length[hidden]}
+        visible = ~hidden
+        offsets = np.concatenate([[0], np.cumsum(np.diff(offsets)[visible])]).astype(np.int64)
+        run_qi, run_chain, run_closed, kinds = run_qi[visible], run_chain[visible], run_closed[visible], kinds[visible]
     return Pieces(
         points=np.take(P3, src, axis=0), pixels=np.take(pix, src, axis=0), depth=np.take(depth, src),
-        offsets=offsets, qi=run_qi, kinds=np.take(lines.kinds, run_chain), closed=run_closed, chain=run_chain,
-        segment=np.take(si, src),
+        offsets=offsets, qi=run_qi, kinds=kinds, closed=run_closed, chain=run_chain,
+        segment=np.take(si, src), omitted=omitted,
     )

@@ -480,7 +480,8 @@ def test_property_merge_pieces_matches_its_definition(pieces):
     """``_kernels.merge_pieces`` against a chain-by-chain reading: runs of
     equal QI; on a closed chain whose last piece has its first's QI, the
     last run leads; a piece that goes on with a run drops its first point;
-    a closed chain of one QI is one closed run without its last point."""
+    a closed chain of one QI is one closed run without its last point; each
+    run's image length and segments; and without the hidden runs' points."""
     from linegeo import _kernels
 
     closed = np.array([c % 2 == 1 for c, _ in pieces])
@@ -488,7 +489,10 @@ def test_property_merge_pieces_matches_its_definition(pieces):
     qi = np.array([q for _, ps in pieces for q, _ in ps], np.int64)
     npts = np.array([n for _, ps in pieces for _, n in ps], np.int64)
     first = np.concatenate([[0], np.cumsum(npts)])
-    ref_src, ref_runs = [], []
+    rng = np.random.default_rng(len(pc))
+    pix = rng.normal(size=(int(npts.sum()), 2)) * 10
+    pix[rng.random(len(pix)) < 0.1] = np.nan  # (behind the eye)
+    ref_src, ref_runs, ref_len, ref_seg = [], [], [], []
     k0 = 0
     for l, (_, ps) in enumerate(pieces):
         ids = list(range(k0, k0 + len(ps)))
@@ -504,18 +508,30 @@ def test_property_merge_pieces_matches_its_definition(pieces):
         for k in ids[1:]:
             (runs[-1].append(k) if qi[k] == qi[runs[-1][-1]] else runs.append([k]))
         for run in runs:
+            d = [np.hypot(*(pix[j + 1] - pix[j])) for k in run for j in range(first[k], first[k + 1] - 1)]
+            ref_len.append(float(np.nansum(d)))
+            ref_seg.append(len(d))
             pts = []
             for i, k in enumerate(run):
                 pts += list(range(first[k] + (i > 0), first[k + 1]))
             whole = closed[l] and len(runs) == 1
             ref_runs.append((len(pts) - whole, int(qi[run[0]]), l, whole))
             ref_src += pts[: len(pts) - whole]
-    src, off, rq, rc, rcl = _kernels.merge_pieces(closed, pc, qi, npts)
+    src, off, rq, rc, rcl, rlen, rseg = _kernels.merge_pieces(closed, pc, qi, npts, pix)
     np.testing.assert_array_equal(src, np.array(ref_src, np.int64))
     np.testing.assert_array_equal(np.diff(off), [r[0] for r in ref_runs])
     np.testing.assert_array_equal(rq, [r[1] for r in ref_runs])
     np.testing.assert_array_equal(rc, [r[2] for r in ref_runs])
     np.testing.assert_array_equal(rcl, [r[3] for r in ref_runs])
+    np.testing.assert_allclose(rlen, ref_len, rtol=1e-12)
+    np.testing.assert_array_equal(rseg, ref_seg)
+    # Without the hidden runs' points: the same runs, with the visible runs' points only.
+    vsrc, voff, *rest = _kernels.merge_pieces(closed, pc, qi, npts, pix, keep_hidden=False)
+    for a, b in zip(rest, (rq, rc, rcl, rlen, rseg)):
+        np.testing.assert_array_equal(a, b)
+    keep = np.repeat(rq == 0, np.diff(off))
+    np.testing.assert_array_equal(vsrc, src[keep])
+    np.testing.assert_array_equal(np.diff(voff), np.where(rq == 0, np.diff(off), 0))
 
 
 def test_drawing_select_keeps_pieces():

@@ -274,27 +274,29 @@ done:
 
 PyObject *lg_merge_pieces(PyObject *self, PyObject *args)
 {
-    PyObject *o_closed, *o_pc, *o_qi, *o_np, *o_src, *o_ro, *o_rq, *o_rc, *o_rcl;
-    if (!PyArg_ParseTuple(args, "OOOOOOOOO", &o_closed, &o_pc, &o_qi, &o_np, &o_src, &o_ro, &o_rq, &o_rc, &o_rcl))
+    enum { NB = 12 };
+    PyObject *o[NB];
+    int keep_hidden;
+    if (!PyArg_ParseTuple(args, "OOOOOOOOOOOOp", &o[0], &o[1], &o[2], &o[3], &o[4], &o[5], &o[6], &o[7], &o[8],
+                          &o[9], &o[10], &o[11], &keep_hidden))
         return NULL;
-    enum { NB = 9 };
-    PyObject *objs[NB] = {o_closed, o_pc, o_qi, o_np, o_src, o_ro, o_rq, o_rc, o_rcl};
-    static const char *const names[NB] = {"closed", "pc", "qi", "npts", "src", "run_offsets", "run_qi",
-                                          "run_chain", "run_closed"};
+    static const char *const names[NB] = {"closed", "pc", "qi", "npts", "pixels", "src", "run_offsets", "run_qi",
+                                          "run_chain", "run_closed", "run_length", "run_segments"};
     Py_buffer b[NB];
-    int got = 0;
     PyObject *result = NULL;
     i64 *first = NULL;
-    if (get_buffers(objs, b, NB, "bqqqQQQQB", 0, names) < 0) return NULL;
-    got = NB;
+    if (get_buffers(o, b, NB, "bqqqdQQQQBDQ", 0, names) < 0) return NULL;
     {
         const unsigned char *CL = (const unsigned char *)b[0].buf;
         const i64 *PC = (const i64 *)b[1].buf, *QI = (const i64 *)b[2].buf, *NP = (const i64 *)b[3].buf;
-        i64 *SRC = (i64 *)b[4].buf, *RO = (i64 *)b[5].buf, *RQ = (i64 *)b[6].buf, *RC = (i64 *)b[7].buf;
-        unsigned char *RCL = (unsigned char *)b[8].buf;
+        const double *PIX = (const double *)b[4].buf;
+        i64 *SRC = (i64 *)b[5].buf, *RO = (i64 *)b[6].buf, *RQ = (i64 *)b[7].buf, *RC = (i64 *)b[8].buf;
+        unsigned char *RCL = (unsigned char *)b[9].buf;
+        double *RLEN = (double *)b[10].buf;
+        i64 *RSEG = (i64 *)b[11].buf;
         i64 L = (i64)b[0].len, n = (i64)(b[1].len / 8), total = 0;
-        int ok = b[2].len / 8 >= n && b[3].len / 8 >= n && b[5].len / 8 >= n + 1 && b[6].len / 8 >= n &&
-                 b[7].len / 8 >= n && b[8].len >= n;
+        int ok = b[2].len / 8 >= n && b[3].len / 8 >= n && b[6].len / 8 >= n + 1 && b[7].len / 8 >= n &&
+                 b[8].len / 8 >= n && b[9].len >= n && b[10].len / 8 >= n && b[11].len / 8 >= n;
         first = (i64 *)malloc((size_t)(n + 1) * sizeof(i64));  /* each piece's first point */
         if (!first) { PyErr_NoMemory(); goto done; }
         for (i64 k = 0; ok && k < n; k++) {
@@ -302,7 +304,7 @@ PyObject *lg_merge_pieces(PyObject *self, PyObject *args)
             first[k] = total;
             total += NP[k];
         }
-        if (!ok || b[4].len / 8 < total) {
+        if (!ok || b[5].len / 8 < total || b[4].len / 16 < total) {
             PyErr_SetString(PyExc_ValueError, "merge_pieces: pieces must be sorted by chain, buffers large enough");
             goto done;
         }
@@ -329,8 +331,21 @@ PyObject *lg_merge_pieces(PyObject *self, PyObject *args)
                     RQ[runs] = QI[k];
                     RC[runs] = l;
                     RCL[runs] = (unsigned char)run_closed;
+                    RLEN[runs] = 0.0;
+                    RSEG[runs] = 0;
                     runs++;
                 }
+                /* the run's image length and segments are its pieces' (joined
+                 * pieces share their ends): non-finite segments add nothing */
+                const double *p = PIX + 2 * first[k];
+                double len = 0.0;
+                for (i64 j = 0; j + 1 < NP[k]; j++) {
+                    double d = hypot(p[2 * j + 2] - p[2 * j], p[2 * j + 3] - p[2 * j + 1]);
+                    if (isfinite(d)) len += d;
+                }
+                RLEN[runs - 1] += len;
+                RSEG[runs - 1] += NP[k] - 1;
+                if (!keep_hidden && QI[k] != 0) continue;  /* a hidden run: no points */
                 /* a piece that goes on with a run drops its first point (the
                  * last of the piece before); a closed run drops its very last */
                 i64 a = starts ? 0 : 1, z = NP[k] - (run_closed && r == per - 1);
@@ -344,6 +359,6 @@ PyObject *lg_merge_pieces(PyObject *self, PyObject *args)
     }
 done:
     free(first);
-    for (int i = 0; i < got; i++) PyBuffer_Release(&b[i]);
+    release_buffers(b, NB);
     return result;
 }

@@ -19,8 +19,9 @@
  * persp (Camera.project). */
 PyObject *lg_pieces(PyObject *self, PyObject *args);
 
-/* merge_pieces(closed (L,) u8, pc (n,) i64, qi (n,) i64, npts (n,) i64,
- *              src out, run_offsets out (n+1,), run_qi out, run_chain out, run_closed out u8)
+/* merge_pieces(closed (L,) u8, pc (n,) i64, qi (n,) i64, npts (n,) i64, pixels (2N,) f64,
+ *              src out, run_offsets out (n+1,), run_qi out, run_chain out, run_closed out u8,
+ *              run_length out (n,) f64, run_segments out (n,) i64, keep_hidden)
  *   -> (runs, points)
  *
  * Consecutive pieces of a chain (pc ascending) with the same qi join into
@@ -28,7 +29,10 @@ PyObject *lg_pieces(PyObject *self, PyObject *args);
  * last run leads (it goes on into the first), and a closed chain of one QI
  * stays a closed run.  src lists, run after run, the piece points kept
  * (ids into the pieces' points, in piece order): a piece that goes on with
- * a run drops its first point, a closed run its last. */
+ * a run drops its first point, a closed run its last.  Without keep_hidden
+ * the runs of qi > 0 keep no points.  Every run gets its length in the
+ * image (the pieces' pixels; non-finite segments count 0) and its number of
+ * segments. */
 PyObject *lg_merge_pieces(PyObject *self, PyObject *args);
 
 #endif
