@@ -92,7 +92,8 @@ def chain_segments(pairs, kinds, n_points, first=-1):
     so = np.empty(K + 1, np.int64)
     closed = np.empty(max(K, 1), np.int64)
     L, NP = _core.chain(P, kinds, int(n_points), pts, segs, po, so, closed, int(first))
-    return pts[:NP].copy(), po[: L + 1].copy(), segs, so[: L + 1].copy(), closed[:L].astype(bool)
+    # (views, not copies: the unused ends of the buffers were never touched)
+    return pts[:NP], po[: L + 1], segs, so[: L + 1], closed[:L].astype(bool)
 
 
 def components(pairs, n, mask=None):
