@@ -288,8 +288,7 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
     # leave before the eye.  They skip the image crossings and the rays.
     # - Edges whose two faces turn away from the eye (about half the creases).
     # - Contour edges in a valley (about half the contours of a noisy mesh):
-    #   the surface bends towards the eye, so the ray to it runs between the
-    #   two faces into the solid they enclose.
+    #   there the ray to the eye enters the solid at the edge itself.
     known = valley = None
     if exits is not None:
         valley = _kernels.edge_rows(contour, True, t, valley_tol=VALLEY * model.scale)[3] < 0
@@ -313,10 +312,10 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
     occ_v = np.take(t.edges, occ, axis=0)
     on_occluder = np.zeros(len(model.vertices), bool)
     on_occluder[occ_v.reshape(-1)] = True
-    seen_v = occ_v
+    cutting_v = occ_v
     if valley is not None and valley.any():  # (a closed mesh: no boundaries)
-        seen_v = np.take(t.edges, contour[~valley], axis=0)
-    occluders = project_segments(camera, np.take(model.vertices, seen_v, axis=0))
+        cutting_v = np.take(t.edges, contour[~valley], axis=0)
+    occluders = project_segments(camera, np.take(model.vertices, cutting_v, axis=0))
 
     cols, left_out = [], []
     if len(mesh_lines):
@@ -330,10 +329,10 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
             so = mesh_lines.segment_offsets()
             passes = [mesh_lines.rows(0, n_sil, so), mesh_lines.rows(n_sil, len(mesh_lines), so)]
         inc = incident_faces(model, edges.edge_ids)
-        seen = []
+        visible = []  # the silhouettes' visible segments, batch by batch
         for i, lines_p in enumerate(passes):
             if i == 1:
-                px, z = zip(*seen) if seen else (np.zeros((0, 2, 2)), np.zeros((0, 2)))
+                px, z = zip(*visible) if visible else (np.zeros((0, 2, 2)), np.zeros((0, 2)))
                 occluders = image_occluders(np.concatenate(px), np.concatenate(z))
             cut_p = on_occluder[lines_p.point_ids]
             exclude_p = np.take(inc, lines_p.edge_index, axis=0)
@@ -342,7 +341,7 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
                 pieces = classify(model, camera, lines_k, occluders, cut_k, exclude_k, max_qi=max_qi, scene=scene,
                                   hidden_segments=away_k, keep_hidden=hidden)
                 if len(passes) == 2 and i == 0:
-                    seen.append(visible_segments(pieces))
+                    visible.append(visible_segments(pieces))
                 cols.append(_columns(pieces, len(lines_k), exclude_k, None, left_out))
     if smooth and Kind.SILHOUETTE in wanted:
         sc = smooth_contours(model, camera)

@@ -155,8 +155,8 @@ def crosses_exactly(model, point, direction, own) -> bool:
     """Whether the ray from ``point`` along ``direction`` crosses a face
     other than ``own``, by a float64 test against every face (Moeller and
     Trumbore; no BVH and no tolerances): the check of last resort for the
-    few samples where the float32 rays' tolerances decide, at an exit a
-    millionth of the model away along a grazing ray."""
+    few samples where the float32 rays' tolerances decide, a grazing ray
+    whose exit lies a hair away."""
     T = model.vertices[model.faces]
     e1, e2 = T[:, 1] - T[:, 0], T[:, 2] - T[:, 0]
     h = np.cross(direction, e2)
