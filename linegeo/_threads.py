@@ -20,13 +20,32 @@ a thread, so there, and only there, OpenBLAS gets one; the setting stays in
 the command's environment, for the batch workers it starts.
 
 A value the user set wins in both cases.
+
+The command also holds Python's garbage collector off while linegeo and
+numpy import (some 10 ms of the command's 80 ms of imports), then freezes
+what they made out of later collections (``command_started``).
 """
 
+import gc
 import os
 import sys
 
-if os.path.basename(sys.argv[0] if sys.argv else "") == "linegeo" and "numpy" not in sys.modules:
+_COMMAND = os.path.basename(sys.argv[0] if sys.argv else "") == "linegeo" and "numpy" not in sys.modules
+_HELD = _COMMAND and gc.isenabled()
+if _COMMAND:
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+if _HELD:
+    gc.disable()
+
+
+def command_started():
+    """The ``linegeo`` command has imported what it needs: the collector runs
+    again, over what is made from now on."""
+    global _HELD
+    if _HELD:
+        gc.freeze()
+        gc.enable()
+        _HELD = False
 
 _SET = "GOMP_SPINCOUNT" not in os.environ and "OMP_WAIT_POLICY" not in os.environ
 if _SET:

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ._threads import command_started
 from .arguments import (OneLineParser, add_line_options, glue_negative_vectors, non_negative, number, run_command,
                         vector)
 from .arguments import size as size_arg
@@ -318,6 +319,7 @@ def build_parser(argv=None) -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    command_started()
     argv = glue_negative_vectors(list(sys.argv[1:] if argv is None else argv))
     parser = build_parser(argv)
     args = parser.parse_args(argv)

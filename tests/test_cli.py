@@ -208,13 +208,16 @@ def test_importing_linegeo_leaves_the_environment_as_it_was(user, argv0):
     """linegeo sets libgomp's spin count only while its extensions load
     (``linegeo/_threads.py``): afterwards the environment is as it was, and
     a count the user set is kept.  Only the ``linegeo`` command gives
-    OpenBLAS one thread, unless the user chose a number."""
+    OpenBLAS one thread, unless the user chose a number, and holds the
+    garbage collector off until its imports are done."""
     env = {k: v for k, v in os.environ.items() if k not in ("GOMP_SPINCOUNT", "OMP_WAIT_POLICY",
                                                              "OPENBLAS_NUM_THREADS")}
     if user is not None:
         env["GOMP_SPINCOUNT"] = env["OPENBLAS_NUM_THREADS"] = user
-    code = (f"import os, sys; sys.argv[0] = {argv0!r}; import linegeo; "
-            "print(os.environ.get('GOMP_SPINCOUNT'), os.environ.get('OPENBLAS_NUM_THREADS'))")
+    code = (f"import os, sys, gc; sys.argv[0] = {argv0!r}; import linegeo.cli; a = gc.isenabled(); "
+            "linegeo.cli.command_started(); "
+            "print(os.environ.get('GOMP_SPINCOUNT'), os.environ.get('OPENBLAS_NUM_THREADS'), a, gc.isenabled())")
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
     blas = user if user is not None else ("1" if argv0 == "linegeo" else None)
-    assert out.stdout.split() == [str(user), str(blas)]
+    # the command holds the garbage collector off while it imports, then lets it run
+    assert out.stdout.split() == [str(user), str(blas), str(argv0 != "linegeo"), "True"]
