@@ -829,8 +829,12 @@ typedef struct { double x0, y0, x1, y1, w0, w1; } item_t;
  * (axh, -axl, ayh, -ayl), one SSE compare instead of four branches.  The
  * scan of a cell (a cell of a rough mesh's rim holds hundreds) is most of
  * the query; only the boxes that pass load the item.  Outward rounding keeps
- * the test conservative, so the answer is the exact one. */
-typedef struct { float xl, nxh, yl, nyh; } box_t;
+ * the test conservative, so the answer is the exact one.  (cx, cy) is the
+ * cell of B's lower corner: the pair is tested in the cell of the overlap's
+ * lower corner, whose cell is the larger of A's and B's (cell_of is
+ * monotone), so an integer compare drops the pair in every other cell
+ * before the item is read. */
+typedef struct { float xl, nxh, yl, nyh; int32_t cx, cy; } box_t;
 
 static inline float down_f(double v)
 {
@@ -873,7 +877,10 @@ static PyObject *crossing_grid(PyObject *self, PyObject *args)
     double x0, y0, cell;
     Py_ssize_t gx, gy;
     if (!PyArg_ParseTuple(args, "OOdddnn", &ob, &ozb, &x0, &y0, &cell, &gx, &gy)) return NULL;
-    if (gx <= 0 || gy <= 0 || !(cell > 0)) { PyErr_SetString(PyExc_ValueError, "crossing_grid: bad grid"); return NULL; }
+    if (gx <= 0 || gy <= 0 || gx > (1 << 30) || gy > (1 << 30) || !(cell > 0)) {
+        PyErr_SetString(PyExc_ValueError, "crossing_grid: bad grid");
+        return NULL;
+    }
     Py_buffer bb, bzb;
     if (get_f64(ob, &bb, 0, "B") < 0) return NULL;
     if (get_f64(ozb, &bzb, 0, "zb") < 0) { PyBuffer_Release(&bb); return NULL; }
@@ -911,6 +918,7 @@ static PyObject *crossing_grid(PyObject *self, PyObject *args)
                         it->w0 = ZB[2 * j]; it->w1 = ZB[2 * j + 1];
                         bx->xl = down_f(s[0] < s[2] ? s[0] : s[2]); bx->nxh = -up_f(s[0] < s[2] ? s[2] : s[0]);
                         bx->yl = down_f(s[1] < s[3] ? s[1] : s[3]); bx->nyh = -up_f(s[1] < s[3] ? s[3] : s[1]);
+                        bx->cx = (int32_t)cx0; bx->cy = (int32_t)cy0;
                     }
             }
             if (pass == 0) {
@@ -1002,6 +1010,9 @@ static PyObject *crossings(PyObject *self, PyObject *args)
                             const box_t *bx = boxes + k;
                             if (bx->xl > key[0] || bx->nxh > key[1] || bx->yl > key[2] || bx->nyh > key[3]) continue;
 #endif
+                            /* test the pair only in the cell of the overlap's lower corner */
+                            if ((cx0 > boxes[k].cx ? cx0 : boxes[k].cx) != cx || (cy0 > boxes[k].cy ? cy0 : boxes[k].cy) != cy)
+                                continue;
                             const item_t *it = items + k;
                             const double b[4] = {it->x0, it->y0, it->x1, it->y1};
                             double bxl = b[0] < b[2] ? b[0] : b[2], bxh = b[0] < b[2] ? b[2] : b[0];
@@ -1012,9 +1023,6 @@ static PyObject *crossings(PyObject *self, PyObject *args)
                              * interpolated depths below) cannot pass in front */
                             double wmin = w0 < w1 ? w0 : w1, zmax = (z0 > z1 ? z0 : z1) + slack;
                             if (wmin - zmax > 1e-12 * (fabs(wmin) + fabs(zmax))) continue;
-                            /* test the pair only in the cell of the overlap's lower corner */
-                            if (cell_of(axl > bxl ? axl : bxl, x0, cell, gx) != cx) continue;
-                            if (cell_of(ayl > byl ? ayl : byl, y0, cell, gy) != cy) continue;
                             double sx = b[2] - b[0], sy = b[3] - b[1];
                             double den = rx * sy - ry * sx;
                             double scale = sqrt((rx * rx + ry * ry) * (sx * sx + sy * sy));
