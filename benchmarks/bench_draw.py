@@ -330,13 +330,14 @@ def main(argv=None):
                 print(f"  Freestyle {m} stages: {json.dumps(keep)}")
 
     print("\ngoals:")
-    lg, la = med(results.get(("linegeo", "noisy"), []), "wall_s"), med(results.get(("lineart", "noisy"), []), "wall_s")
-    if lg and la:
-        print(f"  noisy: linegeo {lg:.2f} s vs Line Art {la:.2f} s = {la / lg:.2f}x faster "
-              f"(goal >= 5x): {'met' if la / lg >= 5 else 'NOT met'}")
-    elif lg and "lineart" in tools and ("lineart", "noisy") in results:
-        r = results[("lineart", "noisy")][-1]
-        print(f"  noisy: Line Art did not finish ({r['why']}); linegeo {lg:.2f} s")
+    for m in MESHES:
+        lg, la = med(results.get(("linegeo", m), []), "wall_s"), med(results.get(("lineart", m), []), "wall_s")
+        if lg and la:
+            print(f"  {m}: linegeo {lg:.2f} s vs Line Art {la:.2f} s = {la / lg:.2f}x faster "
+                  f"(goal >= 5x): {'met' if la / lg >= 5 else 'NOT met'}")
+        elif lg and "lineart" in tools and ("lineart", m) in results:
+            r = results[("lineart", m)][-1]
+            print(f"  {m}: Line Art did not finish ({r['why']}); linegeo {lg:.2f} s")
     if ("linegeo", "rough") in results:
         r = results[("linegeo", "rough")][-1]
         if r["ok"]:
