@@ -211,6 +211,15 @@ def crossings(grid, A, za, near, perspective):
     return hits["ia"].copy(), hits["t"].copy()
 
 
+def self_crossings(grid, perspective):
+    """Where the segments of ``grid`` pass behind one another: ``(j, t)``
+    sorted by ``j``, the row of the segment behind (as given to
+    ``crossing_grid``) and the 3D parameter along it; each crossing pair is
+    tested once."""
+    hits = np.frombuffer(_core.self_crossings(grid, int(bool(perspective))), dtype=_HIT)
+    return hits["ia"].copy(), hits["t"].copy()
+
+
 def read_obj(data: bytes):
     """Geometry of OBJ text: ``(V (n, 3), F (m, 3) triangles, labels,
     polygon, material names, error or None, bounds)``.  ``labels`` is an

@@ -20,7 +20,7 @@ from .features import check_crease_angle, edge_flags, edges_record
 from .lines import Kind, Polylines, kind_code
 from .model import Model
 from .rays import SceneJob, build_scene, exit_faces
-from .visibility import classify, image_occluders, project_segments, visible_segments
+from .visibility import Occluders, classify, image_occluders, project_segments, self_crossed, visible_segments
 
 DRAW_KINDS = ("silhouette", "boundary", "crease", "material")
 
@@ -312,17 +312,15 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
     occ_v = np.take(t.edges, occ, axis=0)
     on_occluder = np.zeros(len(model.vertices), bool)
     on_occluder[occ_v.reshape(-1)] = True
-    cutting_v = occ_v
-    if valley is not None and valley.any():  # (a closed mesh: no boundaries)
-        cutting_v = np.take(t.edges, contour[~valley], axis=0)
-    occluders = project_segments(camera, np.take(model.vertices, cutting_v, axis=0))
-
     cols, left_out = [], []
+    occluders = None
     if len(mesh_lines):
         # The same argument in two passes, for visible-or-hidden with the
         # contours drawn: the silhouettes first, then the other lines cut only
         # where they pass behind the silhouettes' visible pieces.  On a rough
-        # mesh a tenth of the contour length is visible.
+        # mesh a tenth of the contour length is visible.  The silhouettes
+        # that can be seen (not in a valley) are then the occluders of the
+        # first pass: their crossings among themselves are found in one go.
         passes = [mesh_lines]
         n_sil = int(np.count_nonzero(mesh_lines.kinds == int(Kind.SILHOUETTE))) if two_passes else 0
         if 0 < n_sil < len(mesh_lines):  # (views of its arrays)
@@ -331,15 +329,28 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
         inc = incident_faces(model, edges.edge_ids)
         visible = []  # the silhouettes' visible segments, batch by batch
         for i, lines_p in enumerate(passes):
-            if i == 1:
-                px, z = zip(*visible) if visible else (np.zeros((0, 2, 2)), np.zeros((0, 2)))
-                occluders = image_occluders(np.concatenate(px), np.concatenate(z))
             cut_p = on_occluder[lines_p.point_ids]
             exclude_p = np.take(inc, lines_p.edge_index, axis=0)
             away_p = None if known is None else known[lines_p.edge_index]
+            crossed = None
+            if len(passes) == 1:
+                occluders = _occluders(model, camera, occ_v, contour, valley)
+            elif i == 0:
+                crossed = self_crossed(camera, lines_p, np.arange(len(exclude_p)) if away_p is None else
+                                       np.flatnonzero(~away_p))
+            else:
+                px, z = zip(*visible) if visible else (np.zeros((0, 2, 2)), np.zeros((0, 2)))
+                occluders = image_occluders(np.concatenate(px), np.concatenate(z))
+            s0 = 0
             for lines_k, cut_k, exclude_k, _, away_k in _chunks(lines_p, cut_p, exclude_p, None, away_p):
+                crossed_k = None
+                if crossed is not None:  # the batch's crossings, by its own segment ids
+                    s1 = s0 + len(exclude_k)
+                    a, b = np.searchsorted(crossed[0], [s0, s1])
+                    crossed_k = (crossed[0][a:b] - s0, crossed[1][a:b])
+                    s0 = s1
                 pieces = classify(model, camera, lines_k, occluders, cut_k, exclude_k, max_qi=max_qi, scene=scene,
-                                  hidden_segments=away_k, keep_hidden=hidden)
+                                  hidden_segments=away_k, keep_hidden=hidden, crossed=crossed_k)
                 if len(passes) == 2 and i == 0:
                     visible.append(visible_segments(pieces))
                 cols.append(_columns(pieces, len(lines_k), exclude_k, None, left_out))
@@ -359,6 +370,15 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
                 cols.append(_columns(pieces, len(lines_k), exclude_k, near_k, left_out))
     timings["visibility"] = time.perf_counter() - t1
     return _concat(cols, left_out, hidden, camera, model.name, timings)
+
+
+def _occluders(model: Model, camera: Camera, occ_v: np.ndarray, contour: np.ndarray, valley) -> Occluders:
+    """The occluders that cut lines: the contours and boundaries ``occ_v``
+    (vertex pairs), less the hidden valley contours where ``valley`` marks
+    them (on a closed mesh, which has no boundaries)."""
+    if valley is not None and valley.any():
+        occ_v = np.take(model.topology.edges, contour[~valley], axis=0)
+    return project_segments(camera, np.take(model.vertices, occ_v, axis=0))
 
 
 def incident_faces(model: Model, edge_ids: np.ndarray, k: int = 4) -> np.ndarray:

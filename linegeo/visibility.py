@@ -114,6 +114,21 @@ def crossings(A: np.ndarray, za: np.ndarray, occluders: Occluders, perspective: 
     return _kernels.crossings(occluders.grid, A, za, near, perspective)
 
 
+def self_crossed(camera: Camera, lines: Polylines, live: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Where the segments ``live`` of ``lines`` (``segments()`` rows,
+    ascending) pass behind one another in the image, when they are all the
+    occluders: ``(ia, t)``, segments ascending and the 3D parameter along
+    each.  Each crossing pair is tested once (``crossings`` would test it as
+    each one's A)."""
+    seg, _ = lines.segments()
+    px, z = camera.project(lines.points)
+    grid = image_occluders(np.take(px, seg[live], axis=0), np.take(z, seg[live]))
+    if grid.count == 0:
+        return np.zeros(0, np.int64), np.zeros(0)
+    j, t = _kernels.self_crossings(grid.grid, camera.perspective)
+    return live[j], t
+
+
 def visible_segments(pieces: "Pieces") -> tuple[np.ndarray, np.ndarray]:
     """End pixels ``(S, 2, 2)`` and depths ``(S, 2)`` of the segments of the
     visible pieces (``image_occluders`` takes them)."""
@@ -174,6 +189,7 @@ def classify(
     scene=None,
     hidden_segments=None,
     keep_hidden=True,
+    crossed=None,
 ) -> Pieces:
     """Cut ``lines`` where visibility can change and give each piece its QI.
 
@@ -183,7 +199,7 @@ def classify(
         Chains; their segments, in ``lines.segments()`` order, are cut.
     occluders : Occluders
         Every occluding contour and boundary segment in the image, from
-        ``project_segments`` (once for all batches).
+        ``project_segments`` (once for all batches); unused with ``crossed``.
     cut_points : (P,) bool
         Points of ``lines`` to cut at (vertices of occluding lines).
     exclude : (S, k) int64
@@ -204,6 +220,9 @@ def classify(
         False leaves the hidden pieces out, with only their summary figures
         in ``Pieces.omitted``: their points are never gathered (on a rough
         mesh most are hidden).
+    crossed : (ia, t), optional
+        The image crossings, where the caller found them (``self_crossed``):
+        segments (ascending) and 3D parameters.
     """
     seg, _ = lines.segments()
     if len(seg) == 0:
@@ -217,15 +236,17 @@ def classify(
     # QI changes only where the occluding line passes in front (a smooth
     # contour lies off the surface that hides it: within its near distance
     # an occluder counts as in front).
-    A, za = np.take(px, seg, axis=0), np.take(z, seg)
     dark = hidden_segments is not None and max_qi == 1 and bool(np.any(hidden_segments))
-    if dark:
+    if crossed is not None:
+        ia, t = crossed
+    elif dark:
+        A, za = np.take(px, seg, axis=0), np.take(z, seg)
         live = np.flatnonzero(~hidden_segments)
         ia, t = crossings(np.take(A, live, axis=0), np.take(za, live, axis=0), occluders, camera.perspective,
                           None if min_dist is None else min_dist[live])
         ia = live[ia]
     else:
-        ia, t = crossings(A, za, occluders, camera.perspective, min_dist)
+        ia, t = crossings(np.take(px, seg, axis=0), np.take(z, seg), occluders, camera.perspective, min_dist)
     # Cuts at the crossings, at the vertices of occluding lines and where a
     # line passes the plane NEAR in front of the eye (the part behind is not
     # seen: QI ``rays.MAX_HITS``); the pieces between, their points, and the

@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import linegeo
@@ -706,3 +706,27 @@ def test_visible_or_hidden_sees_what_the_full_count_sees(name):
                 b = full.lengths()[(full.kinds == k) & full.visible].sum()
                 total, differ = total + b, differ + abs(a - b)
     assert total > 0 and differ <= 1e-4 * total, (name, differ / total)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(2, 120), st.integers(0, 2**31), st.booleans())
+def test_property_self_crossings_are_the_crossings_among_the_segments(n, seed, perspective):
+    """``_kernels.self_crossings`` (each pair once) finds what ``crossings``
+    finds for the same segments as both A and the occluders: every place
+    where one passes behind another, with the same 3D parameter."""
+    from linegeo import _kernels
+    from linegeo.visibility import image_occluders
+
+    rng = np.random.default_rng(seed)
+    px = rng.uniform(0, 40, (n, 2, 2))
+    px[: n // 4, 1] = px[: n // 4, 0] + rng.normal(0, 1, (n // 4, 2))  # some short ones
+    z = rng.uniform(1, 5, (n, 2))
+    grid = image_occluders(px, z)
+    j, t = _kernels.self_crossings(grid.grid, perspective)
+    ia, ta = _kernels.crossings(grid.grid, px, z, None, perspective)
+    assert np.all(np.diff(j) >= 0)
+    got = sorted(zip(j.tolist(), t.tolist()))
+    want = sorted(zip(ia.tolist(), ta.tolist()))
+    assert len(got) == len(want)
+    np.testing.assert_array_equal([g[0] for g in got], [w[0] for w in want])
+    np.testing.assert_allclose([g[1] for g in got], [w[1] for w in want], atol=1e-9)

@@ -854,6 +854,7 @@ typedef struct {
     i64 *start;            /* start[c] is the end of cell c; its begin start[c-1] */
     item_t *items;
     box_t *boxes;
+    i64 *ids;              /* the segment (row of B) of each item */
 } grid_t;
 
 static inline i64 cell_of(double v, double v0, double cell, i64 n)
@@ -868,7 +869,7 @@ static void grid_free(PyObject *capsule)
 {
     grid_t *g = (grid_t *)PyCapsule_GetPointer(capsule, "linegeo.grid");
     if (!g) return;
-    free(g->start); free(g->items); free(g->boxes); free(g);
+    free(g->start); free(g->items); free(g->boxes); free(g->ids); free(g);
 }
 
 static PyObject *crossing_grid(PyObject *self, PyObject *args)
@@ -913,6 +914,7 @@ static PyObject *crossing_grid(PyObject *self, PyObject *args)
                         i64 c = cy * gx + cx;
                         if (pass == 0) { start[c + 1]++; continue; }
                         box_t *bx = g->boxes + start[c];
+                        g->ids[start[c]] = j;
                         item_t *it = g->items + start[c]++;
                         it->x0 = s[0]; it->y0 = s[1]; it->x1 = s[2]; it->y1 = s[3];
                         it->w0 = ZB[2 * j]; it->w1 = ZB[2 * j + 1];
@@ -925,18 +927,19 @@ static PyObject *crossing_grid(PyObject *self, PyObject *args)
                 for (i64 c = 0; c < ncell; c++) start[c + 1] += start[c];
                 g->items = (item_t *)malloc((size_t)(start[ncell] + 1) * sizeof(item_t));
                 g->boxes = (box_t *)malloc((size_t)(start[ncell] + 1) * sizeof(box_t));
-                if (!g->items || !g->boxes) nomem = 1;
+                g->ids = (i64 *)malloc((size_t)(start[ncell] + 1) * sizeof(i64));
+                if (!g->items || !g->boxes || !g->ids) nomem = 1;
             }
         }
     }
     Py_END_ALLOW_THREADS
     PyBuffer_Release(&bb); PyBuffer_Release(&bzb);
     if (nomem) {
-        if (g) { free(g->start); free(g->items); free(g->boxes); free(g); }
+        if (g) { free(g->start); free(g->items); free(g->boxes); free(g->ids); free(g); }
         return PyErr_NoMemory();
     }
     PyObject *cap = PyCapsule_New(g, "linegeo.grid", grid_free);
-    if (!cap) { free(g->start); free(g->items); free(g->boxes); free(g); }
+    if (!cap) { free(g->start); free(g->items); free(g->boxes); free(g->ids); free(g); }
     return cap;
 }
 
@@ -1075,6 +1078,123 @@ done:
     free(outs); free(nouts);
     PyBuffer_Release(&ba); PyBuffer_Release(&bza);
     if (have_near) PyBuffer_Release(&bn);
+    return result;
+}
+
+
+/* self_crossings(grid, perspective) -> bytes of (i64 j, f64 t), ordered by j
+ *
+ * The crossings of the grid's own segments among themselves: for every
+ * pair that crosses in the image, the one behind is cut there (j: its row
+ * of B, t: the 3D parameter along it).  Each pair is met once, in the cell
+ * of the lower corner of the overlap of their boxes, where crossings()
+ * meets it twice (once as each one's A).  A tie in depth cuts neither.
+ * Cells go to the OpenMP threads as they come free; the hits are then
+ * put in order of j by a counting sort.
+ */
+static PyObject *self_crossings(PyObject *self, PyObject *args)
+{
+    PyObject *og;
+    int perspective;
+    if (!PyArg_ParseTuple(args, "Oi", &og, &perspective)) return NULL;
+    const grid_t *g = (const grid_t *)PyCapsule_GetPointer(og, "linegeo.grid");
+    if (!g) return NULL;
+    const i64 *start = g->start, gx = g->gx, ncell = g->gx * g->gy;
+    const item_t *items = g->items;
+    const box_t *boxes = g->boxes;
+    const i64 *ids = g->ids;
+    int nthreads = 1;
+#ifdef _OPENMP
+    nthreads = omp_get_max_threads();
+#endif
+    hit_t **outs = (hit_t **)calloc((size_t)nthreads, sizeof(hit_t *));
+    i64 *nouts = (i64 *)calloc((size_t)nthreads, sizeof(i64));
+    i64 *at = (i64 *)calloc((size_t)g->M + 1, sizeof(i64));
+    PyObject *result = NULL;
+    int nomem = !outs || !nouts || !at;
+    Py_BEGIN_ALLOW_THREADS
+    if (!nomem) {
+        #pragma omp parallel
+        {
+            int tid = 0;
+#ifdef _OPENMP
+            tid = omp_get_thread_num();
+#endif
+            hit_t *out = NULL;
+            i64 nout = 0, cap = 0;
+            int failed = 0;
+            #pragma omp for schedule(dynamic, 64)
+            for (i64 c = 0; c < ncell; c++) {
+                if (failed) continue;
+                const i64 cx = c % gx, cy = c / gx, s0 = c ? start[c - 1] : 0, s1 = start[c];
+                for (i64 k1 = s0; k1 < s1; k1++) {
+                    const box_t *p = boxes + k1;
+                    const item_t *a = items + k1;
+                    const double axl = a->x0 < a->x1 ? a->x0 : a->x1, axh = a->x0 < a->x1 ? a->x1 : a->x0;
+                    const double ayl = a->y0 < a->y1 ? a->y0 : a->y1, ayh = a->y0 < a->y1 ? a->y1 : a->y0;
+                    const double rx = a->x1 - a->x0, ry = a->y1 - a->y0;
+                    for (i64 k2 = k1 + 1; k2 < s1; k2++) {
+                        const box_t *q = boxes + k2;
+                        /* float boxes rounded outwards: a miss here is a miss */
+                        if (q->xl > -p->nxh || p->xl > -q->nxh || q->yl > -p->nyh || p->yl > -q->nyh) continue;
+                        /* the pair is tested in the cell of the overlap's lower corner only */
+                        if ((p->cx > q->cx ? p->cx : q->cx) != cx || (p->cy > q->cy ? p->cy : q->cy) != cy) continue;
+                        const item_t *b = items + k2;
+                        double bxl = b->x0 < b->x1 ? b->x0 : b->x1, bxh = b->x0 < b->x1 ? b->x1 : b->x0;
+                        double byl = b->y0 < b->y1 ? b->y0 : b->y1, byh = b->y0 < b->y1 ? b->y1 : b->y0;
+                        if (bxl > axh || bxh < axl || byl > ayh || byh < ayl) continue;
+                        double sx = b->x1 - b->x0, sy = b->y1 - b->y0;
+                        double den = rx * sy - ry * sx;
+                        double scale = sqrt((rx * rx + ry * ry) * (sx * sx + sy * sy));
+                        if (!(fabs(den) > 1e-12 * scale)) continue;
+                        double qx = b->x0 - a->x0, qy = b->y0 - a->y0;
+                        double t = (qx * sy - qy * sx) / den, u = (qx * ry - qy * rx) / den;
+                        if (t < 0 || t > 1 || u < 0 || u > 1) continue;
+                        if (perspective) {
+                            t = t * a->w0 / ((1 - t) * a->w1 + t * a->w0);
+                            u = u * b->w0 / ((1 - u) * b->w1 + u * b->w0);
+                        }
+                        double za = (1 - t) * a->w0 + t * a->w1, zb = (1 - u) * b->w0 + u * b->w1;
+                        if (!(zb < za) && !(za < zb)) continue;
+                        if (nout == cap) {
+                            i64 ncap = cap ? 2 * cap : 1024;
+                            hit_t *grown = (hit_t *)realloc(out, (size_t)ncap * sizeof(hit_t));
+                            if (!grown) { failed = 1; break; }
+                            out = grown; cap = ncap;
+                        }
+                        if (zb < za) { out[nout].ia = ids[k1]; out[nout].t = t; }
+                        else { out[nout].ia = ids[k2]; out[nout].t = u; }
+                        nout++;
+                    }
+                    if (failed) break;
+                }
+            }
+            outs[tid] = out;
+            nouts[tid] = nout;
+            if (failed) {
+                #pragma omp atomic write
+                nomem = 1;
+            }
+        }
+    }
+    if (!nomem) {  /* counting sort by j into one buffer */
+        for (int k = 0; k < nthreads; k++)
+            for (i64 h = 0; h < nouts[k]; h++) at[outs[k][h].ia + 1]++;
+        for (i64 j = 0; j < g->M; j++) at[j + 1] += at[j];
+    }
+    Py_END_ALLOW_THREADS
+    if (nomem) { PyErr_NoMemory(); goto done; }
+    result = PyBytes_FromStringAndSize(NULL, (Py_ssize_t)(at[g->M] * (i64)sizeof(hit_t)));
+    if (result) {
+        hit_t *dst = (hit_t *)PyBytes_AS_STRING(result);
+        Py_BEGIN_ALLOW_THREADS
+        for (int k = 0; k < nthreads; k++)
+            for (i64 h = 0; h < nouts[k]; h++) dst[at[outs[k][h].ia]++] = outs[k][h];
+        Py_END_ALLOW_THREADS
+    }
+done:
+    if (outs) for (int k = 0; k < nthreads; k++) free(outs[k]);
+    free(outs); free(nouts); free(at);
     return result;
 }
 
@@ -1593,6 +1713,7 @@ static PyMethodDef methods[] = {
     {"read_obj", lg_read_obj, METH_VARARGS, "Vertices, triangles and materials of OBJ text."},
     {"crossing_grid", crossing_grid, METH_VARARGS, "Uniform grid of the cutting segments of a view."},
     {"crossings", crossings, METH_VARARGS, "Where segments pass behind the grid's segments in the image."},
+    {"self_crossings", self_crossings, METH_VARARGS, "Where the grid's segments pass behind each other."},
     {"bounds", bounds, METH_VARARGS, "Bounding box and count of non-finite vertices."},
     {"edge_cos", edge_cos, METH_VARARGS, "Cosine between the two face normals of each edge."},
     {"components", components, METH_VARARGS, "Union-find connected components."},
