@@ -39,6 +39,10 @@ def edge_topology(faces, n_vertices, face_edges: bool = True):
         The first two faces of each edge, -1 where there is none.
     flipped : (E,) bool
         Two-face edges whose sides run the same way (inconsistent winding).
+    counts : (E,) int64
+        Faces of each edge.
+    tally : (3,) tuple of int
+        Edges with one face, with three or more, and flipped ones.
     """
     F = _i64(faces).reshape(-1)
     H = F.size
@@ -48,9 +52,10 @@ def edge_topology(faces, n_vertices, face_edges: bool = True):
     edges = np.empty(2 * H, np.int64)
     ef = np.empty(2 * H, np.int64)
     fl = np.empty(H, np.bool_)
-    E = _core.edge_topology(F, int(n_vertices), he, perm, off, edges, ef, fl)
+    cnt = np.empty(H, np.int64)
+    E, ones, manys, flips = _core.edge_topology(F, int(n_vertices), he, perm, off, edges, ef, fl, cnt)
     return (edges[: 2 * E].reshape(E, 2), None if he is None else he.reshape(-1, 3), off[: E + 1], perm,
-            ef[: 2 * E].reshape(E, 2), fl[:E])
+            ef[: 2 * E].reshape(E, 2), fl[:E], cnt[:E], (ones, manys, flips))
 
 
 def edge_cos(normals, edge_faces, counts, degenerate):

@@ -114,29 +114,30 @@ def build_topology(V: np.ndarray, F: np.ndarray, scale: float) -> tuple[Topology
     """
     F = np.ascontiguousarray(F, dtype=np.int64)
     n, m = len(V), len(F)
-    edges, _, off, halfedges, edge_faces, bad = _kernels.edge_topology(F, n, face_edges=False)
+    edges, _, off, halfedges, edge_faces, bad, count, (ones, manys, flips) = _kernels.edge_topology(
+        F, n, face_edges=False)
     flipped = np.zeros(m, bool)
-    if bad.any():
+    if flips:
         import igl
 
         F2 = np.ascontiguousarray(igl.bfs_orient(F)[0], dtype=np.int64)
         flipped = (F2 != F).any(axis=1)
         F = F2
-        edges, _, off, halfedges, edge_faces, bad = _kernels.edge_topology(F, n, face_edges=False)
-    count = np.diff(off)
+        edges, _, off, halfedges, edge_faces, bad, count, (ones, manys, flips) = _kernels.edge_topology(
+            F, n, face_edges=False)
 
-    # Components through manifold edges; turn closed ones outwards.
-    two = count == 2
-    labels, ncomp = _kernels.components(edge_faces, m, two)
+    # Components through manifold edges; turn closed ones outwards.  (Where
+    # every edge has two faces, no mask: the tally says so without a pass.)
+    labels, ncomp = _kernels.components(edge_faces, m, count == 2 if ones or manys else None)
     normals, areas, degenerate, volume = _kernels.face_geometry(V, F, ZERO_AREA * scale * scale, labels, ncomp)
     # A component is open if one of its faces is on a boundary edge or a
     # badly wound one, or if on a non-manifold edge it does not have exactly
     # two of the faces (a cube with a fin glued to an edge is still closed).
     open_comp = np.zeros(ncomp, bool)
-    opening = (count == 1) | bad
-    if opening.any():  # a closed, well-wound mesh skips the (m, 3) gather
+    if ones or flips:  # a closed, well-wound mesh skips the (m, 3) gather
+        opening = (count == 1) | bad
         open_comp[labels[opening[face_edges_of(halfedges, off, m)].any(axis=1)]] = True
-    many = np.flatnonzero(count >= 3)
+    many = np.flatnonzero(count >= 3) if manys else np.zeros(0, np.int64)
     if len(many):
         sizes = off[many + 1] - off[many]
         rows = np.repeat(many, sizes)
@@ -175,5 +176,4 @@ def build_topology(V: np.ndarray, F: np.ndarray, scale: float) -> tuple[Topology
         face_areas=areas,
         degenerate=degenerate,
     )
-    nbad = int(bad.sum())
-    return topo, WindingFix(int(flipped.sum()), nbad == 0, nbad, int(ncomp))
+    return topo, WindingFix(int(flipped.sum()), flips == 0, int(flips), int(ncomp))

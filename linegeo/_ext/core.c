@@ -52,7 +52,7 @@ static void bucket_sort_large(i64 *perm, i64 *hik, i64 n)
     free(tmp);
 }
 
-/* edge_topology(faces, n_vertices, he_edge, perm, offsets, edges, edge_faces, flipped) -> E
+/* edge_topology(faces, n_vertices, he_edge, perm, offsets, edges, edge_faces, flipped, counts) -> (E, ...)
  *
  * faces:   (3m,) vertex ids; half-edge h = 3f + i runs F[f,i] -> F[f,(i+1)%3].
  * he_edge: out (3m,) the unique edge of every half-edge, or None: not made
@@ -64,34 +64,33 @@ static void bucket_sort_large(i64 *perm, i64 *hik, i64 n)
  * edge_faces: out (3m*2,) the first two faces of each edge, -1 if none.
  * flipped: out (3m,) uint8/bool, 1 on a two-face edge whose sides run the
  *          same way (inconsistent winding), else 0.
+ * counts:  out (3m,) faces of each edge.
+ * Returns (E, edges with one face, with three or more, flipped edges).
  */
 static PyObject *edge_topology(PyObject *self, PyObject *args)
 {
-    PyObject *of, *ohe, *operm, *ooff, *oedges, *oef, *ofl;
+    enum { NB = 8 };
+    PyObject *o[NB];
     Py_ssize_t n;
-    if (!PyArg_ParseTuple(args, "OnOOOOOO", &of, &n, &ohe, &operm, &ooff, &oedges, &oef, &ofl))
+    if (!PyArg_ParseTuple(args, "OnOOOOOOO", &o[0], &n, &o[1], &o[2], &o[3], &o[4], &o[5], &o[6], &o[7]))
         return NULL;
-    Py_buffer bf, bhe, bperm, boff, bedges, bef, bfl;
-    if (get_i64(of, &bf, 0, "faces") < 0) return NULL;
-    int have_he = ohe != Py_None;  /* the face_edges scatter is skipped when not asked for */
-    if (!have_he) ohe = operm;       /* a stand-in buffer, never written */
-    if (get_i64(ohe, &bhe, 1, "he_edge") < 0) { PyBuffer_Release(&bf); return NULL; }
-    if (get_i64(operm, &bperm, 1, "perm") < 0) { PyBuffer_Release(&bf); PyBuffer_Release(&bhe); return NULL; }
-    if (get_i64(ooff, &boff, 1, "offsets") < 0) { PyBuffer_Release(&bf); PyBuffer_Release(&bhe); PyBuffer_Release(&bperm); return NULL; }
-    if (get_i64(oedges, &bedges, 1, "edges") < 0) { PyBuffer_Release(&bf); PyBuffer_Release(&bhe); PyBuffer_Release(&bperm); PyBuffer_Release(&boff); return NULL; }
-    if (get_i64(oef, &bef, 1, "edge_faces") < 0) { PyBuffer_Release(&bf); PyBuffer_Release(&bhe); PyBuffer_Release(&bperm); PyBuffer_Release(&boff); PyBuffer_Release(&bedges); return NULL; }
-    if (get_u8(ofl, &bfl, 1, "flipped") < 0) { PyBuffer_Release(&bf); PyBuffer_Release(&bhe); PyBuffer_Release(&bperm); PyBuffer_Release(&boff); PyBuffer_Release(&bedges); PyBuffer_Release(&bef); return NULL; }
-
-    const i64 *F = (const i64 *)bf.buf;
-    i64 H = (i64)(bf.len / 8);
-    i64 *he = have_he ? (i64 *)bhe.buf : NULL, *perm = (i64 *)bperm.buf, *off = (i64 *)boff.buf;
-    i64 *ed = (i64 *)bedges.buf;
-    i64 *ef = (i64 *)bef.buf;
-    unsigned char *fl = (unsigned char *)bfl.buf;
-    i64 E = -1;
+    static const char *const names[NB] = {"faces", "he_edge", "perm", "offsets", "edges", "edge_faces", "flipped",
+                                          "counts"};
+    Py_buffer b[NB];
+    /* he_edge None: the face_edges scatter is skipped (feature edges never need it) */
+    if (get_buffers(o, b, NB, "qQQQQQBQ", 1u << 1, names) < 0) return NULL;
+    const i64 *F = (const i64 *)b[0].buf;
+    i64 H = (i64)(b[0].len / 8);
+    int have_he = b[1].buf != NULL;
+    i64 *he = (i64 *)b[1].buf, *perm = (i64 *)b[2].buf, *off = (i64 *)b[3].buf;
+    i64 *ed = (i64 *)b[4].buf;
+    i64 *ef = (i64 *)b[5].buf;
+    unsigned char *fl = (unsigned char *)b[6].buf;
+    i64 *CNT = (i64 *)b[7].buf;
+    i64 E = -1, ones = 0, manys = 0, flips = 0;
     i64 *start = NULL, *hik = NULL;
-    if (H % 3 || bhe.len / 8 < H || bperm.len / 8 < H || boff.len / 8 < H + 1 || bedges.len / 8 < 2 * H
-        || bef.len / 8 < 2 * H || bfl.len < H) {
+    if (H % 3 || (have_he && b[1].len / 8 < H) || b[2].len / 8 < H || b[3].len / 8 < H + 1 || b[4].len / 8 < 2 * H
+        || b[5].len / 8 < 2 * H || b[6].len < H || b[7].len / 8 < H) {
         PyErr_SetString(PyExc_ValueError, "edge_topology: output buffers too small");
         goto done;
     }
@@ -224,22 +223,25 @@ static PyObject *edge_topology(PyObject *self, PyObject *args)
     i64 e = base[T];
     off[e] = H;
     E = e;
-#pragma omp parallel for num_threads(T) schedule(static)
+#pragma omp parallel for num_threads(T) schedule(static) reduction(+ : ones, manys, flips)
     for (i64 k = 0; k < E; k++) {
         i64 s0 = off[k], cnt = off[k + 1] - s0;
         i64 h0 = perm[s0], h1 = cnt >= 2 ? perm[s0 + 1] : -1;
         ef[2 * k] = h0 / 3;
         ef[2 * k + 1] = h1 >= 0 ? h1 / 3 : -1;
         fl[k] = cnt == 2 && ((F[h0] == ed[2 * k]) == (F[h1] == ed[2 * k]));
+        CNT[k] = cnt;
+        ones += cnt == 1;
+        manys += cnt >= 3;
+        flips += fl[k];
     }
     Py_END_ALLOW_THREADS
 
 done:
     free(start);
-    PyBuffer_Release(&bf); PyBuffer_Release(&bhe); PyBuffer_Release(&bperm);
-    PyBuffer_Release(&boff); PyBuffer_Release(&bedges); PyBuffer_Release(&bef); PyBuffer_Release(&bfl);
+    release_buffers(b, NB);
     if (E < 0) return NULL;
-    return PyLong_FromLongLong(E);
+    return Py_BuildValue("(LLLL)", (long long)E, (long long)ones, (long long)manys, (long long)flips);
 }
 
 /* weld(V, lo, tol, inverse, first) -> U
