@@ -30,7 +30,16 @@ import gc
 import os
 import sys
 
-_COMMAND = os.path.basename(sys.argv[0] if sys.argv else "") == "linegeo" and "numpy" not in sys.modules
+
+def _in_child_process() -> bool:
+    """A process started by multiprocessing (``linegeo batch``'s workers):
+    it has the command's argv but not its ``main``."""
+    mp = sys.modules.get("multiprocessing")
+    return mp is not None and mp.parent_process() is not None
+
+
+_COMMAND = (os.path.basename(sys.argv[0] if sys.argv else "") == "linegeo" and "numpy" not in sys.modules
+            and not _in_child_process())
 _HELD = _COMMAND and gc.isenabled()
 if _COMMAND:
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")

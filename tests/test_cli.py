@@ -221,3 +221,33 @@ def test_importing_linegeo_leaves_the_environment_as_it_was(user, argv0):
     blas = user if user is not None else ("1" if argv0 == "linegeo" else None)
     # the command holds the garbage collector off while it imports, then lets it run
     assert out.stdout.split() == [str(user), str(blas), str(argv0 != "linegeo"), "True"]
+
+
+_SPAWNED = """
+import gc, multiprocessing, os, sys
+from concurrent.futures import ProcessPoolExecutor
+
+
+def probe():
+    import linegeo  # noqa: F401
+    return gc.isenabled(), os.environ.get("OPENBLAS_NUM_THREADS")
+
+
+if __name__ == "__main__":
+    sys.argv[0] = "linegeo"
+    import linegeo.cli
+    linegeo.cli.command_started()
+    with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
+        print(*pool.submit(probe).result())
+"""
+
+
+def test_workers_of_the_command_collect_garbage(tmp_path):
+    """A worker the command spawns (``linegeo batch``) has the command's argv
+    but not its ``main``: its garbage collector stays on, and it keeps the
+    command's one OpenBLAS thread."""
+    script = tmp_path / "spawned.py"
+    script.write_text(_SPAWNED)
+    env = {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"}
+    out = subprocess.run([sys.executable, str(script)], env=env, capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["True", "1"]
