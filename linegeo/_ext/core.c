@@ -945,6 +945,40 @@ static PyObject *crossing_grid(PyObject *self, PyObject *args)
     return cap;
 }
 
+/* Where image segments a and b (x0 y0 x1 y1; rx, ry: a's direction) cross:
+ * their parameters t along a and u along b, both in [0, 1]; 0 where they do
+ * not (parallel and collinear pairs never cross). */
+static inline int segments_cross(const double *a, double rx, double ry, const double *b, double *t, double *u)
+{
+    double sx = b[2] - b[0], sy = b[3] - b[1];
+    double den = rx * sy - ry * sx;
+    double scale = sqrt((rx * rx + ry * ry) * (sx * sx + sy * sy));
+    if (!(fabs(den) > 1e-12 * scale)) return 0;
+    double qx = b[0] - a[0], qy = b[1] - a[1];
+    *t = (qx * sy - qy * sx) / den;
+    *u = (qx * ry - qy * rx) / den;
+    return !(*t < 0 || *t > 1 || *u < 0 || *u > 1);
+}
+
+/* The 3D parameter of the image parameter s along a segment whose ends lie
+ * at depths z0, z1 (a perspective image divides by depth). */
+static inline double param_3d(double s, double z0, double z1) { return s * z0 / ((1 - s) * z1 + s * z0); }
+
+/* Append (ia, t) to a thread's growing hit buffer; -1 when out of memory. */
+static int push_hit(hit_t **out, i64 *n, i64 *cap, i64 ia, double t)
+{
+    if (*n == *cap) {
+        i64 ncap = *cap ? 2 * *cap : 1024;
+        hit_t *grown = (hit_t *)realloc(*out, (size_t)ncap * sizeof(hit_t));
+        if (!grown) return -1;
+        *out = grown;
+        *cap = ncap;
+    }
+    (*out)[*n].ia = ia;
+    (*out)[(*n)++].t = t;
+    return 0;
+}
+
 static PyObject *crossings(PyObject *self, PyObject *args)
 {
     PyObject *og, *oa, *oza, *onear;
@@ -1028,27 +1062,15 @@ static PyObject *crossings(PyObject *self, PyObject *args)
                              * interpolated depths below) cannot pass in front */
                             double wmin = w0 < w1 ? w0 : w1, zmax = (z0 > z1 ? z0 : z1) + slack;
                             if (wmin - zmax > 1e-12 * (fabs(wmin) + fabs(zmax))) continue;
-                            double sx = b[2] - b[0], sy = b[3] - b[1];
-                            double den = rx * sy - ry * sx;
-                            double scale = sqrt((rx * rx + ry * ry) * (sx * sx + sy * sy));
-                            if (!(fabs(den) > 1e-12 * scale)) continue;
-                            double qx = b[0] - a[0], qy = b[1] - a[1];
-                            double t = (qx * sy - qy * sx) / den, u = (qx * ry - qy * rx) / den;
-                            if (t < 0 || t > 1 || u < 0 || u > 1) continue;
+                            double t, u;
+                            if (!segments_cross(a, rx, ry, b, &t, &u)) continue;
                             if (perspective) {
-                                t = t * z0 / ((1 - t) * z1 + t * z0);
-                                u = u * w0 / ((1 - u) * w1 + u * w0);
+                                t = param_3d(t, z0, z1);
+                                u = param_3d(u, w0, w1);
                             }
                             /* QI changes only where B passes in front */
                             if (!((1 - u) * w0 + u * w1 < (1 - t) * z0 + t * z1 + slack)) continue;
-                            if (nout == cap) {
-                                i64 ncap = cap ? 2 * cap : 1024;
-                                hit_t *grown = (hit_t *)realloc(out, (size_t)ncap * sizeof(hit_t));
-                                if (!grown) { failed = 1; break; }
-                                out = grown; cap = ncap;
-                            }
-                            out[nout].ia = i; out[nout].t = t;
-                            nout++;
+                            if (push_hit(&out, &nout, &cap, i, t) < 0) { failed = 1; break; }
                         }
                     }
             }
@@ -1132,6 +1154,7 @@ static PyObject *self_crossings(PyObject *self, PyObject *args)
                 for (i64 k1 = s0; k1 < s1; k1++) {
                     const box_t *p = boxes + k1;
                     const item_t *a = items + k1;
+                    const double av[4] = {a->x0, a->y0, a->x1, a->y1};
                     const double axl = a->x0 < a->x1 ? a->x0 : a->x1, axh = a->x0 < a->x1 ? a->x1 : a->x0;
                     const double ayl = a->y0 < a->y1 ? a->y0 : a->y1, ayh = a->y0 < a->y1 ? a->y1 : a->y0;
                     const double rx = a->x1 - a->x0, ry = a->y1 - a->y0;
@@ -1145,28 +1168,19 @@ static PyObject *self_crossings(PyObject *self, PyObject *args)
                         double bxl = b->x0 < b->x1 ? b->x0 : b->x1, bxh = b->x0 < b->x1 ? b->x1 : b->x0;
                         double byl = b->y0 < b->y1 ? b->y0 : b->y1, byh = b->y0 < b->y1 ? b->y1 : b->y0;
                         if (bxl > axh || bxh < axl || byl > ayh || byh < ayl) continue;
-                        double sx = b->x1 - b->x0, sy = b->y1 - b->y0;
-                        double den = rx * sy - ry * sx;
-                        double scale = sqrt((rx * rx + ry * ry) * (sx * sx + sy * sy));
-                        if (!(fabs(den) > 1e-12 * scale)) continue;
-                        double qx = b->x0 - a->x0, qy = b->y0 - a->y0;
-                        double t = (qx * sy - qy * sx) / den, u = (qx * ry - qy * rx) / den;
-                        if (t < 0 || t > 1 || u < 0 || u > 1) continue;
+                        const double bv[4] = {b->x0, b->y0, b->x1, b->y1};
+                        double t, u;
+                        if (!segments_cross(av, rx, ry, bv, &t, &u)) continue;
                         if (perspective) {
-                            t = t * a->w0 / ((1 - t) * a->w1 + t * a->w0);
-                            u = u * b->w0 / ((1 - u) * b->w1 + u * b->w0);
+                            t = param_3d(t, a->w0, a->w1);
+                            u = param_3d(u, b->w0, b->w1);
                         }
                         double za = (1 - t) * a->w0 + t * a->w1, zb = (1 - u) * b->w0 + u * b->w1;
                         if (!(zb < za) && !(za < zb)) continue;
-                        if (nout == cap) {
-                            i64 ncap = cap ? 2 * cap : 1024;
-                            hit_t *grown = (hit_t *)realloc(out, (size_t)ncap * sizeof(hit_t));
-                            if (!grown) { failed = 1; break; }
-                            out = grown; cap = ncap;
+                        if (push_hit(&out, &nout, &cap, zb < za ? ids[k1] : ids[k2], zb < za ? t : u) < 0) {
+                            failed = 1;
+                            break;
                         }
-                        if (zb < za) { out[nout].ia = ids[k1]; out[nout].t = t; }
-                        else { out[nout].ia = ids[k2]; out[nout].t = u; }
-                        nout++;
                     }
                     if (failed) break;
                 }
