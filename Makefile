@@ -5,12 +5,19 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: draw test bench venv clean
+.PHONY: draw test bench venv clean lock test-latest sanitize
 
-$(STAMP): pyproject.toml setup.py $(wildcard linegeo/_ext/*.c linegeo/_ext/*.h)
+LOCK   := requirements/lock.txt
+EXTRAS := test,viewer,vtk,plot,dask
+
+# Every package, direct and transitive, comes at the version in the lock
+# (made by `make lock`); the build's own tools too, so the extensions are built
+# with the locked setuptools and libigl's Embree headers, not whatever is newest.
+$(STAMP): pyproject.toml setup.py $(LOCK) $(wildcard linegeo/_ext/*.c linegeo/_ext/*.h)
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test,viewer,vtk,plot]'
+	$(BIN)/python -m pip install --quiet -c $(LOCK) pip
+	$(BIN)/python -m pip install --quiet -c $(LOCK) setuptools wheel libigl
+	$(BIN)/python -m pip install --quiet --no-build-isolation -c $(LOCK) -e '.[$(EXTRAS)]'
 	touch $(STAMP)
 
 venv: $(STAMP)
@@ -28,6 +35,30 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_features.py
 	$(BIN)/python benchmarks/bench_views.py --mesh noisy
 	$(BIN)/python benchmarks/bench_hull.py
+
+# The lock: every version, direct and transitive, for Python 3.10-3.13 on
+# Linux (one file, with markers where versions differ by Python), resolved
+# afresh from pyproject.toml's open bounds by uv (pinned here, in a tool
+# environment of its own).  Review the diff, run `make test`, commit.
+UV_VERSION := 0.13.15
+LOCKTOOL   := build/lock-tool
+lock:
+	test -x $(LOCKTOOL)/bin/python || $(PYTHON) -m venv $(LOCKTOOL)
+	$(LOCKTOOL)/bin/python -m pip install --quiet uv==$(UV_VERSION)
+	$(LOCKTOOL)/bin/python requirements/make_lock.py --uv $(LOCKTOOL)/bin/uv --extras $(EXTRAS) -o $(LOCK)
+
+# The early warning, by hand (not CI): a throwaway copy of the tree with the
+# newest release of everything, the suite run there, and a report of what
+# broke and which packages moved past the lock.
+LATEST := build/latest
+test-latest:
+	rm -rf $(LATEST) && mkdir -p $(LATEST)
+	git ls-files -co --exclude-standard -z | tar -cf - --null -T - | tar -xf - -C $(LATEST)
+	$(PYTHON) -m venv $(LATEST)/.venv
+	$(LATEST)/.venv/bin/python -m pip install --quiet --upgrade pip setuptools wheel libigl
+	cd $(LATEST) && .venv/bin/python -m pip install --quiet --upgrade --upgrade-strategy eager \
+	    --no-build-isolation -e '.[$(EXTRAS)]'
+	cd $(LATEST) && .venv/bin/python requirements/latest_report.py --lock $(LOCK)
 
 clean:
 	rm -rf $(VENV) build *.egg-info
