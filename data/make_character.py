@@ -7,16 +7,26 @@ and two-manifold and the creases where parts meet are exact.  Each part
 keeps its material through the booleans (manifold3d's original ids), which
 gives the material edges (M): skin (head, ears, arms, feet, muzzle),
 clothes (the body's shirt), eyes, nose, hat and band.  The hat's brim and
-crown give creases (C).  Running the script again rewrites the files
-exactly.
+crown give creases (C).  Running the script again rewrites the same
+geometry: the same vertices, faces and materials, though another
+manifold3d release may list them in another order and differ in the last
+digits (tests/test_data.py compares the geometry, not the bytes).  Each
+file says which versions made it: the OBJ's and MTL's second line, the
+GLB's scene extras ("made_with").
 
     python data/make_character.py
 """
 
+import sys
 from pathlib import Path
 
 import manifold3d as m3
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from made_with import made_with  # noqa: E402
+
+MADE_WITH = made_with("make_character.py", "manifold3d", "trimesh")
 
 SEG = 40
 
@@ -77,10 +87,11 @@ def build():
 def write_obj(path: Path, V, F, labels):
     mtl = path.with_suffix(".mtl")
     with open(mtl, "w") as f:
+        f.write(f"# linegeo bundled character's materials\n# {MADE_WITH}\n")
         for name, (r, g, b) in COLOURS.items():
             f.write(f"newmtl {name}\nKd {r} {g} {b}\n\n")
     with open(path, "w") as f:
-        f.write(f"# linegeo bundled character: {len(V)} vertices, {len(F)} faces\n")
+        f.write(f"# linegeo bundled character: {len(V)} vertices, {len(F)} faces\n# {MADE_WITH}\n")
         f.write(f"mtllib {mtl.name}\n")
         np.savetxt(f, V, fmt="v %.6f %.6f %.6f")
         for name in COLOURS:
@@ -95,7 +106,7 @@ def write_glb(path: Path, V, F, labels):
     import trimesh
     from trimesh.visual.material import PBRMaterial
 
-    scene = trimesh.Scene()
+    scene = trimesh.Scene(metadata={"made_with": MADE_WITH})
     for name, (r, g, b) in COLOURS.items():
         sel = labels == name
         if not sel.any():

@@ -3,7 +3,9 @@
 The test suite builds its meshes in code (tests/meshes.py); this script
 writes the same meshes, so they can be looked at, drawn with
 ``linegeo draw data/torus.obj`` or given to another tool.  Running it
-again rewrites the files exactly.
+again rewrites the same geometry (two_spheres and holed_cube come from
+manifold3d, whose releases may order them otherwise); each file's second
+line says which versions made it.
 
     python data/make_primitives.py
 """
@@ -14,8 +16,11 @@ from pathlib import Path
 import numpy as np
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent / "tests"))
+sys.path[:0] = [str(HERE.parent / "tests"), str(HERE)]
 import meshes  # noqa: E402  (the tests' own builders are the source of truth)
+from made_with import made_with  # noqa: E402
+
+MADE_WITH = made_with("make_primitives.py", "manifold3d", "trimesh")
 
 PRIMITIVES = {
     "cube": meshes.unit_cube,
@@ -29,7 +34,7 @@ PRIMITIVES = {
 
 def write_obj(path: Path, V, F):
     with open(path, "w") as f:
-        f.write(f"# linegeo test primitive {path.stem}: {len(V)} vertices, {len(F)} faces\n")
+        f.write(f"# linegeo test primitive {path.stem}: {len(V)} vertices, {len(F)} faces\n# {MADE_WITH}\n")
         np.savetxt(f, np.asarray(V, np.float64), fmt="v %.9f %.9f %.9f")
         np.savetxt(f, np.asarray(F, np.int64) + 1, fmt="f %d %d %d")
 

@@ -578,11 +578,12 @@ def test_edges_known_hidden_are_hidden(name):
     - Contour edges in a valley: the ray to the eye enters, at the edge
       itself, the solid the two faces enclose.
     Over the 52 protocol views the oracle (a ray every half pixel, all
-    faces counted) finds every sample along such edges hidden, except 33
-    of 196,084 valley samples on the character.  Each of those rays grazes
-    a face and leaves the solid within a ten-thousandth of the model, where
-    the float32 rays' tolerances decide: an exact float64 test finds every
-    one of them crossing a face."""
+    faces counted) finds every sample along such edges hidden, except, on
+    the character, 2 of 651,287 turned-away samples and 37 of 196,098
+    valley samples.  Each of those rays grazes a face and leaves the solid
+    within a ten-thousandth of the model, where the float32 rays'
+    tolerances decide: an exact float64 test finds every one of them
+    crossing a face."""
     from linegeo import _kernels
     from linegeo.contours import contour_ids
     from linegeo.drawing import VALLEY
@@ -610,7 +611,7 @@ def test_edges_known_hidden_are_hidden(name):
                     d = cam.eye - P[r] if cam.perspective else -cam.forward
                     assert oracle.crosses_exactly(model, P[r], d / np.linalg.norm(d), own[r]), (key, cam)
     assert total["turned away"] > 10_000 and total["valley contour"] > 500  # the views do have such edges
-    assert seen["turned away"] == 0
+    assert seen["turned away"] <= 1e-4 * total["turned away"], (total, seen)
     assert seen["valley contour"] <= 1e-3 * total["valley contour"], (total, seen)
 
 
