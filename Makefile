@@ -60,5 +60,28 @@ test-latest:
 	    --no-build-isolation -e '.[$(EXTRAS)]'
 	cd $(LATEST) && .venv/bin/python requirements/latest_report.py --lock $(LOCK)
 
+# The C extensions under AddressSanitizer and UBSan (every report fatal), in
+# a copy of the tree so the normal build stays as it is: the whole suite,
+# then the long fuzz pass (FUZZ_CASES mutated files, every 25th also through
+# `linegeo draw`).  The interpreter is not instrumented, so the ASan runtime
+# is preloaded, with libstdc++ (ASan's C++ exception hook must find it at
+# start, or the first C++ exception thrown, in VTK or matplotlib, aborts);
+# Python's own allocations are not leaks of ours.
+SAN        := build/sanitize
+FUZZ_CASES ?= 10000
+FUZZ_SEED  ?= 1
+SAN_ENV     = LD_PRELOAD="$$(gcc -print-file-name=libasan.so) $$(gcc -print-file-name=libstdc++.so.6)" PYTHONPATH=. \
+              ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:allocator_may_return_null=1 \
+              UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+sanitize: $(STAMP)
+	rm -rf $(SAN) && mkdir -p $(SAN)
+	git ls-files -co --exclude-standard -z | tar -cf - --null -T - | tar -xf - -C $(SAN)
+	cd $(SAN) && LINEGEO_SANITIZE=1 $(abspath $(BIN))/python setup.py -q build_ext --inplace
+	cd $(SAN) && $(SAN_ENV) $(abspath $(BIN))/python -c "import linegeo._core, linegeo._rays, linegeo; \
+	    assert linegeo.__file__.startswith('$(abspath $(SAN))'), linegeo.__file__"
+	cd $(SAN) && $(SAN_ENV) $(abspath $(BIN))/python -m pytest -n 2 -q -p no:cacheprovider
+	cd $(SAN) && $(SAN_ENV) $(abspath $(BIN))/python tests/fuzz/run.py --cases $(FUZZ_CASES) \
+	    --seed $(FUZZ_SEED) --out fuzz
+
 clean:
 	rm -rf $(VENV) build *.egg-info

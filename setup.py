@@ -21,15 +21,23 @@ def embree_include():
 
 
 OPT = ["-O3", "-std=gnu99", "-fopenmp"]
+LINK = ["-fopenmp"]
+# LINEGEO_SANITIZE=1 (make sanitize): AddressSanitizer and UBSan, every
+# undefined-behaviour report fatal, frames kept for readable reports.  The
+# interpreter is not instrumented, so the ASan runtime must be preloaded.
+if os.environ.get("LINEGEO_SANITIZE") == "1":
+    SAN = ["-fsanitize=address,undefined", "-fno-sanitize-recover=undefined", "-fno-omit-frame-pointer", "-g"]
+    OPT = ["-O1", "-std=gnu99", "-fopenmp"] + SAN
+    LINK = LINK + SAN
 
 setup(
     ext_modules=[
         Extension("linegeo._core", sources=["linegeo/_ext/core.c", "linegeo/_ext/pieces.c", "linegeo/_ext/obj.c"],
                   depends=["linegeo/_ext/buffers.h", "linegeo/_ext/pieces.h", "linegeo/_ext/obj.h",
                            "linegeo/_ext/pinhole.h"],
-                  extra_compile_args=OPT, extra_link_args=["-fopenmp"], libraries=["m"]),
+                  extra_compile_args=OPT, extra_link_args=LINK, libraries=["m"]),
         Extension("linegeo._rays", sources=["linegeo/_ext/rays.c"], depends=["linegeo/_ext/buffers.h"],
-                  include_dirs=[embree_include()], extra_compile_args=OPT, extra_link_args=["-fopenmp"],
+                  include_dirs=[embree_include()], extra_compile_args=OPT, extra_link_args=LINK,
                   libraries=["m", "dl"]),
     ]
 )

@@ -171,7 +171,9 @@ class Camera:
         w, h = _size(size)
         if ortho:
             return cls.ortho(centre + 4 * radius * d, centre, up, 2 * radius * margin * max(1.0, h / w), (w, h))
-        cls.look_at(centre + d, centre, up, fov, (w, h))  # checks fov and up before they are used
+        # checks fov and up before they are used (at the origin: one unit
+        # from a far centre, 1e16 out, is lost to rounding)
+        cls.look_at(d, np.zeros(3), up, fov, (w, h))
         half = math.radians(float(fov)) / 2
         half_min = min(half, math.atan(math.tan(half) * w / h))  # the narrower of the two fields
         dist = radius * margin / math.sin(half_min)

@@ -196,6 +196,23 @@ def weld_vertices(vertices: np.ndarray, tolerance: float | None = None, bounds=N
     return _kernels.weld(V, lo, tolerance)
 
 
+#: the largest coordinate magnitude a mesh may have.  The ray scene is
+#: float32 (Embree), whose products of coordinates overflow near 1e19;
+#: within this bound they, and float64's products of squared lengths, stay
+#: finite.  (Real meshes stay far inside it: the Earth is 1.3e7 m across.)
+MAX_COORDINATE = 1e18
+
+
+def check_extent(bounds):
+    """Reject vertices so far out that the geometry's arithmetic (squared
+    lengths, normals, the weld tolerance) would overflow to infinity."""
+    lo, hi = (np.asarray(b, np.float64) for b in bounds)
+    far = float(max(np.abs(lo).max(), np.abs(hi).max()))
+    if not far <= MAX_COORDINATE:
+        raise MeshError(f"vertex coordinates reach {far:.3g}: linegeo needs them within +-{MAX_COORDINATE:g} "
+                        "(beyond, squared distances overflow)")
+
+
 def load(source, labels=None, weld=True, name=None) -> Model:
     """Load a triangle mesh and prepare it for line extraction.
 
@@ -232,6 +249,7 @@ def load(source, labels=None, weld=True, name=None) -> Model:
     n_in, m_in = len(V), len(F)
 
     bounds = _kernels.bounds(V)[:2] if raw.bounds is None else raw.bounds
+    check_extent(bounds)
     vertex_map = np.arange(n_in, dtype=np.int64)
     if isinstance(weld, (bool, np.bool_)):
         tol = None if weld else False

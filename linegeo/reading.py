@@ -9,13 +9,14 @@ from __future__ import annotations
 
 import mmap
 import sys
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from . import _kernels
-from .errors import LabelError, MeshError
+from .errors import LabelError, LinegeoError, MeshError
 
 #: PLY face properties read as labels, first match wins
 PLY_LABEL_PROPERTIES = ("label", "labels", "material", "material_index", "part", "segment", "group")
@@ -89,23 +90,51 @@ def _read_path(path: Path):
         return _read_obj(path)
     import trimesh
 
+    _quiet_trimesh_log()
     polygon = None
-    try:
-        loaded = trimesh.load(str(path), process=False)
-    except Exception as exc:  # trimesh raises many types for bad files
-        raise MeshError(f"cannot read {path}: {exc}") from None
-    if isinstance(loaded, trimesh.Scene):
-        V, F, lab, names, colors = _from_scene(loaded)
-    elif isinstance(loaded, trimesh.Trimesh):
-        V, F, lab, names, colors = _from_trimesh(loaded)
-        ply = _ply_faces_labels(loaded)
-        if ply is not None:
-            F, lab, names, polygon = ply
-    else:
-        raise MeshError(f"{path} holds no triangle mesh (trimesh read a {type(loaded).__name__})")
+    # trimesh reads lazily: a broken file may fail in load or only when its
+    # scene is flattened or its face data is read, with any exception type
+    # and numpy warnings on the way, which say nothing the error does not.
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        try:
+            loaded = trimesh.load(str(path), process=False)
+            if isinstance(loaded, trimesh.Scene):
+                V, F, lab, names, colors = _from_scene(loaded)
+            elif isinstance(loaded, trimesh.Trimesh):
+                V, F, lab, names, colors = _from_trimesh(loaded)
+                ply = _ply_faces_labels(loaded)
+                if ply is not None:
+                    F, lab, names, polygon = ply
+            else:
+                raise MeshError(f"{path} holds no triangle mesh (trimesh read a {type(loaded).__name__})")
+        except LinegeoError as exc:
+            if str(path) in str(exc):
+                raise
+            raise type(exc)(f"cannot read {path}: {exc}") from None
+        except Exception as exc:  # trimesh raises many types for bad files
+            raise MeshError(f"cannot read {path}: {_one_line(exc)}") from None
     if len(F) == 0:
         raise MeshError(f"{path} holds no faces")
     return V, F, lab, names, colors, polygon, None
+
+
+def _quiet_trimesh_log():
+    """trimesh logs tracebacks of the files it fails to read; without a
+    handler of the application's own, Python prints them to stderr (its
+    last-resort handler), where the command promises one line.  A library's
+    null handler stops that and leaves any logging the user set up alone."""
+    import logging
+
+    log = logging.getLogger("trimesh")
+    if not any(isinstance(h, logging.NullHandler) for h in log.handlers):
+        log.addHandler(logging.NullHandler())
+
+
+def _one_line(exc) -> str:
+    """An exception's message on one line, at most 300 characters."""
+    text = " ".join(str(exc).split()) or type(exc).__name__
+    return text if len(text) <= 300 else text[:297] + "..."
 
 
 def _read_obj(path: Path):
