@@ -5,17 +5,23 @@ A copy of the mesh is pushed outwards along its normals and its faces are
 turned inside out; drawn behind the model with front faces culled, only a
 rim shows: the outline.  Hard edges crack a naive hull (each copy of a
 split vertex moves along its own face normal), so the offset direction here
-is one per position: the model is welded at load, and the direction is the
-angle-weighted normal of all faces around the position.
+is one per position, and so is the offset length: the model is welded at
+load, and the direction is the angle-weighted normal of all faces around
+the position.  A model loaded with ``weld=False`` keeps its copies (uv
+seams, hard edges): they are grouped here by exact position, and every
+input of the offset (direction, miter) is taken per position, so the
+copies still land on one point.
 """
 
 from __future__ import annotations
 
 import math
 import warnings
+from dataclasses import dataclass
 
 import numpy as np
 
+from . import _kernels
 from .errors import LinegeoError
 from .features import check_crease_angle
 from .model import Model
@@ -24,12 +30,56 @@ from .model import Model
 MAX_MITER = 3.0
 
 
+@dataclass(frozen=True, eq=False)
+class _Positions:
+    """The model's vertices grouped by exact position (a model loaded with
+    ``weld=False`` keeps a copy per face at hard edges and seams), and the
+    edges of the mesh those positions make."""
+
+    of: np.ndarray  # (n,) position of each vertex (first-seen order)
+    first: np.ndarray  # (u,) the first vertex at each position
+    faces: np.ndarray  # (m, 3) the model's faces by position
+    real: np.ndarray  # (m,) faces whose corners are three positions (welding keeps only those)
+    edges: np.ndarray  # (E, 2) position pairs
+    edge_cos: np.ndarray  # (E,) as Topology.edge_cos, NaN where undefined
+    edge_face_count: np.ndarray  # (E,)
+
+
+def _positions(model: Model) -> _Positions | None:
+    """The copies of each position, or None where every vertex has a position
+    of its own (a welded model).  Exact duplicates only (-0.0 is 0.0): the
+    grouping of ``load(weld=0)``, computed once per model."""
+    got = model.cache.get("hull_positions")
+    if got is None:
+        V, F = model.vertices, model.faces
+        of, first = _kernels.weld(V, model.bounds[0], 0.0)
+        got = False
+        if len(first) < len(V):
+            Fp = of[F]
+            real = ~_kernels.repeated_corners(Fp)
+            if real.any():
+                edges, _, _, _, edge_faces, _, count, _ = _kernels.edge_topology(Fp[real], len(first),
+                                                                                  face_edges=False)
+                cos = _kernels.edge_cos(model.face_normals[real], edge_faces, count, model.topology.degenerate[real])
+            else:
+                edges, cos, count = np.zeros((0, 2), np.int64), np.zeros(0), np.zeros(0, np.int64)
+            got = _Positions(of, first, Fp, real, edges, cos, count)
+        model.cache["hull_positions"] = got
+    return got if got is not False else None
+
+
 def angle_weighted_normals(model: Model) -> np.ndarray:
     """Unit vertex normals weighted by the corner angles of the faces.
 
     Angle weights make the normal of a cube corner point along the diagonal
     however the cube's faces are triangulated (area weights would not).
+    The sum runs over all faces around a position: copies of one position
+    (a model loaded with ``weld=False``) share one normal, the welded one.
     """
+    return _angle_weighted_normals(model, _positions(model))
+
+
+def _angle_weighted_normals(model: Model, pos: _Positions | None) -> np.ndarray:
     V, F = model.vertices, model.faces
     N = model.face_normals
     e = [V[F[:, (i + 1) % 3]] - V[F[:, i]] for i in range(3)]  # side i: corner i -> i+1
@@ -40,11 +90,12 @@ def angle_weighted_normals(model: Model) -> np.ndarray:
         c = np.einsum("ij,ij->i", a, b) / np.maximum(na * nb, 1e-300)
         corner_angle.append(np.arccos(np.clip(c, -1.0, 1.0)))
     w = np.stack(corner_angle, axis=1)  # (m, 3)
-    idx = F.ravel()
-    out = np.stack([np.bincount(idx, weights=(w * N[:, j:j + 1]).ravel(), minlength=len(V)) for j in range(3)],
+    idx, size = (F.ravel(), len(V)) if pos is None else (pos.faces.ravel(), len(pos.first))
+    out = np.stack([np.bincount(idx, weights=(w * N[:, j:j + 1]).ravel(), minlength=size) for j in range(3)],
                    axis=1)
     norm = np.linalg.norm(out, axis=1, keepdims=True)
-    return np.divide(out, norm, out=np.zeros_like(out), where=norm > 0)
+    out = np.divide(out, norm, out=np.zeros_like(out), where=norm > 0)
+    return out if pos is None else out[pos.of]
 
 
 def _vertex_factor(model, per_vertex):
@@ -148,8 +199,9 @@ def inverted_hull(model: Model, thickness: float, normals="smooth", per_vertex=N
     crease_angle : float
         Vertices on an edge whose face normals differ by at least this many
         degrees get a miter: their offset is lengthened to ``thickness / min
-        (n_v . n_f)`` over their faces, so each neighbouring face of the hull
-        keeps the distance ``thickness`` from its original face...
+        (n_v . n_f)`` over the faces around their position, so each
+        neighbouring face of the hull keeps the distance ``thickness`` from
+        its original face...
     max_miter : float
         ...but never beyond ``max_miter * thickness`` (default 3), so sharp
         corners do not spike.  Elsewhere the offset is ``thickness`` along
@@ -170,6 +222,13 @@ def inverted_hull(model: Model, thickness: float, normals="smooth", per_vertex=N
         it in clip space by ``2 * normalize(n_clip.xy) / viewport * width_px
         * clip.w`` with ``n_clip`` the projected ``smooth_normal`` (the 2:
         normalised device coordinates span 2 units across the viewport).
+
+        A model loaded with ``weld=False`` gives the hull of the welded
+        model with the unwelded vertex layout: vertices at one position
+        (exact duplicates) get one direction and one miter, found over
+        all the faces around the position, so they land on one point (no
+        crack along hard edges, and one screen offset per position in the
+        shader), while their uv, labels and colours stay their own.
     """
     import trimesh
 
@@ -180,10 +239,11 @@ def inverted_hull(model: Model, thickness: float, normals="smooth", per_vertex=N
     crease_angle = check_crease_angle(crease_angle)
     V, F = model.vertices, model.faces
     n = len(V)
+    pos = _positions(model)  # None for a welded model: every vertex is a position
     if isinstance(normals, str):
         if normals != "smooth":
             raise LinegeoError(f"normals must be 'smooth' or an (n, 3) array, got {normals!r}")
-        nv = angle_weighted_normals(model)
+        nv = _angle_weighted_normals(model, pos)
     else:
         nv = np.asarray(normals, dtype=np.float64)
         if nv.shape != (n, 3) or not np.all(np.isfinite(nv)):
@@ -193,20 +253,33 @@ def inverted_hull(model: Model, thickness: float, normals="smooth", per_vertex=N
             raise LinegeoError(f"normals has {int((norm <= 0).sum())} zero rows: every vertex needs a direction")
         nv = nv / norm
 
-    # Miter at crease vertices: the least n_v . n_f over a vertex's faces.
+    # Miter at crease vertices: the least n_v . n_f over the faces around a
+    # position.  Unwelded, the creases are those of the mesh of positions
+    # (a hard edge split in two copies is a boundary of the model's own
+    # topology), and faces with two corners at one position, which welding
+    # drops, are left out.
     topo = model.topology
+    if pos is None:
+        edge_cos, edges, count, corners, size = topo.edge_cos, topo.edges, topo.edge_face_count, F, n
+        nf = model.face_normals
+    else:
+        edge_cos, edges, count, size = pos.edge_cos, pos.edges, pos.edge_face_count, len(pos.first)
+        corners, nf = pos.faces[pos.real], model.face_normals[pos.real]
     with np.errstate(invalid="ignore"):
-        crease = topo.edge_cos <= math.cos(math.radians(crease_angle))
-    on_crease = np.zeros(n, bool)
-    on_crease[topo.edges[crease].ravel()] = True
-    miter = np.ones(n)
+        crease = edge_cos <= math.cos(math.radians(crease_angle))
+    on_crease = np.zeros(size, bool)
+    on_crease[edges[crease].ravel()] = True
+    miter = np.ones(size)
     if on_crease.any():
-        corner_dot = np.einsum("ij,ij->i", nv[F.ravel()], np.repeat(model.face_normals, 3, axis=0))
-        least = np.full(n, np.inf)
-        np.minimum.at(least, F.ravel(), corner_dot)
+        nv_p = nv if pos is None else nv[pos.first]
+        corner_dot = np.einsum("ij,ij->i", nv_p[corners.ravel()], np.repeat(nf, 3, axis=0))
+        least = np.full(size, np.inf)
+        np.minimum.at(least, corners.ravel(), corner_dot)
         with np.errstate(divide="ignore"):
             m_v = np.where(least > 0, 1.0 / least, max_miter)
         miter[on_crease] = np.clip(m_v[on_crease], 1.0, max_miter)
+    if pos is not None:
+        miter = miter[pos.of]
 
     lf, colours = _label_factor(model, per_label)
     length = t * miter * _vertex_factor(model, per_vertex) * lf
@@ -221,6 +294,6 @@ def inverted_hull(model: Model, thickness: float, normals="smooth", per_vertex=N
         face_colors=colours[model.labels] if colours is not None else np.full((len(F), 4), np.nan),
         thickness=t,
     )
-    if (topo.edge_face_count == 1).any():
+    if (count == 1).any():
         warnings.warn("the mesh is open (it has boundary edges): its inverted hull is open too", stacklevel=2)
     return hull

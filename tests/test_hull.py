@@ -508,6 +508,103 @@ def test_flat_shaded_export_gives_a_closed_hull_where_the_naive_one_cracks(name)
     assert n_naive > len(hull.vertices)
 
 
+def merged_by_position(V, F):
+    """``(V, F)`` with exactly coincident vertices merged (np.unique), for
+    peers that want one vertex per position (manifold3d)."""
+    U, inv = np.unique(np.asarray(V, np.float64), axis=0, return_inverse=True)
+    return U, inv.reshape(-1)[np.asarray(F)]
+
+
+def test_split_cube_loaded_unwelded_gives_the_welded_hull():
+    """The issue: ``load(weld=False)`` keeps the 24 copies of a flat-shaded
+    cube's corners, and each copy used to move along its own face's normal
+    (cracks ``t sqrt 2`` wide along all 12 edges).  Copies of a position
+    now share one direction and one length: the hull is the welded one."""
+    V, F = split_cube()
+    t = 0.07
+    model = linegeo.load((V, F), weld=False)
+    assert len(model.vertices) == 24 and np.array_equal(model.faces, F)
+    assert (model.topology.edge_face_count == 1).sum() == 24  # split along every cube edge
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # closed by position: no "open mesh" warning
+        hull = inverted_hull(model, t)
+    # the model's layout is kept: 24 vertices, the faces reversed, identity map
+    assert len(hull.vertices) == 24 and np.array_equal(hull.faces, F[:, ::-1])
+    assert np.array_equal(hull.metadata["vertex_map"], np.arange(24))
+
+    # same positions, directions and lengths as the hull of the welded cube
+    welded = linegeo.load((V, F))
+    assert len(welded.vertices) == 8
+    ref = inverted_hull(welded, t)
+    at = welded.vertex_map  # input vertex -> welded vertex
+    assert np.abs(hull.vertices - ref.vertices[at]).max() <= 1e-12
+    assert np.abs(hull.vertex_attributes["smooth_normal"] - ref.vertex_attributes["smooth_normal"][at]).max() <= 1e-12
+    assert np.abs(hull.vertex_attributes["thickness"] - ref.vertex_attributes["thickness"][at]).max() <= 1e-12
+    assert np.allclose(hull.vertex_attributes["thickness"], t * math.sqrt(3), rtol=1e-13, atol=0)  # the miter
+    assert np.array_equal(angle_weighted_normals(model), hull.vertex_attributes["smooth_normal"])
+
+    # watertight: the copies of a corner land on one point ...
+    _, inv = np.unique(V, axis=0, return_inverse=True)
+    inv = inv.reshape(-1)
+    spread = np.zeros(8)
+    np.maximum.at(spread, inv, np.linalg.norm(hull.vertices - ref.vertices[at], axis=1))
+    assert spread.max() <= 1e-12
+    ok, n_merged = merged_watertight(hull.vertices, hull.faces)
+    assert ok and n_merged == 8
+    # ... and manifold3d accepts it once merged by position
+    Vm, Fm = merged_by_position(*outward(hull))
+    assert len(Vm) == 8
+    solid = manifold32(Vm, Fm)
+    assert solid.status() == manifold3d.Error.NoError
+    assert abs(solid.volume() - (1 + 2 * t) ** 3) <= 1e-5 * (1 + 2 * t) ** 3  # float32 solid
+
+    # every face copy lies on its cube face's plane pushed out by exactly t:
+    # the planes x, y, z = -t and = 1 + t
+    Vo, Fo = outward(hull)
+    n_model = meshes.face_normals(model.vertices, model.faces)
+    d_model = np.einsum("ij,ij->i", n_model, model.vertices[model.faces[:, 0]])
+    d_hull = np.einsum("ij,ikj->ik", n_model, Vo[Fo])  # (12, 3): every corner of every face copy
+    assert np.abs(d_hull - (d_model[:, None] + t)).max() <= 1e-12
+    assert np.allclose(meshes.face_normals(Vo, Fo), n_model, rtol=0, atol=1e-12)
+    assert set(np.round(Vo.ravel(), 12)) == {round(-t, 12), round(1 + t, 12)}
+
+
+def test_unwelded_split_cube_from_a_file_gives_the_welded_hull(tmp_path):
+    """The same through a file: a flat-shaded PLY export (the hard edges as
+    split vertices), read with ``weld=False``."""
+    src = tmp_path / "cube.ply"
+    trimesh.Trimesh(*split_cube(), process=False).export(src)
+    t = 0.05
+    model = linegeo.load(src, weld=False)
+    welded = linegeo.load(src)
+    assert len(model.vertices) == 24 and len(welded.vertices) == 8
+    hull = inverted_hull(model, t)
+    ref = inverted_hull(welded, t)
+    assert np.abs(hull.vertices - ref.vertices[welded.vertex_map]).max() <= 1e-12
+    assert merged_watertight(hull.vertices, hull.faces) == (True, 8)
+
+
+def test_unwelded_face_with_two_corners_at_one_position_changes_nothing():
+    """A face whose corners are two copies of one position and another
+    vertex has no area; welding drops it, so must the hull's grouping (it
+    neither bends the normals nor shortens a miter)."""
+    V, F = split_cube()
+    extra = np.vstack([V, V[[0]]])  # vertex 24: a second copy of corner 0
+    sliver = np.array([[0, 24, 1]])
+    Fx = np.vstack([F, sliver])
+    t = 0.05
+    model = linegeo.load((extra, Fx), weld=False)
+    assert len(model.faces) == 13 and model.topology.degenerate[12]
+    welded = linegeo.load((extra, Fx))
+    assert len(welded.faces) == 12  # dropped: a repeated corner once welded
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        hull = inverted_hull(model, t)
+    ref = inverted_hull(welded, t)
+    assert np.abs(hull.vertices - ref.vertices[welded.vertex_map]).max() <= 1e-12
+    assert np.allclose(hull.vertex_attributes["thickness"], t * math.sqrt(3), rtol=1e-13, atol=0)
+
+
 # ------------------------------------------------------------- attributes
 
 
@@ -803,3 +900,4 @@ def test_random_convex_solids(seed, n, t, stretch):
     assert (d >= t * (1 - 1e-9)).all(), (d / t).min()
     assert (d <= MAX_MITER * t * (1 + 1e-9)).all(), (d / t).max()
     assert np.allclose(d, hull.vertex_attributes["thickness"], rtol=1e-8, atol=0)
+
