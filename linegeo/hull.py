@@ -9,8 +9,8 @@ is one per position, and so is the offset length: the model is welded at
 load, and the direction is the angle-weighted normal of all faces around
 the position.  A model loaded with ``weld=False`` keeps its copies (uv
 seams, hard edges): they are grouped here by exact position, and every
-input of the offset (direction, miter) is taken per position, so the
-copies still land on one point.
+input of the offset (direction, miter, thickness factors) is taken per
+position, so the copies still land on one point.
 """
 
 from __future__ import annotations
@@ -68,6 +68,15 @@ def _positions(model: Model) -> _Positions | None:
     return got if got is not False else None
 
 
+def _per_position_min(values: np.ndarray, pos: _Positions | None) -> np.ndarray:
+    """Per-vertex ``values`` replaced by the smallest over each position's copies."""
+    if pos is None:
+        return values
+    g = np.full(len(pos.first), np.inf)
+    np.minimum.at(g, pos.of, values)
+    return g[pos.of]
+
+
 def angle_weighted_normals(model: Model) -> np.ndarray:
     """Unit vertex normals weighted by the corner angles of the faces.
 
@@ -98,7 +107,30 @@ def _angle_weighted_normals(model: Model, pos: _Positions | None) -> np.ndarray:
     return out if pos is None else out[pos.of]
 
 
-def _vertex_factor(model, per_vertex):
+def _given_normals(nv: np.ndarray, pos: _Positions | None) -> np.ndarray:
+    """Given unit normals made one per position: where the copies of a
+    position disagree (a file's split normals), their normalised sum."""
+    if pos is None:
+        return nv
+    differs = np.zeros(len(pos.first), bool)
+    differs[pos.of[(nv != nv[pos.first][pos.of]).any(axis=1)]] = True
+    out = nv[pos.first]
+    if differs.any():
+        s = np.stack([np.bincount(pos.of, weights=nv[:, j], minlength=len(pos.first)) for j in range(3)], axis=1)
+        norm = np.linalg.norm(s, axis=1)
+        copies = np.bincount(pos.of, minlength=len(pos.first))
+        cancel = differs & (norm <= 1e-9 * copies)
+        if cancel.any():
+            raise LinegeoError(f"normals of the copies of {int(cancel.sum())} positions cancel out (opposite "
+                               "directions at one point): every position needs one direction")
+        out[differs] = s[differs] / norm[differs, None]
+    return out[pos.of]
+
+
+def _vertex_factor(model, per_vertex, pos=None):
+    """Per-vertex thickness factor; the copies of one position take the
+    smallest of theirs (as a welded position takes the smallest of its input
+    vertices), so they move together."""
     n = len(model.vertices)
     if per_vertex is None:
         return np.ones(n)
@@ -126,12 +158,13 @@ def _vertex_factor(model, per_vertex):
                                f"input vertices), got {f.shape}")
     if not np.all(np.isfinite(f)) or (f < 0).any():
         raise LinegeoError("per_vertex thickness factors must be finite and >= 0")
-    return f
+    return _per_position_min(f, pos)
 
 
-def _label_factor(model, per_label):
+def _label_factor(model, per_label, pos=None):
     """Per-vertex factor from per-label factors: a vertex takes the smallest
-    factor of the faces around it (so a part with 0 has no outline)."""
+    factor of the faces around its position (so a part with 0 has no
+    outline, and copies of a position on a label seam move together)."""
     n = len(model.vertices)
     if not per_label:
         return np.ones(n), None
@@ -159,10 +192,11 @@ def _label_factor(model, per_label):
                 colours[i, 3] = 1.0
     if not np.all(np.isfinite(factors)) or (factors < 0).any():
         raise LinegeoError("per_label thickness factors must be finite and >= 0")
-    g = np.full(n, np.inf)
-    np.minimum.at(g, model.faces.ravel(), np.repeat(factors[model.labels], 3))
+    corners = model.faces if pos is None else pos.faces
+    g = np.full(n if pos is None else len(pos.first), np.inf)
+    np.minimum.at(g, corners.ravel(), np.repeat(factors[model.labels], 3))
     g[~np.isfinite(g)] = 1.0
-    return g, colours
+    return (g if pos is None else g[pos.of]), colours
 
 
 def _number_at_least(value, least, name) -> float:
@@ -187,15 +221,19 @@ def inverted_hull(model: Model, thickness: float, normals="smooth", per_vertex=N
     normals : "smooth" or (n, 3) array
         Offset directions: angle-weighted vertex normals, shared by every
         face around a position (so hard edges do not crack the hull), or
-        given ones (for example exact sphere normals).
+        given ones (for example exact sphere normals; where the copies of
+        a position are given different ones, they share their normalised
+        sum).
     per_vertex : (n,) array, callable, or "red" / "green" / "blue" / "alpha"
         Thickness factor per vertex: an array (per model vertex, or per
         input vertex), a function of the ``(n, 3)`` positions, or a channel
-        of the vertex colours (0..255 -> 0..1).
+        of the vertex colours (0..255 -> 0..1).  The vertices at one
+        position take the smallest of their factors.
     per_label : dict, optional
         Label name -> factor, or -> ``{"thickness": f, "color": (r, g, b)}``.
-        A vertex takes the smallest factor of its faces: 0 turns a part's
-        outline off (its hull lies on the surface; no face degenerates).
+        A vertex takes the smallest factor of the faces around its position:
+        0 turns a part's outline off (its hull lies on the surface; no face
+        degenerates).
     crease_angle : float
         Vertices on an edge whose face normals differ by at least this many
         degrees get a miter: their offset is lengthened to ``thickness / min
@@ -225,7 +263,7 @@ def inverted_hull(model: Model, thickness: float, normals="smooth", per_vertex=N
 
         A model loaded with ``weld=False`` gives the hull of the welded
         model with the unwelded vertex layout: vertices at one position
-        (exact duplicates) get one direction and one miter, found over
+        (exact duplicates) get one direction and one length, found over
         all the faces around the position, so they land on one point (no
         crack along hard edges, and one screen offset per position in the
         shader), while their uv, labels and colours stay their own.
@@ -251,7 +289,7 @@ def inverted_hull(model: Model, thickness: float, normals="smooth", per_vertex=N
         norm = np.linalg.norm(nv, axis=1, keepdims=True)
         if (norm <= 0).any():
             raise LinegeoError(f"normals has {int((norm <= 0).sum())} zero rows: every vertex needs a direction")
-        nv = nv / norm
+        nv = _given_normals(nv / norm, pos)
 
     # Miter at crease vertices: the least n_v . n_f over the faces around a
     # position.  Unwelded, the creases are those of the mesh of positions
@@ -281,8 +319,8 @@ def inverted_hull(model: Model, thickness: float, normals="smooth", per_vertex=N
     if pos is not None:
         miter = miter[pos.of]
 
-    lf, colours = _label_factor(model, per_label)
-    length = t * miter * _vertex_factor(model, per_vertex) * lf
+    lf, colours = _label_factor(model, per_label, pos)
+    length = t * miter * _vertex_factor(model, per_vertex, pos) * lf
     hull_V = V + nv * length[:, None]
     hull = trimesh.Trimesh(hull_V, F[:, ::-1].copy(), process=False)
     hull.vertex_attributes["smooth_normal"] = nv

@@ -584,6 +584,53 @@ def test_unwelded_split_cube_from_a_file_gives_the_welded_hull(tmp_path):
     assert merged_watertight(hull.vertices, hull.faces) == (True, 8)
 
 
+def test_unwelded_copies_share_one_thickness_factor():
+    """Per-copy inputs that differ (an array per vertex, vertex colours, labels
+    on either side of a seam) would open a crack: the copies of a position
+    take the smallest of their factors, as welding does for input vertices."""
+    V, F = split_cube()
+    t = 0.05
+    model = linegeo.load((V, F), weld=False)
+    _, inv = np.unique(V, axis=0, return_inverse=True)
+    inv = inv.reshape(-1)
+
+    def smallest_per_position(f):
+        g = np.full(8, np.inf)
+        np.minimum.at(g, inv, f)
+        return g[inv]
+
+    f = np.random.default_rng(5).uniform(0.5, 2.0, len(V))
+    hull = inverted_hull(model, t, per_vertex=f)
+    assert np.allclose(hull.vertex_attributes["thickness"], smallest_per_position(f) * t * math.sqrt(3),
+                       rtol=1e-13, atol=0)
+    assert merged_watertight(hull.vertices, hull.faces) == (True, 8)
+    # the same through the welded model, per input vertex
+    welded = linegeo.load((V, F))
+    ref = inverted_hull(welded, t, per_vertex=f)
+    assert np.abs(hull.vertices - ref.vertices[welded.vertex_map]).max() <= 1e-12
+
+    # vertex colours that differ between the copies of a corner
+    colours = np.random.default_rng(6).integers(0, 256, size=(len(V), 4), dtype=np.uint8)
+    mesh = trimesh.Trimesh(V, F, process=False)
+    mesh.visual.vertex_colors = colours
+    coloured = linegeo.load(mesh, weld=False)
+    assert np.array_equal(coloured.vertex_colors, colours)
+    hull = inverted_hull(coloured, t, per_vertex="red")
+    expected = smallest_per_position(colours[:, 0] / 255.0) * t * math.sqrt(3)
+    assert np.allclose(hull.vertex_attributes["thickness"], expected, rtol=1e-13, atol=0)
+    assert merged_watertight(hull.vertices, hull.faces) == (True, 8)
+
+    # a label with factor 0 on the top face (z = 1): its corners stay put in
+    # every copy, the faces at z = 0 keep the full offset
+    top = meshes.face_normals(V, F)[:, 2] > 0.5
+    labelled = linegeo.load((V, F), labels=np.where(top, "top", "rest"), weld=False)
+    hull = inverted_hull(labelled, t, per_label={"top": 0.0})
+    up = V[:, 2] == 1.0
+    assert np.array_equal(hull.vertices[up], V[up])
+    assert np.allclose(hull.vertex_attributes["thickness"][~up], t * math.sqrt(3), rtol=1e-13, atol=0)
+    assert merged_watertight(hull.vertices, hull.faces) == (True, 8)
+
+
 def test_unwelded_face_with_two_corners_at_one_position_changes_nothing():
     """A face whose corners are two copies of one position and another
     vertex has no area; welding drops it, so must the hull's grouping (it
@@ -603,6 +650,35 @@ def test_unwelded_face_with_two_corners_at_one_position_changes_nothing():
     ref = inverted_hull(welded, t)
     assert np.abs(hull.vertices - ref.vertices[welded.vertex_map]).max() <= 1e-12
     assert np.allclose(hull.vertex_attributes["thickness"], t * math.sqrt(3), rtol=1e-13, atol=0)
+
+
+def test_unwelded_given_split_normals_are_shared_per_position():
+    """Given normals that differ between the copies of a position (a file's
+    split normals: each copy its face's) are replaced by their normalised sum."""
+    V, F = split_cube()
+    t = 0.05
+    model = linegeo.load((V, F), weld=False)
+    split_normals = np.zeros_like(V)
+    split_normals[F.ravel()] = np.repeat(meshes.face_normals(V, F), 3, axis=0)
+    hull = inverted_hull(model, t, normals=split_normals)
+    diagonal = np.sign(V - 0.5) / math.sqrt(3)
+    assert np.allclose(hull.vertex_attributes["smooth_normal"], diagonal, rtol=0, atol=1e-15)
+    assert np.allclose(hull.vertices, inverted_hull(model, t).vertices, rtol=0, atol=1e-12)
+    assert merged_watertight(hull.vertices, hull.faces) == (True, 8)
+    # given normals that agree at every position are kept exactly
+    same = inverted_hull(model, t, normals=diagonal * 2.0)
+    assert np.array_equal(same.vertex_attributes["smooth_normal"], diagonal)
+
+
+def test_unwelded_given_normals_that_cancel_are_rejected():
+    V, F = meshes.doubled(*meshes.unit_cube())  # two coincident cubes
+    model = linegeo.load((V, F), weld=False)
+    assert len(model.vertices) == 16
+    normals = np.sign(V)
+    normals[8:] *= -1.0  # the second copy of each corner points the other way
+    with pytest.raises(LinegeoError, match="cancel"):
+        inverted_hull(model, 0.1, normals=normals)
+
 
 
 # ------------------------------------------------------------- attributes
