@@ -977,3 +977,56 @@ def test_random_convex_solids(seed, n, t, stretch):
     assert (d <= MAX_MITER * t * (1 + 1e-9)).all(), (d / t).max()
     assert np.allclose(d, hull.vertex_attributes["thickness"], rtol=1e-8, atol=0)
 
+
+def split_vertices(V, F, rng, copies):
+    """``(V, F)`` with the corners of each vertex spread at random over
+    ``copies`` coincident copies of it (``None``: every corner its own copy,
+    a soup), the copies numbered in a random order."""
+    c = np.arange(F.size).reshape(F.shape) if copies is None else rng.integers(0, copies, size=F.shape)
+    key = F * (F.size if copies is None else copies) + c
+    used, inv = np.unique(key.ravel(), return_inverse=True)
+    order = rng.permutation(len(used))
+    Vs = np.empty((len(used), 3))
+    Vs[order] = V[F.ravel()[np.unique(inv.reshape(-1), return_index=True)[1]]]
+    return Vs, order[inv.reshape(-1)].reshape(F.shape)
+
+
+CLOSED = {
+    "cube": meshes.unit_cube,
+    "icosphere": lambda: meshes.icosphere(1),
+    "l prism": meshes.l_prism,
+    "cube minus cylinder": lambda: meshes.holed_cube(segments=12),
+}
+
+
+@settings(max_examples=40, deadline=None)
+@given(name=st.sampled_from(list(CLOSED)), seed=st.integers(0, 2**32 - 1),
+       copies=st.sampled_from([1, 2, 3, 5, None]), t=st.floats(1e-3, 0.2),
+       crease_angle=st.sampled_from([5.0, 30.0, 60.0, 100.0]), label_factor=st.floats(0.0, 2.0),
+       wave=st.booleans())
+def test_random_vertex_splits_give_the_welded_hull(name, seed, copies, t, crease_angle, label_factor, wave):
+    """A closed mesh whose vertices are split at random into coincident
+    copies (as exporters do at seams and hard edges), loaded with
+    ``weld=False``: its hull has, at every face corner, the position,
+    direction and length of the hull of the welded mesh, and is closed."""
+    V, F = CLOSED[name]()
+    rng = np.random.default_rng(seed)
+    Vs, Fs = split_vertices(V, F, rng, copies)
+    assert np.array_equal(Vs[Fs], V[F])
+    labels = rng.integers(0, 2, len(F))
+    welded = linegeo.load((V, F), labels=labels)
+    model = linegeo.load((Vs, Fs), labels=labels, weld=False)
+    assert len(welded.vertices) == len(V) and len(model.vertices) == len(Vs)
+    assert np.array_equal(welded.faces, F) and np.array_equal(model.faces, Fs)  # no winding fix either way
+    kwargs = dict(crease_angle=crease_angle,
+                  per_label={name: label_factor for name in welded.label_names if name == "1"} or None,
+                  per_vertex=(lambda P: 1.0 + 0.5 * np.sin(5.0 * P[:, 0])) if wave else None)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # both closed: no warning
+        ref = inverted_hull(welded, t, **kwargs)
+        hull = inverted_hull(model, t, **kwargs)
+    assert np.abs(hull.vertices[Fs] - ref.vertices[F]).max() <= 1e-12
+    for key in ("smooth_normal", "thickness"):
+        assert np.abs(hull.vertex_attributes[key][Fs] - ref.vertex_attributes[key][F]).max() <= 1e-12, key
+    assert np.array_equal(hull.faces, Fs[:, ::-1])
+    assert merged_watertight(hull.vertices, hull.faces) == (True, len(V))
