@@ -508,6 +508,179 @@ def test_flat_shaded_export_gives_a_closed_hull_where_the_naive_one_cracks(name)
     assert n_naive > len(hull.vertices)
 
 
+def merged_by_position(V, F):
+    """``(V, F)`` with exactly coincident vertices merged (np.unique), for
+    peers that want one vertex per position (manifold3d)."""
+    U, inv = np.unique(np.asarray(V, np.float64), axis=0, return_inverse=True)
+    return U, inv.reshape(-1)[np.asarray(F)]
+
+
+def test_split_cube_loaded_unwelded_gives_the_welded_hull():
+    """The issue: ``load(weld=False)`` keeps the 24 copies of a flat-shaded
+    cube's corners, and each copy used to move along its own face's normal
+    (cracks ``t sqrt 2`` wide along all 12 edges).  Copies of a position
+    now share one direction and one length: the hull is the welded one."""
+    V, F = split_cube()
+    t = 0.07
+    model = linegeo.load((V, F), weld=False)
+    assert len(model.vertices) == 24 and np.array_equal(model.faces, F)
+    assert (model.topology.edge_face_count == 1).sum() == 24  # split along every cube edge
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # closed by position: no "open mesh" warning
+        hull = inverted_hull(model, t)
+    # the model's layout is kept: 24 vertices, the faces reversed, identity map
+    assert len(hull.vertices) == 24 and np.array_equal(hull.faces, F[:, ::-1])
+    assert np.array_equal(hull.metadata["vertex_map"], np.arange(24))
+
+    # same positions, directions and lengths as the hull of the welded cube
+    welded = linegeo.load((V, F))
+    assert len(welded.vertices) == 8
+    ref = inverted_hull(welded, t)
+    at = welded.vertex_map  # input vertex -> welded vertex
+    assert np.abs(hull.vertices - ref.vertices[at]).max() <= 1e-12
+    assert np.abs(hull.vertex_attributes["smooth_normal"] - ref.vertex_attributes["smooth_normal"][at]).max() <= 1e-12
+    assert np.abs(hull.vertex_attributes["thickness"] - ref.vertex_attributes["thickness"][at]).max() <= 1e-12
+    assert np.allclose(hull.vertex_attributes["thickness"], t * math.sqrt(3), rtol=1e-13, atol=0)  # the miter
+    assert np.array_equal(angle_weighted_normals(model), hull.vertex_attributes["smooth_normal"])
+
+    # watertight: the copies of a corner land on one point ...
+    _, inv = np.unique(V, axis=0, return_inverse=True)
+    inv = inv.reshape(-1)
+    spread = np.zeros(8)
+    np.maximum.at(spread, inv, np.linalg.norm(hull.vertices - ref.vertices[at], axis=1))
+    assert spread.max() <= 1e-12
+    ok, n_merged = merged_watertight(hull.vertices, hull.faces)
+    assert ok and n_merged == 8
+    # ... and manifold3d accepts it once merged by position
+    Vm, Fm = merged_by_position(*outward(hull))
+    assert len(Vm) == 8
+    solid = manifold32(Vm, Fm)
+    assert solid.status() == manifold3d.Error.NoError
+    assert abs(solid.volume() - (1 + 2 * t) ** 3) <= 1e-5 * (1 + 2 * t) ** 3  # float32 solid
+
+    # every face copy lies on its cube face's plane pushed out by exactly t:
+    # the planes x, y, z = -t and = 1 + t
+    Vo, Fo = outward(hull)
+    n_model = meshes.face_normals(model.vertices, model.faces)
+    d_model = np.einsum("ij,ij->i", n_model, model.vertices[model.faces[:, 0]])
+    d_hull = np.einsum("ij,ikj->ik", n_model, Vo[Fo])  # (12, 3): every corner of every face copy
+    assert np.abs(d_hull - (d_model[:, None] + t)).max() <= 1e-12
+    assert np.allclose(meshes.face_normals(Vo, Fo), n_model, rtol=0, atol=1e-12)
+    assert set(np.round(Vo.ravel(), 12)) == {round(-t, 12), round(1 + t, 12)}
+
+
+def test_unwelded_split_cube_from_a_file_gives_the_welded_hull(tmp_path):
+    """The same through a file: a flat-shaded PLY export (the hard edges as
+    split vertices), read with ``weld=False``."""
+    src = tmp_path / "cube.ply"
+    trimesh.Trimesh(*split_cube(), process=False).export(src)
+    t = 0.05
+    model = linegeo.load(src, weld=False)
+    welded = linegeo.load(src)
+    assert len(model.vertices) == 24 and len(welded.vertices) == 8
+    hull = inverted_hull(model, t)
+    ref = inverted_hull(welded, t)
+    assert np.abs(hull.vertices - ref.vertices[welded.vertex_map]).max() <= 1e-12
+    assert merged_watertight(hull.vertices, hull.faces) == (True, 8)
+
+
+def test_unwelded_copies_share_one_thickness_factor():
+    """Per-copy inputs that differ (an array per vertex, vertex colours, labels
+    on either side of a seam) would open a crack: the copies of a position
+    take the smallest of their factors, as welding does for input vertices."""
+    V, F = split_cube()
+    t = 0.05
+    model = linegeo.load((V, F), weld=False)
+    _, inv = np.unique(V, axis=0, return_inverse=True)
+    inv = inv.reshape(-1)
+
+    def smallest_per_position(f):
+        g = np.full(8, np.inf)
+        np.minimum.at(g, inv, f)
+        return g[inv]
+
+    f = np.random.default_rng(5).uniform(0.5, 2.0, len(V))
+    hull = inverted_hull(model, t, per_vertex=f)
+    assert np.allclose(hull.vertex_attributes["thickness"], smallest_per_position(f) * t * math.sqrt(3),
+                       rtol=1e-13, atol=0)
+    assert merged_watertight(hull.vertices, hull.faces) == (True, 8)
+    # the same through the welded model, per input vertex
+    welded = linegeo.load((V, F))
+    ref = inverted_hull(welded, t, per_vertex=f)
+    assert np.abs(hull.vertices - ref.vertices[welded.vertex_map]).max() <= 1e-12
+
+    # vertex colours that differ between the copies of a corner
+    colours = np.random.default_rng(6).integers(0, 256, size=(len(V), 4), dtype=np.uint8)
+    mesh = trimesh.Trimesh(V, F, process=False)
+    mesh.visual.vertex_colors = colours
+    coloured = linegeo.load(mesh, weld=False)
+    assert np.array_equal(coloured.vertex_colors, colours)
+    hull = inverted_hull(coloured, t, per_vertex="red")
+    expected = smallest_per_position(colours[:, 0] / 255.0) * t * math.sqrt(3)
+    assert np.allclose(hull.vertex_attributes["thickness"], expected, rtol=1e-13, atol=0)
+    assert merged_watertight(hull.vertices, hull.faces) == (True, 8)
+
+    # a label with factor 0 on the top face (z = 1): its corners stay put in
+    # every copy, the faces at z = 0 keep the full offset
+    top = meshes.face_normals(V, F)[:, 2] > 0.5
+    labelled = linegeo.load((V, F), labels=np.where(top, "top", "rest"), weld=False)
+    hull = inverted_hull(labelled, t, per_label={"top": 0.0})
+    up = V[:, 2] == 1.0
+    assert np.array_equal(hull.vertices[up], V[up])
+    assert np.allclose(hull.vertex_attributes["thickness"][~up], t * math.sqrt(3), rtol=1e-13, atol=0)
+    assert merged_watertight(hull.vertices, hull.faces) == (True, 8)
+
+
+def test_unwelded_face_with_two_corners_at_one_position_changes_nothing():
+    """A face whose corners are two copies of one position and another
+    vertex has no area; welding drops it, so must the hull's grouping (it
+    neither bends the normals nor shortens a miter)."""
+    V, F = split_cube()
+    extra = np.vstack([V, V[[0]]])  # vertex 24: a second copy of corner 0
+    sliver = np.array([[0, 24, 1]])
+    Fx = np.vstack([F, sliver])
+    t = 0.05
+    model = linegeo.load((extra, Fx), weld=False)
+    assert len(model.faces) == 13 and model.topology.degenerate[12]
+    welded = linegeo.load((extra, Fx))
+    assert len(welded.faces) == 12  # dropped: a repeated corner once welded
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        hull = inverted_hull(model, t)
+    ref = inverted_hull(welded, t)
+    assert np.abs(hull.vertices - ref.vertices[welded.vertex_map]).max() <= 1e-12
+    assert np.allclose(hull.vertex_attributes["thickness"], t * math.sqrt(3), rtol=1e-13, atol=0)
+
+
+def test_unwelded_given_split_normals_are_shared_per_position():
+    """Given normals that differ between the copies of a position (a file's
+    split normals: each copy its face's) are replaced by their normalised sum."""
+    V, F = split_cube()
+    t = 0.05
+    model = linegeo.load((V, F), weld=False)
+    split_normals = np.zeros_like(V)
+    split_normals[F.ravel()] = np.repeat(meshes.face_normals(V, F), 3, axis=0)
+    hull = inverted_hull(model, t, normals=split_normals)
+    diagonal = np.sign(V - 0.5) / math.sqrt(3)
+    assert np.allclose(hull.vertex_attributes["smooth_normal"], diagonal, rtol=0, atol=1e-15)
+    assert np.allclose(hull.vertices, inverted_hull(model, t).vertices, rtol=0, atol=1e-12)
+    assert merged_watertight(hull.vertices, hull.faces) == (True, 8)
+    # given normals that agree at every position are kept exactly
+    same = inverted_hull(model, t, normals=diagonal * 2.0)
+    assert np.array_equal(same.vertex_attributes["smooth_normal"], diagonal)
+
+
+def test_unwelded_given_normals_that_cancel_are_rejected():
+    V, F = meshes.doubled(*meshes.unit_cube())  # two coincident cubes
+    model = linegeo.load((V, F), weld=False)
+    assert len(model.vertices) == 16
+    normals = np.sign(V)
+    normals[8:] *= -1.0  # the second copy of each corner points the other way
+    with pytest.raises(LinegeoError, match="cancel"):
+        inverted_hull(model, 0.1, normals=normals)
+
+
+
 # ------------------------------------------------------------- attributes
 
 
@@ -803,3 +976,57 @@ def test_random_convex_solids(seed, n, t, stretch):
     assert (d >= t * (1 - 1e-9)).all(), (d / t).min()
     assert (d <= MAX_MITER * t * (1 + 1e-9)).all(), (d / t).max()
     assert np.allclose(d, hull.vertex_attributes["thickness"], rtol=1e-8, atol=0)
+
+
+def split_vertices(V, F, rng, copies):
+    """``(V, F)`` with the corners of each vertex spread at random over
+    ``copies`` coincident copies of it (``None``: every corner its own copy,
+    a soup), the copies numbered in a random order."""
+    c = np.arange(F.size).reshape(F.shape) if copies is None else rng.integers(0, copies, size=F.shape)
+    key = F * (F.size if copies is None else copies) + c
+    used, inv = np.unique(key.ravel(), return_inverse=True)
+    order = rng.permutation(len(used))
+    Vs = np.empty((len(used), 3))
+    Vs[order] = V[F.ravel()[np.unique(inv.reshape(-1), return_index=True)[1]]]
+    return Vs, order[inv.reshape(-1)].reshape(F.shape)
+
+
+CLOSED = {
+    "cube": meshes.unit_cube,
+    "icosphere": lambda: meshes.icosphere(1),
+    "l prism": meshes.l_prism,
+    "cube minus cylinder": lambda: meshes.holed_cube(segments=12),
+}
+
+
+@settings(max_examples=40, deadline=None)
+@given(name=st.sampled_from(list(CLOSED)), seed=st.integers(0, 2**32 - 1),
+       copies=st.sampled_from([1, 2, 3, 5, None]), t=st.floats(1e-3, 0.2),
+       crease_angle=st.sampled_from([5.0, 30.0, 60.0, 100.0]), label_factor=st.floats(0.0, 2.0),
+       wave=st.booleans())
+def test_random_vertex_splits_give_the_welded_hull(name, seed, copies, t, crease_angle, label_factor, wave):
+    """A closed mesh whose vertices are split at random into coincident
+    copies (as exporters do at seams and hard edges), loaded with
+    ``weld=False``: its hull has, at every face corner, the position,
+    direction and length of the hull of the welded mesh, and is closed."""
+    V, F = CLOSED[name]()
+    rng = np.random.default_rng(seed)
+    Vs, Fs = split_vertices(V, F, rng, copies)
+    assert np.array_equal(Vs[Fs], V[F])
+    labels = rng.integers(0, 2, len(F))
+    welded = linegeo.load((V, F), labels=labels)
+    model = linegeo.load((Vs, Fs), labels=labels, weld=False)
+    assert len(welded.vertices) == len(V) and len(model.vertices) == len(Vs)
+    assert np.array_equal(welded.faces, F) and np.array_equal(model.faces, Fs)  # no winding fix either way
+    kwargs = dict(crease_angle=crease_angle,
+                  per_label={name: label_factor for name in welded.label_names if name == "1"} or None,
+                  per_vertex=(lambda P: 1.0 + 0.5 * np.sin(5.0 * P[:, 0])) if wave else None)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # both closed: no warning
+        ref = inverted_hull(welded, t, **kwargs)
+        hull = inverted_hull(model, t, **kwargs)
+    assert np.abs(hull.vertices[Fs] - ref.vertices[F]).max() <= 1e-12
+    for key in ("smooth_normal", "thickness"):
+        assert np.abs(hull.vertex_attributes[key][Fs] - ref.vertex_attributes[key][F]).max() <= 1e-12, key
+    assert np.array_equal(hull.faces, Fs[:, ::-1])
+    assert merged_watertight(hull.vertices, hull.faces) == (True, len(V))
