@@ -311,6 +311,9 @@ def inverted_hull(model: Model, thickness: float, normals="smooth", per_vertex=N
     if on_crease.any():
         nv_p = nv if pos is None else nv[pos.first]
         corner_dot = np.einsum("ij,ij->i", nv_p[corners.ravel()], np.repeat(nf, 3, axis=0))
+        # a zero-area face has no plane to keep a distance from (its normal
+        # is zero, and its 0 would ask for the longest miter)
+        corner_dot[np.repeat(~nf.any(axis=1), 3)] = np.inf
         least = np.full(size, np.inf)
         np.minimum.at(least, corners.ravel(), corner_dot)
         with np.errstate(divide="ignore"):

@@ -1030,3 +1030,18 @@ def test_random_vertex_splits_give_the_welded_hull(name, seed, copies, t, crease
         assert np.abs(hull.vertex_attributes[key][Fs] - ref.vertex_attributes[key][F]).max() <= 1e-12, key
     assert np.array_equal(hull.faces, Fs[:, ::-1])
     assert merged_watertight(hull.vertices, hull.faces) == (True, len(V))
+
+
+def test_zero_area_face_does_not_stretch_the_miter():
+    """A collinear (zero-area) face at a cube corner has no plane, so it
+    leaves the corner's miter as the cube's faces make it: t * sqrt(3)."""
+    V, F = meshes.unit_cube()
+    V = np.vstack([V, 0.5 * (V[0] + V[1])])  # the middle of an edge from corner 0
+    F = np.vstack([F, [[0, len(V) - 1, 1]]])  # corners 0, mid, 1: collinear, zero area
+    model = linegeo.load((V, F), weld=False)
+    t = 0.05
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # (the added face leaves the mesh open: not what is tested)
+        hull = linegeo.inverted_hull(model, t)
+    length = hull.vertex_attributes["thickness"]
+    assert np.isclose(length[0], t * np.sqrt(3), rtol=1e-12), length[0]
