@@ -45,7 +45,7 @@ LOCKTOOL   := build/lock-tool
 lock:
 	test -x $(LOCKTOOL)/bin/python || $(PYTHON) -m venv $(LOCKTOOL)
 	$(LOCKTOOL)/bin/python -m pip install --quiet uv==$(UV_VERSION)
-	$(LOCKTOOL)/bin/python requirements/make_lock.py --uv $(LOCKTOOL)/bin/uv --extras $(EXTRAS) -o $(LOCK)
+	$(LOCKTOOL)/bin/python requirements/make_lock.py --uv $(LOCKTOOL)/bin/uv --extras $(EXTRAS),fuzz -o $(LOCK)
 
 # The early warning, by hand (not CI): a throwaway copy of the tree with the
 # newest release of everything, the suite run there, and a report of what
@@ -67,12 +67,20 @@ test-latest:
 # is preloaded, with libstdc++ (ASan's C++ exception hook must find it at
 # start, or the first C++ exception thrown, in VTK or matplotlib, aborts);
 # Python's own allocations are not leaks of ours.
+# Then, where clang is installed (Debian: clang libclang-rt-14-dev), the OBJ
+# reader under libFuzzer's coverage guidance (atheris) for FUZZ_RUNS inputs:
+# built by clang with coverage, and run with one runtime of ASan and
+# libFuzzer together (atheris' own libFuzzer cannot see the extension's
+# coverage past a preloaded ASan), made here from clang's archives.
 SAN        := build/sanitize
+SANF       := build/sanitize-fuzzer
 FUZZ_CASES ?= 10000
 FUZZ_SEED  ?= 1
-SAN_ENV     = LD_PRELOAD="$$(gcc -print-file-name=libasan.so) $$(gcc -print-file-name=libstdc++.so.6)" PYTHONPATH=. \
-              ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:allocator_may_return_null=1 \
-              UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+FUZZ_RUNS  ?= 2000000
+SAN_OPTS    = ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:allocator_may_return_null=1 \
+              UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 PYTHONPATH=.
+SAN_ENV     = LD_PRELOAD="$$(gcc -print-file-name=libasan.so) $$(gcc -print-file-name=libstdc++.so.6)" $(SAN_OPTS)
+CLANG_RT    = $$(clang -print-resource-dir)/lib/linux
 sanitize: $(STAMP)
 	rm -rf $(SAN) && mkdir -p $(SAN)
 	git ls-files -co --exclude-standard -z | tar -cf - --null -T - | tar -xf - -C $(SAN)
@@ -82,6 +90,19 @@ sanitize: $(STAMP)
 	cd $(SAN) && $(SAN_ENV) $(abspath $(BIN))/python -m pytest -n 2 -q -p no:cacheprovider
 	cd $(SAN) && $(SAN_ENV) $(abspath $(BIN))/python tests/fuzz/run.py --cases $(FUZZ_CASES) \
 	    --seed $(FUZZ_SEED) --out fuzz
+	@if ! command -v clang >/dev/null || [ ! -f "$(CLANG_RT)/libclang_rt.fuzzer_no_main-x86_64.a" ]; then \
+	    echo "sanitize: the coverage-guided OBJ pass needs clang and its runtimes" \
+	         "(Debian: apt-get install clang libclang-rt-14-dev): skipped"; exit 0; fi; \
+	set -e; rm -rf $(SANF) && mkdir -p $(SANF); \
+	git ls-files -co --exclude-standard -z | tar -cf - --null -T - | tar -xf - -C $(SANF); \
+	$(BIN)/python -m pip install --quiet -c $(LOCK) atheris; \
+	cd $(SANF); cp $(CLANG_RT)/libclang_rt.asan-x86_64.a asan.a; ar d asan.a asan_preinit.cpp.o; \
+	clang -shared -o asan_with_fuzzer.so -Wl,--whole-archive asan.a $(CLANG_RT)/libclang_rt.asan_cxx-x86_64.a \
+	    $(CLANG_RT)/libclang_rt.fuzzer_no_main-x86_64.a -Wl,--no-whole-archive -lpthread -ldl -lstdc++ -lm -lrt; \
+	CC=clang LDSHARED="clang -shared" LINEGEO_OPENMP=0 LINEGEO_SANITIZE=fuzzer \
+	    $(abspath $(BIN))/python setup.py -q build_ext --inplace 2>/dev/null; \
+	LD_PRELOAD=$$PWD/asan_with_fuzzer.so $(SAN_OPTS) $(abspath $(BIN))/python tests/fuzz/obj_reader.py \
+	    -runs=$(FUZZ_RUNS) -max_len=65536 -print_final_stats=1 corpus
 
 clean:
 	rm -rf $(VENV) build *.egg-info
