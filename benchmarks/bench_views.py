@@ -125,7 +125,7 @@ def bench_mesh(label, V, F, args):
     # The memory-bandwidth floor: reading once the arrays a view's test
     # needs (face normals, plane offsets, the faces of every edge), as sums.
     t_model = model.topology
-    arrays = [t_model.face_normals, model.cache.get("face_offsets"), t_model.edge_faces]
+    arrays = [t_model.face_normals, model.topology.face_offsets, t_model.edge_faces]
     read = []
     for _ in range(args.repeat * 3):
         t = time.perf_counter()

@@ -18,15 +18,6 @@ from .model import Model
 EDGE_ON = 1e-12
 
 
-def face_offsets(model: Model) -> np.ndarray:
-    """``n_f . v0_f`` per face (the plane offsets), cached on the model."""
-    d = model.cache.get("face_offsets")
-    if d is None:
-        d = _kernels.plane_offsets(model.vertices, model.faces, model.topology.face_normals)
-        model.cache["face_offsets"] = d
-    return d
-
-
 def _facing_test(model: Model, camera: Camera):
     """The plane test's view vector, perspective flag and tolerance."""
     if camera.perspective:
@@ -41,7 +32,7 @@ def facing_values(model: Model, camera: Camera):
     and the tolerance."""
     view, persp, tol = _facing_test(model, camera)
     value = model.topology.face_normals @ np.asarray(view, np.float64)
-    return (value - face_offsets(model) if persp else -value), tol
+    return (value - model.topology.face_offsets if persp else -value), tol
 
 
 def contour_ids(model: Model, camera: Camera, toward: bool = False):
@@ -53,9 +44,9 @@ def contour_ids(model: Model, camera: Camera, toward: bool = False):
     t = model.topology
     view, persp, tol = _facing_test(model, camera)
     pairs, pair_ids = _two_face_pairs(model)
-    front, ids, *tw = _kernels.contour_edges(t.face_normals, face_offsets(model), view, persp, tol, pairs,
+    front, ids, *tw = _kernels.contour_edges(t.face_normals, model.topology.face_offsets, view, persp, tol, pairs,
                                              pair_ids, toward)
-    if len(_edges_with_many_faces(model)):
+    if len(t.nonmanifold_edges):
         ids = np.union1d(ids, np.flatnonzero(_nonmanifold_contours(model, front)))
     return (front, ids, tw[0]) if toward else (front, ids)
 
@@ -74,59 +65,34 @@ def front_facing(model: Model, camera: Camera) -> np.ndarray:
 
 
 def two_faces_everywhere(model: Model) -> bool:
-    """Whether every edge has exactly two faces (cached)."""
-    got = model.cache.get("two_faces_everywhere")
-    if got is None:
-        count = model.topology.edge_face_count
-        got = model.cache["two_faces_everywhere"] = bool(len(count)) and bool((count == 2).all())
-    return got
+    """Whether every edge has exactly two faces (``Topology.two_faces_everywhere``)."""
+    return model.topology.two_faces_everywhere
 
 
 def _two_face_pairs(model: Model):
     """The two faces of every two-face edge and their edge ids (None: all
-    edges, in order), for the per-view pass.  From a model's second view
-    on, an int32 table (cached): the pass streams half the bytes of the
-    int64 ``edge_faces``.  The first view of a mesh whose every edge has two
-    faces streams ``edge_faces`` itself, as building the table costs more
-    than it saves once (a one-view ``linegeo draw``)."""
-    got = model.cache.get("two_face_pairs")
-    if got is not None:
-        return got
+    edges, in order), for the per-view pass: ``Topology.two_face_pairs``,
+    except on the first view of a mesh whose every edge has two faces,
+    which streams ``edge_faces`` itself, as building the int32 table costs
+    more than it saves once (a one-view ``linegeo draw``)."""
     t = model.topology
     if len(model.faces) >= 2**31:
         raise MeshError(f"{len(model.faces)} faces: more than the 2**31 the contour pass indexes")
-    closed = two_faces_everywhere(model)
-    if closed and not model.cache.get("contour_viewed"):
-        model.cache["contour_viewed"] = True
+    first_view = not model.cache.contours_viewed
+    model.cache.contours_viewed = True
+    if first_view and t.two_faces_everywhere and t.made("two_face_pairs") is None:
         return t.edge_faces, None
-    if closed:
-        got = (t.edge_faces.astype(np.int32), None)
-    else:
-        ids = np.flatnonzero(t.edge_face_count == 2)
-        got = (np.take(t.edge_faces, ids, axis=0).astype(np.int32), ids)
-    model.cache["two_face_pairs"] = got
-    return got
-
-
-def _edges_with_many_faces(model: Model) -> np.ndarray:
-    """Ids of the non-manifold edges (three faces or more), cached."""
-    many = model.cache.get("nonmanifold_edges")
-    if many is None:
-        many = model.cache["nonmanifold_edges"] = np.flatnonzero(model.topology.edge_face_count >= 3)
-    return many
+    return t.two_face_pairs
 
 
 def _nonmanifold_contours(model: Model, front: np.ndarray) -> np.ndarray:
     """Non-manifold edges with both front- and back-facing faces."""
     t = model.topology
     mask = np.zeros(len(t.edges), bool)
-    many = _edges_with_many_faces(model)
-    off = t.edge_face_offsets
-    sizes = off[many + 1] - off[many]
-    rows = np.repeat(np.arange(len(many)), sizes)
-    cols = np.arange(sizes.sum()) + np.repeat(off[many] - (np.cumsum(sizes) - sizes), sizes)
-    nfront = np.bincount(rows, weights=front[t.edge_face_ids[cols]], minlength=len(many))
-    mask[many] = (nfront > 0) & (nfront < sizes)
+    many = t.nonmanifold_edges
+    rows, faces = t.faces_of_edges(many)
+    nfront = np.bincount(rows, weights=front[faces], minlength=len(many))
+    mask[many] = (nfront > 0) & (nfront < t.edge_face_count[many])
     return mask
 
 
@@ -137,7 +103,7 @@ def contour_mask(model: Model, front: np.ndarray) -> np.ndarray:
     count = t.edge_face_count
     f0, f1 = t.edge_faces[:, 0], t.edge_faces[:, 1]
     mask = (count == 2) & (front[f0] != front[np.maximum(f1, 0)])
-    if len(_edges_with_many_faces(model)):
+    if len(model.topology.nonmanifold_edges):
         mask |= _nonmanifold_contours(model, front)
     return mask
 
@@ -157,7 +123,7 @@ def silhouette_edges(model: Model, camera: Camera, boundary: bool = True) -> Edg
     Edges
     """
     _, ids = contour_ids(model, camera)
-    if "two_face_pairs" in model.cache:
+    if model.topology.made("two_face_pairs") is not None:
         # a model seen again: its dihedral angles, once for all edges, cost
         # less than an arccos per contour edge every view
         model.topology.dihedral
@@ -173,11 +139,8 @@ def silhouette_edges(model: Model, camera: Camera, boundary: bool = True) -> Edg
 
 
 def boundary_edges(model: Model) -> np.ndarray:
-    """Ids of the boundary edges (one face), cached on the model."""
-    b = model.cache.get("boundary_edges")
-    if b is None:
-        b = model.cache["boundary_edges"] = np.flatnonzero(model.topology.edge_face_count == 1)
-    return b
+    """Ids of the boundary edges (one face): ``Topology.boundary_edges``."""
+    return model.topology.boundary_edges
 
 
 @dataclass(frozen=True, eq=False)

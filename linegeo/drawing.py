@@ -422,10 +422,5 @@ def _chunks(lines: Polylines, cut, exclude, near, away=None):
 
 
 def face_size(model: Model) -> np.ndarray:
-    """Longest edge of every face, cached on the model."""
-    size = model.cache.get("face_size")
-    if size is None:
-        V, F = model.vertices, model.faces
-        size = np.max([np.linalg.norm(V[F[:, i]] - V[F[:, (i + 1) % 3]], axis=1) for i in range(3)], axis=0)
-        model.cache["face_size"] = size
-    return size
+    """Longest edge of every face (``Topology.face_size``)."""
+    return model.topology.face_size

@@ -40,15 +40,10 @@ def edge_flags(model: Model, crease_angle: float, kinds) -> np.ndarray:
         lab = model.labels
         f0, f1 = t.edge_faces[:, 0], t.edge_faces[:, 1]
         differ = (count >= 2) & (lab[f0] != lab[np.maximum(f1, 0)])
-        many = np.flatnonzero(count >= 3)
+        many = t.nonmanifold_edges
         if len(many):  # non-manifold edges: any two of their faces differ
-            ids = t.edge_face_ids
-            starts = t.edge_face_offsets[many]
-            ends = t.edge_face_offsets[many + 1]
-            sizes = ends - starts
-            rows = np.repeat(np.arange(len(many)), sizes)
-            cols = np.arange(sizes.sum()) + np.repeat(starts - (np.cumsum(sizes) - sizes), sizes)
-            vals = lab[ids[cols]]
+            rows, faces = t.faces_of_edges(many)
+            vals = lab[faces]
             lo = np.full(len(many), np.iinfo(np.int64).max)
             hi = np.full(len(many), np.iinfo(np.int64).min)
             np.minimum.at(lo, rows, vals)

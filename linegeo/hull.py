@@ -49,7 +49,7 @@ def _positions(model: Model) -> _Positions | None:
     """The copies of each position, or None where every vertex has a position
     of its own (a welded model).  Exact duplicates only (-0.0 is 0.0): the
     grouping of ``load(weld=0)``, computed once per model."""
-    got = model.cache.get("hull_positions")
+    got = model.cache.hull_positions
     if got is None:
         V, F = model.vertices, model.faces
         of, first = _kernels.weld(V, model.bounds[0], 0.0)
@@ -64,7 +64,7 @@ def _positions(model: Model) -> _Positions | None:
             else:
                 edges, cos, count = np.zeros((0, 2), np.int64), np.zeros(0), np.zeros(0, np.int64)
             got = _Positions(of, first, Fp, real, edges, cos, count)
-        model.cache["hull_positions"] = got
+        model.cache.hull_positions = got
     return got if got is not False else None
 
 

@@ -69,6 +69,29 @@ class Report:
         return out
 
 
+@dataclass(eq=False)
+class ModelCache:
+    """What the stages after loading build once per model and keep.
+
+    Attributes
+    ----------
+    embree : rays.SceneJob or None
+        The ray scene of all faces, building or built (``rays.scene_of``).
+    contours_viewed : bool
+        The model has had a view's contour pass.  The first view of a
+        closed mesh streams the int64 ``edge_faces``; from the second on,
+        the int32 ``Topology.two_face_pairs`` pays for itself
+        (``contours.contour_ids``).
+    hull_positions : object or None
+        ``inverted_hull``'s grouping of vertex copies by position; False
+        where every vertex is its own position.
+    """
+
+    embree: object = None
+    contours_viewed: bool = False
+    hull_positions: object = None
+
+
 @dataclass(frozen=True, eq=False)
 class Model:
     """A triangle mesh prepared for line extraction.
@@ -94,9 +117,10 @@ class Model:
     vertex_colors : (n, 4) uint8 or None
         Vertex colours of the source, where it has them.
     name : str
-    cache : dict
-        Per-model structures built on first use by later stages (the ray
-        intersector, plane offsets); not part of the model's value.
+    cache : ModelCache
+        What later stages build once and keep while the model is viewed
+        (the Embree scene, ...); not part of the model's value.  What
+        depends on the mesh alone is a cached property of ``topology``.
     """
 
     vertices: np.ndarray
@@ -110,7 +134,7 @@ class Model:
     scale: float
     vertex_colors: np.ndarray | None = None
     name: str = "mesh"
-    cache: dict = field(default_factory=dict, repr=False)
+    cache: "ModelCache" = field(default_factory=lambda: ModelCache(), repr=False)
 
     # Short names for the arrays every stage reads.
     @property

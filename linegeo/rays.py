@@ -129,17 +129,17 @@ class SceneJob:
 def build_scene(model: Model) -> None:
     """Start building the model's Embree scene (``SceneJob``), cached on the
     model; nothing when it exists or is being built."""
-    if "embree" not in model.cache:
-        model.cache["embree"] = SceneJob(model)
+    if model.cache.embree is None:
+        model.cache.embree = SceneJob(model)
 
 
 def scene_of(model: Model) -> EmbreeScene:
     """The model's Embree scene of all its faces, built once and cached."""
     build_scene(model)
     try:
-        return model.cache["embree"].result()
+        return model.cache.embree.result()
     except BaseException:
-        model.cache.pop("embree", None)
+        model.cache.embree = None
         raise
 
 

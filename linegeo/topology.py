@@ -87,6 +87,54 @@ class Topology:
         """Incident faces of all edges, CSR by ``edge_face_offsets``."""
         return self.edge_halfedges // 3
 
+    def faces_of_edges(self, edge_ids: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """All incident faces of edges ``edge_ids``: ``(rows, faces)``, the
+        row of ``edge_ids`` each face belongs to (ascending) and the face, in
+        face order per edge (non-manifold edges have more than two)."""
+        off = self.edge_face_offsets
+        starts = off[edge_ids]
+        sizes = off[edge_ids + 1] - starts
+        rows = np.repeat(np.arange(len(edge_ids)), sizes)
+        cols = np.arange(sizes.sum()) + np.repeat(starts - (np.cumsum(sizes) - sizes), sizes)
+        return rows, self.edge_halfedges[cols] // 3
+
+    @cached_property
+    def boundary_edges(self) -> np.ndarray:
+        """Ids of the boundary edges (one face)."""
+        return np.flatnonzero(self.edge_face_count == 1)
+
+    @cached_property
+    def nonmanifold_edges(self) -> np.ndarray:
+        """Ids of the non-manifold edges (three faces or more)."""
+        return np.flatnonzero(self.edge_face_count >= 3)
+
+    @cached_property
+    def two_faces_everywhere(self) -> bool:
+        """Every edge has exactly two faces (a closed two-manifold, up to winding)."""
+        count = self.edge_face_count
+        return bool(len(count)) and bool((count == 2).all())
+
+    @cached_property
+    def face_offsets(self) -> np.ndarray:
+        """``n_f . v0_f`` per face: the plane offsets of the facing test."""
+        return _kernels.plane_offsets(self.vertices, self.faces, self.face_normals)
+
+    @cached_property
+    def face_size(self) -> np.ndarray:
+        """Longest edge of every face."""
+        V, F = self.vertices, self.faces
+        return np.max([np.linalg.norm(V[F[:, i]] - V[F[:, (i + 1) % 3]], axis=1) for i in range(3)], axis=0)
+
+    @cached_property
+    def two_face_pairs(self) -> tuple[np.ndarray, np.ndarray | None]:
+        """The two faces of every two-face edge as an int32 table, and their
+        edge ids (None: every edge, in order).  The per-view contour pass
+        streams half the bytes of the int64 ``edge_faces`` through it."""
+        if self.two_faces_everywhere:
+            return self.edge_faces.astype(np.int32), None
+        ids = np.flatnonzero(self.edge_face_count == 2)
+        return np.take(self.edge_faces, ids, axis=0).astype(np.int32), ids
+
 
 @dataclass(frozen=True)
 class WindingFix:
@@ -142,7 +190,7 @@ def build_topology(V: np.ndarray, F: np.ndarray, scale: float) -> tuple[Topology
         sizes = off[many + 1] - off[many]
         rows = np.repeat(many, sizes)
         cols = np.arange(sizes.sum()) + np.repeat(off[many] - (np.cumsum(sizes) - sizes), sizes)
-        comp = labels[halfedges[cols] // 3]
+        comp = labels[halfedges[cols] // 3]  # (Topology.faces_of_edges, before there is a Topology)
         key, per = np.unique(comp * len(edges) + rows, return_counts=True)
         open_comp[(key // len(edges))[per != 2]] = True
     turn = (~open_comp) & (volume < 0)
