@@ -17,7 +17,7 @@ from .chain import chain
 from .contours import boundary_edges, contour_ids, smooth_contours
 from .errors import LinegeoError
 from .features import check_crease_angle, edge_flags, edges_record
-from .lines import Kind, Polylines, kind_code
+from .lines import HiddenSummary, Kind, PieceArrays, Polylines, kind_code, piece_rows
 from .model import Model
 from .rays import SceneJob, build_scene, exit_faces
 from .visibility import Occluders, classify, image_occluders, project_segments, self_crossed, visible_segments
@@ -31,30 +31,14 @@ VALLEY = 1e-12
 
 
 @dataclass(frozen=True, eq=False)
-class Drawing:
-    """A line drawing of a model for one camera.
-
-    Pieces are polylines of one kind and one quantitative invisibility each.
+class Drawing(PieceArrays):
+    """A line drawing of a model for one camera: ``PieceArrays`` (pieces of
+    one kind and one quantitative invisibility each: points, pixels, depth,
+    offsets, kinds, qi, closed, chain), what recomputes their visibility,
+    the camera and the stages' timings.
 
     Attributes
     ----------
-    points : (P, 3) float64
-        3D position of every point.
-    pixels : (P, 2) float64
-        Its pixel position (Blender's convention, see ``Camera``).
-    depth : (P,) float64
-        Its camera z.
-    offsets : (L + 1,) int64
-        Piece ``i`` is points ``offsets[i]:offsets[i + 1]``.
-    kinds : (L,) int8
-        ``Kind`` code of each piece.
-    qi : (L,) int64
-        Quantitative invisibility: 0 visible, n behind n surfaces.
-    closed : (L,) bool
-        A whole closed loop of one visibility (first point not repeated).
-    chain : (L,) int64
-        Pieces of the same chain share this id; pieces of a chain follow one
-        another along it.
     exclude : (P, 4) int32
         For the segment from each point to the next: the faces a ray from
         it does not count (the faces the line lies on), -1 padded...
@@ -66,83 +50,51 @@ class Drawing:
     model_name : str
     timings : dict
         Seconds spent in each stage.
-    omitted : dict or None
+    omitted : HiddenSummary or None
         With ``draw(..., hidden=False)``, the hidden pieces left out, as
-        arrays per piece (``kinds``, ``chain``, ``segments``, ``length_px``)
-        so that ``summary()`` still counts them; None otherwise.
+        their summary figures per piece (``kinds``, ``chain``, ``segments``,
+        ``length_px``), so that ``summary()`` still counts them; None
+        otherwise.
     """
 
-    points: np.ndarray
-    pixels: np.ndarray
-    depth: np.ndarray
-    offsets: np.ndarray
-    kinds: np.ndarray
-    qi: np.ndarray
-    closed: np.ndarray
-    chain: np.ndarray
-    exclude: np.ndarray
-    min_dist: np.ndarray
-    camera: Camera
+    exclude: np.ndarray = None
+    min_dist: np.ndarray = None
+    camera: Camera = None
     model_name: str = "mesh"
     timings: dict = field(default_factory=dict)
-    omitted: dict | None = None
-
-    def __len__(self) -> int:
-        return len(self.offsets) - 1
-
-    @property
-    def visible(self) -> np.ndarray:
-        """Boolean per piece: QI is 0."""
-        return self.qi == 0
-
-    def counts(self) -> np.ndarray:
-        return np.diff(self.offsets)
-
-    def polylines(self, pixels: bool = False) -> Polylines:
-        """The pieces as ``Polylines`` (3D points, or pixels with z = depth)."""
-        pts = np.column_stack([self.pixels, self.depth]) if pixels else self.points
-        return Polylines(pts, self.offsets, self.kinds, self.closed)
+    omitted: HiddenSummary | None = None
 
     def select(self, mask) -> "Drawing":
         """The pieces where ``mask`` (boolean per piece) holds (and nothing
         of ``omitted``)."""
         mask = np.asarray(mask, bool)
-        counts = self.counts()
-        keep = np.repeat(mask, counts)
-        offsets = np.concatenate([[0], np.cumsum(counts[mask])]).astype(np.int64)
-        rows = np.flatnonzero(keep)
+        rows, offsets = piece_rows(self.offsets, mask)
         return Drawing(np.take(self.points, rows, axis=0), np.take(self.pixels, rows, axis=0), self.depth[rows],
                        offsets, self.kinds[mask], self.qi[mask], self.closed[mask], self.chain[mask],
                        np.take(self.exclude, rows, axis=0), self.min_dist[rows], self.camera, self.model_name,
                        dict(self.timings))
 
-    def lengths(self, pixels: bool = True) -> np.ndarray:
-        """Length of each piece, in pixels (default) or model units.  Parts
-        behind the eye have no pixels and add nothing."""
-        return piece_lengths(self.pixels if pixels else self.points, self.offsets, self.kinds, self.closed)
-
     def summary(self) -> dict:
         """Per kind: pieces, chains, segments, visible and hidden length in
         pixels (hidden pieces left out by ``draw`` included)."""
         lengths = self.lengths()
-        segments = self.counts() - 1 + self.closed
-        o = self.omitted or {"kinds": np.zeros(0, np.int8), "chain": np.zeros(0, np.int64),
-                             "segments": np.zeros(0, np.int64), "length_px": np.zeros(0)}
+        segments = self.segment_counts()
+        o = self.omitted or HiddenSummary.empty()
         out = {}
-        chains = max(int(self.chain.max(initial=-1)), int(o["chain"].max(initial=-1))) + 1
+        chains = max(int(self.chain.max(initial=-1)), int(o.chain.max(initial=-1))) + 1
         for k in Kind:
-            sel, osel = self.kinds == k, o["kinds"] == k
+            sel, osel = self.kinds == k, o.kinds == k
             if not sel.any() and not osel.any():
                 continue
             seen = np.zeros(chains, bool)  # (chain ids are small: a mask, not np.unique's hash)
             seen[self.chain[sel]] = True
-            seen[o["chain"][osel]] = True
+            seen[o.chain[osel]] = True
             out[k.label] = {
                 "pieces": int(sel.sum() + osel.sum()),
                 "chains": int(np.count_nonzero(seen)),
-                "segments": int(segments[sel].sum() + o["segments"][osel].sum()),
+                "segments": int(segments[sel].sum() + o.segments[osel].sum()),
                 "visible_px": float(lengths[sel & self.visible].sum()),
-                "hidden_px": float(lengths[sel & ~self.visible].sum() + o["length_px"][osel].sum()),
+                "hidden_px": float(lengths[sel & ~self.visible].sum() + o.length_px[osel].sum()),
             }
         return out
 
@@ -150,14 +102,6 @@ class Drawing:
         """The arrays, named, for ``np.savez``."""
         return {"points": self.points, "pixels": self.pixels, "depth": self.depth, "offsets": self.offsets,
                 "kinds": self.kinds, "qi": self.qi, "closed": self.closed, "chain": self.chain}
-
-
-def piece_lengths(points, offsets, kinds, closed) -> np.ndarray:
-    """Length of each CSR piece (a closed one with its closing segment);
-    non-finite segments (behind the eye) count 0."""
-    seg, line = Polylines(points, offsets, kinds, closed).segments()
-    d = np.linalg.norm(np.take(points, seg[:, 1], axis=0) - np.take(points, seg[:, 0], axis=0), axis=1)
-    return np.bincount(line, weights=np.nan_to_num(d, nan=0.0, posinf=0.0), minlength=len(offsets) - 1)
 
 
 def _wanted(lines) -> set:
@@ -199,7 +143,7 @@ def _concat(cols, left_out, hidden, camera, name, timings) -> Drawing:
         p0 += len(c["points"])
         c["chain"] = c["chain"] + chain_base
         if left_out:  # one entry per batch
-            left_out[i]["chain"] = left_out[i]["chain"] + chain_base
+            left_out[i] = left_out[i].with_chain_base(chain_base)
         chain_base += c.pop("chains")
 
     def join(key, empty):
@@ -212,11 +156,7 @@ def _concat(cols, left_out, hidden, camera, name, timings) -> Drawing:
     offsets = np.concatenate([[0], join("offsets", np.zeros(0, np.int64))]).astype(np.int64)
     kinds, qi = join("kinds", np.zeros(0, np.int8)), join("qi", np.zeros(0, np.int64))
     closed, chains = join("closed", np.zeros(0, bool)), join("chain", np.zeros(0, np.int64))
-    omitted = None
-    if not hidden:
-        omitted = {key: np.concatenate([o[key] for o in left_out]) if left_out else np.zeros(0, dtype)
-                   for key, dtype in [("kinds", np.int8), ("chain", np.int64), ("segments", np.int64),
-                                      ("length_px", np.float64)]}
+    omitted = None if hidden else HiddenSummary.concat(left_out)
     return Drawing(points, pixels, depth, offsets, kinds, qi, closed, chains, exclude, near, camera, name, timings,
                    omitted)
 

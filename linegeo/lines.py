@@ -54,6 +54,26 @@ def kind_code(name) -> Kind:
         raise LinegeoError(f"unknown line kind {name!r}") from None
 
 
+def segment_counts(offsets, closed) -> np.ndarray:
+    """Segments of each CSR line: its points less one, plus the closing
+    segment of a closed line (never negative)."""
+    return np.maximum(np.diff(offsets) - 1 + np.asarray(closed, np.int64), 0)
+
+
+def segment_rows(offsets, closed) -> tuple[np.ndarray, np.ndarray]:
+    """Every segment of CSR lines as point-index pairs ``(S, 2)``, line by
+    line (a closed line's last segment joins its last point to its first),
+    and the line of each ``(S,)``."""
+    offsets = np.asarray(offsets)
+    counts = np.diff(offsets)
+    nseg = segment_counts(offsets, closed)
+    line = np.repeat(np.arange(len(counts)), nseg)
+    local = np.arange(nseg.sum()) - np.repeat(np.cumsum(nseg) - nseg, nseg)
+    a = offsets[line] + local
+    b = np.where(local + 1 < counts[line], a + 1, offsets[line])
+    return np.column_stack([a, b]), line
+
+
 def _lines_cells(offsets, closed):
     """VTK line cells ``[n, i0, i1, ...]`` for CSR polylines (closed repeat i0)."""
     counts = np.diff(offsets)
@@ -177,7 +197,7 @@ class Polylines:
         if self.point_ids is None:
             object.__setattr__(self, "point_ids", np.full(len(self.points), -1, np.int64))
         if self.edge_index is None:
-            nseg = np.maximum(self.counts() - 1 + self.closed.astype(np.int64), 0).sum()
+            nseg = segment_counts(self.offsets, self.closed).sum()
             object.__setattr__(self, "edge_index", np.full(nseg, -1, np.int64))
 
     def __len__(self) -> int:
@@ -197,8 +217,7 @@ class Polylines:
     def segment_offsets(self) -> np.ndarray:
         """CSR offsets ``(L + 1,)`` of every line's segments (in
         ``segments()`` order)."""
-        nseg = np.maximum(self.counts() - 1 + self.closed.astype(np.int64), 0)
-        return np.concatenate([[0], np.cumsum(nseg)]).astype(np.int64)
+        return np.concatenate([[0], np.cumsum(segment_counts(self.offsets, self.closed))]).astype(np.int64)
 
     def rows(self, start: int, stop: int, segment_offsets=None) -> "Polylines":
         """Lines ``start`` to ``stop - 1`` as their own ``Polylines``
@@ -210,14 +229,7 @@ class Polylines:
 
     def segments(self) -> tuple[np.ndarray, np.ndarray]:
         """All segments as point-index pairs ``(S, 2)`` and their line ids."""
-        counts = self.counts()
-        nseg = counts - 1 + self.closed.astype(np.int64)
-        nseg = np.maximum(nseg, 0)
-        line = np.repeat(np.arange(len(self)), nseg)
-        local = np.arange(nseg.sum()) - np.repeat(np.cumsum(nseg) - nseg, nseg)
-        a = self.offsets[line] + local
-        b = np.where(local + 1 < counts[line], a + 1, self.offsets[line])
-        return np.column_stack([a, b]), line
+        return segment_rows(self.offsets, self.closed)
 
     def lengths(self) -> np.ndarray:
         """Length of every line (closing segment included)."""
@@ -252,3 +264,152 @@ class Polylines:
             "points": self.points, "offsets": self.offsets, "kinds": self.kinds,
             "closed": self.closed, "point_ids": self.point_ids, "edge_index": self.edge_index,
         }
+
+
+@dataclass(frozen=True, eq=False)
+class HiddenSummary:
+    """The hidden pieces a drawing of what is seen leaves out
+    (``draw(..., hidden=False)``), as the figures ``Drawing.summary``
+    counts, one entry per piece.
+
+    Attributes
+    ----------
+    kinds : (H,) int8
+    chain : (H,) int64
+    segments : (H,) int64
+    length_px : (H,) float64
+        Length in the image.
+    """
+
+    kinds: np.ndarray
+    chain: np.ndarray
+    segments: np.ndarray
+    length_px: np.ndarray
+
+    FIELDS = ("kinds", "chain", "segments", "length_px")
+
+    @classmethod
+    def empty(cls) -> "HiddenSummary":
+        return cls(np.zeros(0, np.int8), np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0))
+
+    @classmethod
+    def concat(cls, parts) -> "HiddenSummary":
+        parts = list(parts)
+        if not parts:
+            return cls.empty()
+        return cls(*(np.concatenate([getattr(p, f) for p in parts]) for f in cls.FIELDS))
+
+    def take(self, mask) -> "HiddenSummary":
+        return HiddenSummary(*(getattr(self, f)[mask] for f in self.FIELDS))
+
+    def with_chain_base(self, base: int) -> "HiddenSummary":
+        """The same pieces with their chain ids counted from ``base``."""
+        return HiddenSummary(self.kinds, self.chain + base, self.segments, self.length_px)
+
+    def __len__(self) -> int:
+        return len(self.kinds)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        """``omitted["kinds"]``: the mapping it was before it was a record."""
+        if name not in self.FIELDS:
+            raise KeyError(name)
+        return getattr(self, name)
+
+
+@dataclass(frozen=True, eq=False)
+class PieceArrays:
+    """Lines cut into pieces of one visibility each, in CSR form: what
+    ``visibility.Pieces`` (a batch being decided) and ``Drawing`` (the whole
+    view) share.
+
+    Attributes
+    ----------
+    points : (P, 3) float64
+    pixels : (P, 2) float64
+        Pixel position of every point (Blender's convention, see ``Camera``).
+    depth : (P,) float64
+        Camera z of every point.
+    offsets : (L + 1,) int64
+        Piece ``i`` is points ``offsets[i]:offsets[i + 1]``.
+    kinds : (L,) int8
+        ``Kind`` code of each piece.
+    qi : (L,) int64
+        Quantitative invisibility: 0 visible, n behind n surfaces.
+    closed : (L,) bool
+        A whole closed loop of one visibility (first point not repeated).
+    chain : (L,) int64
+        The chain each piece comes from; the pieces of a chain follow one
+        another along it.
+    """
+
+    points: np.ndarray
+    pixels: np.ndarray
+    depth: np.ndarray
+    offsets: np.ndarray
+    kinds: np.ndarray
+    qi: np.ndarray
+    closed: np.ndarray
+    chain: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.offsets) - 1
+
+    @property
+    def visible(self) -> np.ndarray:
+        """Boolean per piece: QI is 0."""
+        return self.qi == 0
+
+    def counts(self) -> np.ndarray:
+        """Points per piece."""
+        return np.diff(self.offsets)
+
+    def segment_counts(self) -> np.ndarray:
+        """Segments per piece (a closed piece's closing one included)."""
+        return segment_counts(self.offsets, self.closed)
+
+    def polylines(self, pixels: bool = False) -> Polylines:
+        """The pieces as ``Polylines`` (3D points, or pixels with z = depth)."""
+        pts = np.column_stack([self.pixels, self.depth]) if pixels else self.points
+        return Polylines(pts, self.offsets, self.kinds, self.closed)
+
+    def lengths(self, pixels: bool = True) -> np.ndarray:
+        """Length of each piece, in pixels (default) or model units.  Parts
+        behind the eye have no pixels and add nothing."""
+        return piece_lengths(self.pixels if pixels else self.points, self.offsets, self.closed)
+
+
+def piece_lengths(points, offsets, closed) -> np.ndarray:
+    """Length of each CSR piece (a closed one with its closing segment);
+    non-finite segments (behind the eye) count 0."""
+    seg, line = segment_rows(offsets, closed)
+    d = np.linalg.norm(np.take(points, seg[:, 1], axis=0) - np.take(points, seg[:, 0], axis=0), axis=1)
+    return np.bincount(line, weights=np.nan_to_num(d, nan=0.0, posinf=0.0), minlength=len(offsets) - 1)
+
+
+def piece_rows(offsets, mask) -> tuple[np.ndarray, np.ndarray]:
+    """For the CSR pieces where ``mask`` holds: their point rows and their
+    new offsets (what taking those pieces takes)."""
+    mask = np.asarray(mask, bool)
+    counts = np.diff(offsets)
+    kept = np.concatenate([[0], np.cumsum(counts[mask])]).astype(np.int64)
+    return np.flatnonzero(np.repeat(mask, counts)), kept
+
+
+@dataclass(frozen=True, eq=False)
+class Pieces(PieceArrays):
+    """A batch of lines cut into pieces of constant visibility
+    (``visibility.classify``), before it joins a ``Drawing``.
+
+    Attributes
+    ----------
+    segment : (P,) int64
+        For every point, the chain segment (``Polylines.segments()`` row)
+        that runs from it to the next point of its piece.
+    omitted : HiddenSummary or None
+        Where the hidden pieces were left out (``classify(...,
+        keep_hidden=False)``), their summary figures; ``chain`` counts the
+        batch's chains.
+    """
+
+    segment: np.ndarray = None
+    omitted: HiddenSummary | None = None

@@ -25,7 +25,7 @@ import numpy as np
 from . import _kernels
 from .drawing import Drawing
 from .errors import LinegeoError
-from .lines import Kind
+from .lines import Kind, segment_counts, segment_rows
 
 #: default stroke colour and width (px) per kind
 DEFAULT_STYLE = {
@@ -87,12 +87,9 @@ def _dedupe(pixels, offsets, closed, rank):
     closed, its source line, and the number of segments dropped.
     """
     L = len(offsets) - 1
-    counts = np.diff(offsets)
-    nseg = np.maximum(counts - 1 + closed.astype(np.int64), 0)
-    line = np.repeat(np.arange(L), nseg)
-    local = np.arange(nseg.sum()) - np.repeat(np.cumsum(nseg) - nseg, nseg)
-    a = offsets[line] + local
-    b = np.where(local + 1 < counts[line], a + 1, offsets[line])
+    seg, line = segment_rows(offsets, closed)
+    a, b = seg[:, 0], seg[:, 1]
+    nseg = segment_counts(offsets, closed)
     q = np.round(pixels * 1000).astype(np.int64)
     qa, qb = np.take(q, a, axis=0), np.take(q, b, axis=0)
     swap = (qa[:, 0] > qb[:, 0]) | ((qa[:, 0] == qb[:, 0]) & (qa[:, 1] > qb[:, 1]))

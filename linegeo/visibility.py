@@ -18,7 +18,7 @@ import numpy as np
 
 from . import _kernels
 from .camera import Camera
-from .lines import Polylines
+from .lines import HiddenSummary, Pieces, Polylines, piece_rows
 from .model import Model
 from .rays import MAX_HITS, occluder_count
 
@@ -137,46 +137,6 @@ def visible_segments(pieces: "Pieces") -> tuple[np.ndarray, np.ndarray]:
     return np.take(pieces.pixels, seg, axis=0), np.take(pieces.depth, seg)
 
 
-@dataclass(frozen=True, eq=False)
-class Pieces:
-    """Lines cut into pieces of constant visibility.
-
-    Attributes
-    ----------
-    points : (P, 3) float64
-    pixels : (P, 2) float64
-    depth : (P,) float64
-        Camera z of every point.
-    offsets : (L + 1,) int64
-        CSR over points, one entry per piece.
-    qi : (L,) int64
-        Quantitative invisibility of each piece (0 = visible).
-    kinds : (L,) int8
-    closed : (L,) bool
-        A whole closed chain of one QI; its first point is not repeated.
-    chain : (L,) int64
-        The chain (row of the input ``Polylines``) each piece comes from.
-    segment : (P,) int64
-        For every point, the chain segment (``lines.segments()`` row) that
-        runs from it to the next point of its piece.
-    omitted : dict or None
-        Where the hidden pieces were left out (``classify(...,
-        keep_hidden=False)``), their ``kinds``, ``chain``, ``segments`` and
-        ``length_px`` (in the image), as ``Drawing.omitted`` keeps them.
-    """
-
-    points: np.ndarray
-    pixels: np.ndarray
-    depth: np.ndarray
-    offsets: np.ndarray
-    qi: np.ndarray
-    kinds: np.ndarray
-    closed: np.ndarray
-    chain: np.ndarray
-    segment: np.ndarray
-    omitted: dict | None = None
-
-
 def classify(
     model: Model,
     camera: Camera,
@@ -227,10 +187,9 @@ def classify(
     seg, _ = lines.segments()
     if len(seg) == 0:
         z = np.zeros(0, np.int64)
-        none = None if keep_hidden else {"kinds": np.zeros(0, np.int8), "chain": z, "segments": z,
-                                         "length_px": np.zeros(0)}
-        return Pieces(np.zeros((0, 3)), np.zeros((0, 2)), np.zeros(0), np.zeros(1, np.int64), z,
-                      np.zeros(0, np.int8), np.zeros(0, bool), z, z, none)
+        return Pieces(points=np.zeros((0, 3)), pixels=np.zeros((0, 2)), depth=np.zeros(0),
+                      offsets=np.zeros(1, np.int64), kinds=np.zeros(0, np.int8), qi=z, closed=np.zeros(0, bool),
+                      chain=z, segment=z, omitted=None if keep_hidden else HiddenSummary.empty())
 
     px, z = camera.project(lines.points)
     # QI changes only where the occluding line passes in front (a smooth
@@ -278,10 +237,9 @@ def _merge(lines, pc, qi, npts, P3, pix, depth, si, keep_hidden=True):
     omitted = None
     if not keep_hidden:  # the hidden runs kept no points
         hidden = run_qi != 0
-        omitted = {"kinds": kinds[hidden], "chain": run_chain[hidden], "segments": segments[hidden],
-                   "length_px": length[hidden]}
+        omitted = HiddenSummary(kinds[hidden], run_chain[hidden], segments[hidden], length[hidden])
         visible = ~hidden
-        offsets = np.concatenate([[0], np.cumsum(np.diff(offsets)[visible])]).astype(np.int64)
+        _, offsets = piece_rows(offsets, visible)
         run_qi, run_chain, run_closed, kinds = run_qi[visible], run_chain[visible], run_closed[visible], kinds[visible]
     return Pieces(
         points=np.take(P3, src, axis=0), pixels=np.take(pix, src, axis=0), depth=np.take(depth, src),
