@@ -30,10 +30,22 @@ from meshes import noisy_sphere  # noqa: E402
 from timing import median_time  # noqa: E402
 
 
+def rays_to_eye(camera, points):
+    """Unit directions from points to the eye and the distance to travel
+    (to the eye; for an orthographic camera, to the plane of the eye): the
+    rays linegeo's C code casts, made for trimesh."""
+    if camera.perspective:
+        d = camera.eye - points
+        dist = np.linalg.norm(d, axis=1)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            d = d / dist[:, None]
+        return d, dist
+    d = np.broadcast_to(-camera.forward, points.shape).copy()
+    return d, (points - camera.eye) @ camera.forward
+
+
 def trimesh_counts(model, camera, X, exclude):
     import trimesh
-
-    from linegeo.rays import rays_to_eye
 
     mesh = trimesh.Trimesh(model.vertices, model.faces, process=False)
     d, dist = rays_to_eye(camera, X)

@@ -304,7 +304,7 @@ def edge_rows(ids, want_bend, topology, values=None, valley_tol=0.0):
     ``Topology`` in one threaded pass.  ``values``: an array NaN where the
     angle is undefined (``edge_cos``, the dihedral angles), or None for the
     cosines, made from the normals.  ``bend`` (int8), where ``want_bend`` is
-    set: 1 for a ridge (``Topology.convex_of``), -1 for a valley whose
+    set: 1 for a ridge (``Edges.convex``), -1 for a valley whose
     second face's far vertex lies more than ``valley_tol`` in front of the
     first face's plane, else 0 (flat, undefined, or not asked)."""
     t = topology

@@ -38,7 +38,8 @@ def facing_values(model: Model, camera: Camera):
 def contour_ids(model: Model, camera: Camera, toward: bool = False):
     """Front-facing faces and the ids (ascending) of the contour edges of a
     view, in one C pass plus the model's few non-manifold edges; see
-    ``front_facing`` and ``contour_mask`` for the rules.  With ``toward``,
+    ``front_facing`` for the rules (an interior edge with a front- and a back-facing face;
+    non-manifold edges: among all of their faces).  With ``toward``,
     also the faces turned towards the eye or seen edge-on (facing value
     above minus the tolerance: ``rays.exit_faces``), from the same pass."""
     t = model.topology
@@ -93,18 +94,6 @@ def _nonmanifold_contours(model: Model, front: np.ndarray) -> np.ndarray:
     rows, faces = t.faces_of_edges(many)
     nfront = np.bincount(rows, weights=front[faces], minlength=len(many))
     mask[many] = (nfront > 0) & (nfront < t.edge_face_count[many])
-    return mask
-
-
-def contour_mask(model: Model, front: np.ndarray) -> np.ndarray:
-    """Boolean per model edge: an interior edge with a front-facing and a
-    back-facing face (non-manifold edges: among all of their faces)."""
-    t = model.topology
-    count = t.edge_face_count
-    f0, f1 = t.edge_faces[:, 0], t.edge_faces[:, 1]
-    mask = (count == 2) & (front[f0] != front[np.maximum(f1, 0)])
-    if len(model.topology.nonmanifold_edges):
-        mask |= _nonmanifold_contours(model, front)
     return mask
 
 

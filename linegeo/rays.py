@@ -84,7 +84,7 @@ class EmbreeScene:
 
     def count(self, points, exclude, near, limit: int, camera, near_depth: float = 0.0) -> np.ndarray:
         """Faces crossed by the ray from each point to ``camera``'s eye (the
-        rays of ``rays_to_eye``, made in C); points not deeper than
+        rays to the eye, made in C); points not deeper than
         ``near_depth`` get ``limit`` (model units in, QI out; see
         ``occluder_count``)."""
         R = len(points)
@@ -174,19 +174,6 @@ def exit_faces(model: Model, camera: Camera, toward=None):
     return np.flatnonzero(toward)
 
 
-def rays_to_eye(camera: Camera, points: np.ndarray):
-    """Unit directions from points to the eye and the distance to travel
-    (to the eye; for an orthographic camera, to the plane of the eye)."""
-    if camera.perspective:
-        d = camera.eye - points
-        dist = np.linalg.norm(d, axis=1)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            d = d / dist[:, None]
-        return d, dist
-    d = np.broadcast_to(-camera.forward, points.shape).copy()
-    return d, (points - camera.eye) @ camera.forward
-
-
 def occluder_count(model: Model, camera: Camera, points: np.ndarray, exclude: np.ndarray,
                    min_dist=None, limit: int = MAX_HITS, scene=None) -> np.ndarray:
     """Quantitative invisibility of points.
@@ -226,5 +213,5 @@ def occluder_count(model: Model, camera: Camera, points: np.ndarray, exclude: np
     scene = scene_of(model) if scene is None else scene
     if isinstance(scene, SceneJob):
         scene = scene.result()
-    # The rays (rays_to_eye) and the behind-the-eye test are made per ray in C.
+    # The rays to the eye and the behind-the-eye test are made per ray in C.
     return scene.count(points, exclude, near, limit, camera, NEAR * model.scale)

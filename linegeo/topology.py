@@ -76,12 +76,6 @@ class Topology:
         undefined (see ``edge_cos``)."""
         return np.degrees(np.arccos(np.clip(self.edge_cos, -1.0, 1.0)))
 
-    def convex_of(self, e: np.ndarray) -> np.ndarray:
-        """For edges ``e``: True where the edge is a ridge (the second face
-        bends away from the first face's normal); False for valleys, flat
-        edges and where the angle is undefined."""
-        return _kernels.edge_rows(e, True, self)[3] > 0
-
     @cached_property
     def edge_face_ids(self) -> np.ndarray:
         """Incident faces of all edges, CSR by ``edge_face_offsets``."""

@@ -18,7 +18,7 @@ import numpy as np
 
 from . import _kernels
 from .camera import Camera
-from .lines import HiddenSummary, Pieces, Polylines, piece_rows
+from .lines import HiddenSummary, Kind, Pieces, Polylines, piece_rows
 from .model import Model
 from .rays import MAX_HITS, occluder_count
 
@@ -137,53 +137,74 @@ def visible_segments(pieces: "Pieces") -> tuple[np.ndarray, np.ndarray]:
     return np.take(pieces.pixels, seg, axis=0), np.take(pieces.depth, seg)
 
 
-def classify(
-    model: Model,
-    camera: Camera,
-    lines: Polylines,
-    occluders: np.ndarray,
-    cut_points: np.ndarray,
-    exclude: np.ndarray,
-    min_dist=None,
-    max_qi=None,
-    scene=None,
-    hidden_segments=None,
-    keep_hidden=True,
-    crossed=None,
-) -> Pieces:
-    """Cut ``lines`` where visibility can change and give each piece its QI.
+@dataclass(frozen=True, eq=False)
+class Batch:
+    """Chained lines to decide, with what their segments carry.
 
-    Parameters
+    Attributes
     ----------
     lines : Polylines
         Chains; their segments, in ``lines.segments()`` order, are cut.
-    occluders : Occluders
-        Every occluding contour and boundary segment in the image, from
-        ``project_segments`` (once for all batches); unused with ``crossed``.
-    cut_points : (P,) bool
+    cut : (P,) bool
         Points of ``lines`` to cut at (vertices of occluding lines).
     exclude : (S, k) int64
         Faces a ray from each segment must not count (its own faces).
-    min_dist : (S,) float, optional
+    near : (S,) float, optional
         Hits nearer than this to a ray's start do not count (smooth contours).
-    max_qi : int, optional
-        Count surfaces only up to this (QI ``max_qi`` then means "at least");
-        1 answers visible-or-hidden with the fewest ray steps.
-    scene : optional
-        The Embree scene to cast in (``rays.occluder_count``).
-    hidden_segments : (S,) bool, optional
+    known_hidden : (S,) bool, optional
         Segments known to be hidden (with ``max_qi=1``): they are not
         tested for image crossings, and a piece whose ray would start on one
         gets QI 1 without the ray.  Its QI is constant along it, so it is
         hidden all along.
+    """
+
+    lines: Polylines
+    cut: np.ndarray
+    exclude: np.ndarray
+    near: np.ndarray | None = None
+    known_hidden: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
+class ClassifyOptions:
+    """How pieces are decided.
+
+    Attributes
+    ----------
+    max_qi : int, optional
+        Count surfaces only up to this (QI ``max_qi`` then means "at least");
+        1 answers visible-or-hidden with the fewest ray steps.
+    scene : optional
+        The Embree scene to cast in (``rays.occluder_count``); None: the
+        model's own.
     keep_hidden : bool
         False leaves the hidden pieces out, with only their summary figures
         in ``Pieces.omitted``: their points are never gathered (on a rough
         mesh most are hidden).
+    """
+
+    max_qi: int | None = None
+    scene: object = None
+    keep_hidden: bool = True
+
+
+def classify(model: Model, camera: Camera, batch: Batch, occluders: Occluders | None = None,
+             options: ClassifyOptions = ClassifyOptions(), crossed=None) -> Pieces:
+    """Cut a batch's lines where visibility can change and give each piece its QI.
+
+    Parameters
+    ----------
+    batch : Batch
+    occluders : Occluders
+        Every occluding segment in the image, from ``project_segments``
+        (once for all batches); unused with ``crossed``.
+    options : ClassifyOptions
     crossed : (ia, t), optional
         The image crossings, where the caller found them (``self_crossed``):
         segments (ascending) and 3D parameters.
     """
+    lines, max_qi, keep_hidden = batch.lines, options.max_qi, options.keep_hidden
+    min_dist, hidden_segments = batch.near, batch.known_hidden
     seg, _ = lines.segments()
     if len(seg) == 0:
         z = np.zeros(0, np.int64)
@@ -212,8 +233,9 @@ def classify(
     # middle of each one's longest sub-segment in the image, where its ray
     # starts: one C walk per chain (``_kernels.pieces``).
     pc, npts, mseg, X, P3, pix, depth, si = _kernels.pieces(
-        lines.offsets, lines.closed, lines.points, z, NEAR * model.scale, cut_points, ia, t, camera)
+        lines.offsets, lines.closed, lines.points, z, NEAR * model.scale, batch.cut, ia, t, camera)
     limit = MAX_HITS if max_qi is None else max_qi
+    exclude, scene = batch.exclude, options.scene
     if dark:
         qi = np.full(len(pc), limit, np.int64)
         cast = np.flatnonzero(~hidden_segments[mseg])
@@ -224,6 +246,100 @@ def classify(
                             scene)
 
     return _merge(lines, pc, qi, npts, P3, pix, depth, si, keep_hidden)
+
+
+#: segments per visibility batch: bounds the temporary arrays of a huge
+#: drawing (a rough 1.3M-face mesh has 10M pieces before merging, about 16
+#: per segment, and a batch's temporaries take some 100 bytes per piece
+#: point); small batches cost little, as the occluders are projected once
+CHUNK = 50_000
+
+
+def batches(whole: Batch):
+    """Whole chains of ``whole`` in batches of about ``CHUNK`` segments."""
+    lines = whole.lines
+    so = lines.segment_offsets()
+    L = len(lines)
+    start = 0
+    while start < L:
+        stop = int(np.searchsorted(so, so[start] + CHUNK, side="right"))
+        stop = min(max(stop - 1, start + 1), L)
+        a, b = lines.offsets[start], lines.offsets[stop]
+        s0, s1 = so[start], so[stop]
+        yield Batch(lines.rows(start, stop, so), whole.cut[a:b], whole.exclude[s0:s1],
+                    None if whole.near is None else whole.near[s0:s1],
+                    None if whole.known_hidden is None else whole.known_hidden[s0:s1])
+        start = stop
+
+
+def view_occluders(view) -> Occluders:
+    """The occluders that cut the lines of a view: its contours and
+    boundaries.  For visible-or-hidden the hidden valley contours do not
+    cut them: a line that passes behind a hidden point is hidden there on
+    both sides (what hides the one hides the other), so its visibility
+    cannot change there (a closed mesh has no boundaries)."""
+    t = view.model.topology
+    if view.valley is not None and view.valley.any():
+        occ_v = np.take(t.edges, view.contour[~view.valley], axis=0)
+    else:
+        occ_v = np.take(t.edges, view.occluder_edges, axis=0)
+    return project_segments(view.camera, np.take(view.model.vertices, occ_v, axis=0))
+
+
+def decide(view, segments):
+    """The one visibility path: chain a source's ``Segments``, cut the
+    chains where visibility can change and give each piece its QI.
+
+    Yields ``(pieces, chains, exclude, near)`` per batch: the ``Pieces``,
+    the number of chains of the batch and its segments' exclusions and near
+    distances (what a ``Drawing`` keeps to recompute a QI).
+
+    Visible-or-hidden with mesh contours drawn takes two passes (an
+    optimisation, the same answer): the silhouettes first, their crossings
+    among themselves found in one self-join, as the silhouettes that can be
+    seen (not known hidden) are their only occluders; then the other lines,
+    cut only where they pass behind the silhouettes' visible pieces.  On a
+    rough mesh a tenth of the contour length is visible.
+    """
+    from .chain import chain
+
+    silhouette = int(Kind.SILHOUETTE)
+    two_passes = view.visible_or_hidden and segments.occluders is None and bool(np.any(segments.kinds == silhouette))
+    lines = chain(segments.pairs, segments.points, segments.kinds, first=silhouette if two_passes else None)
+    if len(lines) == 0:
+        return
+    at = lines.edge_index
+    whole = Batch(lines, segments.cut[lines.point_ids], np.take(segments.exclude, at, axis=0),
+                  None if segments.near is None else segments.near[at],
+                  None if segments.known_hidden is None else segments.known_hidden[at])
+    options = ClassifyOptions(view.max_qi, view.scene, view.keep_hidden)
+    n_sil = int(np.count_nonzero(lines.kinds == silhouette)) if two_passes else 0
+    if not 0 < n_sil < len(lines):
+        occluders = view_occluders(view) if segments.occluders is None else \
+            project_segments(view.camera, segments.occluders)
+        for batch in batches(whole):
+            yield classify(view.model, view.camera, batch, occluders, options), len(batch.lines), batch.exclude, \
+                batch.near
+        return
+    so = lines.segment_offsets()
+    first, rest = (Batch(lines.rows(a, b, so), whole.cut[lines.offsets[a]:lines.offsets[b]],
+                         whole.exclude[so[a]:so[b]], None if whole.near is None else whole.near[so[a]:so[b]],
+                         None if whole.known_hidden is None else whole.known_hidden[so[a]:so[b]])
+                   for a, b in ((0, n_sil), (n_sil, len(lines))))
+    live = np.arange(len(first.exclude)) if first.known_hidden is None else np.flatnonzero(~first.known_hidden)
+    ia, t = self_crossed(view.camera, first.lines, live)
+    visible, s0 = [], 0
+    for batch in batches(first):
+        s1 = s0 + len(batch.exclude)
+        a, b = np.searchsorted(ia, [s0, s1])  # the batch's crossings, by its own segment ids
+        pieces = classify(view.model, view.camera, batch, None, options, crossed=(ia[a:b] - s0, t[a:b]))
+        s0 = s1
+        visible.append(visible_segments(pieces))
+        yield pieces, len(batch.lines), batch.exclude, batch.near
+    px, z = zip(*visible) if visible else (np.zeros((0, 2, 2)), np.zeros((0, 2)))
+    occluders = image_occluders(np.concatenate(px), np.concatenate(z))
+    for batch in batches(rest):
+        yield classify(view.model, view.camera, batch, occluders, options), len(batch.lines), batch.exclude, batch.near
 
 
 def _merge(lines, pc, qi, npts, P3, pix, depth, si, keep_hidden=True):

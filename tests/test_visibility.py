@@ -549,9 +549,9 @@ def test_draw_without_hidden_pieces_is_the_visible_part(monkeypatch, name, cam_i
     """``hidden=False`` keeps exactly the visible pieces of the full drawing
     (same points, chains and order), batch by batch, and its summary still
     counts the hidden ones."""
-    import linegeo.drawing
+    import linegeo.visibility
 
-    monkeypatch.setattr(linegeo.drawing, "CHUNK", 40)  # many batches
+    monkeypatch.setattr(linegeo.visibility, "CHUNK", 40)  # many batches
     model = model_of(name)
     cam = oracle.cameras(6.0 if name != "character" else 4.0)[cam_index]
     full = linegeo.draw(model, cam, max_qi=max_qi)

@@ -1,0 +1,15 @@
+"""Line sources: every kind of line comes from one (see ``base``).
+
+``SOURCES`` lists them in drawing order; ``draw`` asks each one that a
+view wants for its ``Segments``.  To add a kind of line, write a module
+here with a ``LineSource`` and register an instance below (and give the
+kind its ``lines.Kind`` code); nothing in ``draw`` changes.
+"""
+
+from .base import LineSource, Segments, View
+from .mesh_edges import MeshEdges, incident_faces
+from .smooth_contours import SmoothContours
+
+SOURCES = [MeshEdges(), SmoothContours()]
+
+__all__ = ["LineSource", "Segments", "View", "SOURCES", "MeshEdges", "SmoothContours", "incident_faces"]
