@@ -37,6 +37,9 @@ DEFAULT_STYLE = {
     "hidden": {"dash": "4 3", "width_scale": 0.5, "opacity": 0.6},
 }
 
+#: the style of a kind with no entry of its own (a kind a new line source adds)
+OTHER_KIND_STYLE = {"stroke": "#000000", "width": 1.2}
+
 HIDDEN_MODES = ("omit", "dashed", "thin")
 
 
@@ -244,7 +247,7 @@ def svg_document(drawing: Drawing, style=None, hidden="omit", mm_per_px=0.25, jo
             lpt, loff = _take_paths(lpt, loff, idx, rev)
             cs, qs = cs[idx], qs[idx]
             pen = d.pixels[lpt[loff[-2]]] if cs[-1] else d.pixels[lpt[-1]]
-        s = st[kind.label]
+        s = st.get(kind.label, OTHER_KIND_STYLE)
         width = float(s["width"])
         number = int(kind) + (0 if vis else 10)
         label = f"{number} {'' if vis else 'hidden '}{kind.label}"
