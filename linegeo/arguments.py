@@ -6,6 +6,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from .drawing import DRAW_KINDS
+
 
 class OneLineParser(argparse.ArgumentParser):
     """An ``ArgumentParser`` whose errors are one line and exit with 2."""
@@ -64,8 +66,8 @@ def count(value, least=0):
 def add_line_options(parser, hidden_help="hidden lines: leave out (default), or draw dashed or thin"):
     """The options that say which lines a drawing has and how they are
     written: --lines, --crease-angle, --smooth, --hidden, --join."""
-    parser.add_argument("--lines", default="silhouette,boundary,crease,material",
-                        help="kinds to draw, comma-separated (default silhouette,boundary,crease,material)")
+    parser.add_argument("--lines", default=",".join(DRAW_KINDS),
+                        help=f"kinds to draw, comma-separated (default {','.join(DRAW_KINDS)})")
     parser.add_argument("--crease-angle", type=number, default=30.0, metavar="DEG",
                         help="angle between face normals that makes a crease (default 30)")
     parser.add_argument("--smooth", action="store_true", help="interpolated (smooth) contours instead of mesh contours")

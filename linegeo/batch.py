@@ -49,6 +49,7 @@ import numpy as np
 
 from .arguments import OneLineParser, add_line_options, count, number, run_command
 from .arguments import size as size_arg
+from .drawing import DRAW_KINDS
 from .errors import LinegeoError
 from .files import savez, sweep_temps, write_all, write_text
 
@@ -813,7 +814,7 @@ def _units(paths, outdir: Path, specs, settings) -> list[dict]:
     return units
 
 
-def run(inputs, outdir, views=3, cameras=None, lines=("silhouette", "boundary", "crease", "material"),
+def run(inputs, outdir, views=3, cameras=None, lines=DRAW_KINDS,
         crease_angle=30.0, smooth=False, hidden="omit", size=(800, 600), fov=35.0, formats=("svg", "json"),
         workers=None, scheduler=None, progress=None, join=None) -> dict:
     """Draw every mesh of ``inputs`` from several views into ``outdir``.

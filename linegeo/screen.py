@@ -18,10 +18,9 @@ from scipy import ndimage
 from .camera import Camera
 from .errors import LinegeoError
 from .model import Model
+from .visibility import NEAR  # the near plane (times the model scale) where the lines are cut too
 
 SHADERS = Path(__file__).resolve().parent / "shaders"
-#: the near plane, as a fraction of the model scale (``visibility.NEAR``)
-NEAR = 1e-3
 
 
 def shader_source(name: str) -> str:

@@ -14,7 +14,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from linegeo import Camera
+from linegeo import DRAW_KINDS, Camera
 from linegeo.arguments import OneLineParser, count, glue_negative_vectors, run_command, size, vector
 from linegeo.files import write_all
 
@@ -106,7 +106,7 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--hull-width", type=float, metavar="W", help="hull width (default 2 px, or 0.4%% of the "
                                                                    "diagonal in world units)")
     g.add_argument("--hull-units", choices=HULL_UNITS, help="hull width in px (constant on screen) or world units")
-    g.add_argument("--lines", metavar="KINDS", help="object-space kinds (default silhouette,boundary,crease,material)")
+    g.add_argument("--lines", metavar="KINDS", help=f"object-space kinds (default {','.join(DRAW_KINDS)})")
     g.add_argument("--line-width", type=float, metavar="PX", help="object-space line width (default 2)")
     g.add_argument("--hidden", choices=HIDDEN, help="hidden object-space lines: omit (default) or dashed")
     g.add_argument("--kind-colors", action="store_true", help="object-space lines coloured by kind")

@@ -24,7 +24,7 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from linegeo import LinegeoError
+from linegeo import DRAW_KINDS, LinegeoError
 
 MODES = ("diffuse", "toon", "specular", "flat-specular")
 OUTLINES = ("hull", "lines", "screen")
@@ -190,7 +190,7 @@ class Settings:
     hull_width: float | None = None
     hull_units: str = "px"
     hull_labels: dict = field(default_factory=dict)
-    line_kinds: tuple = ("silhouette", "boundary", "crease", "material")
+    line_kinds: tuple = DRAW_KINDS
     line_width: float = 2.0
     hidden: str = "omit"
     color_lines_by_kind: bool = False
