@@ -8,6 +8,8 @@ The whole public API::
 
     camera = linegeo.Camera.look_at(eye, target, up=(0, 0, 1), fov=45.0, size=(800, 600))
     camera = linegeo.Camera.ortho(eye, target, up, height=2.0, size=(800, 600))
+    camera = linegeo.Camera.from_options(model.vertices, eye=None, target=None, up=None,
+                                         fov=None, ortho=None, size=(800, 600))  # the commands' camera
     sil = linegeo.silhouette_edges(model, camera)             # Edges: mesh contours (+ boundaries)
     sc = linegeo.smooth_contours(model, camera)               # ContourSegments (Hertzmann-Zorin)
     drawing = linegeo.draw(model, camera, lines=("silhouette", "boundary", "crease", "material"),

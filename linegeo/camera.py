@@ -41,6 +41,19 @@ def _size(size) -> tuple[int, int]:
     return w, h
 
 
+def _points(points) -> np.ndarray:
+    """The finite points a camera frames or aims at; none is an error."""
+    if points is None:
+        raise CameraError("without an eye (or a target) the camera needs the mesh's points to frame or aim at")
+    try:
+        P = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    except (TypeError, ValueError):
+        raise CameraError(f"points must be an (N, 3) array of numbers, got a {type(points).__name__}") from None
+    if len(P) == 0 or not np.all(np.isfinite(P)):
+        raise CameraError("cannot frame an empty or non-finite set of points")
+    return P
+
+
 @dataclass(frozen=True, eq=False)
 class Camera:
     """A look-at camera.
@@ -178,6 +191,61 @@ class Camera:
         half_min = min(half, math.atan(math.tan(half) * w / h))  # the narrower of the two fields
         dist = radius * margin / math.sin(half_min)
         return cls.look_at(centre + dist * d, centre, up, fov, (w, h))
+
+    @classmethod
+    def from_options(cls, points=None, eye=None, target=None, up=None, fov=None, ortho=None,
+                     size=(800, 600)) -> "Camera":
+        """The camera of the command-line options ``--eye``, ``--target``,
+        ``--up``, ``--fov``, ``--ortho`` and ``--size``, as ``linegeo draw``,
+        ``linegeo compare`` and ``linegeo-view`` build it (None: not given).
+
+        Parameters
+        ----------
+        points : (N, 3) array_like, optional
+            The mesh's vertices.  Without ``eye`` the camera frames them as
+            ``Camera.frame`` does (its default direction); without
+            ``target`` it looks at the centre of their bounding box.
+            Needed only then.
+        eye, target, up : three numbers, optional
+            ``up`` defaults to (0, 0, 1).
+        fov : float, optional
+            Vertical field of view in degrees (default 35).
+        ortho : float, optional
+            An orthographic camera whose view is ``ortho`` world units tall;
+            without ``eye`` it looks from where the framing camera would.
+        size : (int, int)
+            Image size in pixels.
+
+        Returns
+        -------
+        Camera
+
+        Raises
+        ------
+        CameraError
+            ``fov`` with ``ortho``, ``target`` without ``eye`` (the messages
+            name the options, as the commands print them), no ``points``
+            where they are needed, or a value ``look_at``, ``ortho`` or
+            ``frame`` rejects.
+        """
+        if fov is not None and ortho is not None:
+            raise CameraError("--fov and --ortho exclude each other")
+        up = (0, 0, 1) if up is None else up
+        lens = 35.0 if fov is None else fov
+        if eye is None:
+            if target is not None:
+                raise CameraError("--target needs --eye (without --eye the view frames the whole mesh)")
+            cam = cls.frame(_points(points), size=size, fov=lens, ortho=ortho is not None, up=up)
+            if ortho is None:
+                return cam
+            # the framing camera's place and axes, ``ortho`` units tall
+            return cls.ortho(cam.eye, cam.eye + cam.forward, cam.rotation[1], ortho, size)
+        if target is None:
+            lo, hi, _ = _kernels.bounds(_points(points))
+            target = 0.5 * (lo + hi)
+        if ortho is not None:
+            return cls.ortho(eye, target, up, ortho, size)
+        return cls.look_at(eye, target, up, lens, size)
 
     # -- properties ---------------------------------------------------------
     @property

@@ -9,10 +9,12 @@ direction and the up hint) rather than read back from the camera.
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
 import pytest
+import trimesh
 from hypothesis import assume, given
 from hypothesis import strategies as st
 
@@ -350,3 +352,98 @@ def test_from_matrices_bad_size_raises():
 
 def test_top_level_exports():
     assert linegeo.Camera is Camera and linegeo.CameraError is CameraError
+
+
+# ------------------------------------------------------------ from_options
+
+#: option sets of ``linegeo draw`` and the keyword arguments that say the same
+OPTION_SETS = {
+    "none": ([], {}),
+    "fov and size": (["--fov", "50", "--size", "640x480"], dict(fov=50.0, size=(640, 480))),
+    "up": (["--up", "0,1,0"], dict(up=[0.0, 1.0, 0.0])),
+    "ortho": (["--ortho", "3"], dict(ortho=3.0)),
+    "eye": (["--eye", "2.5,-3.2,1.9"], dict(eye=[2.5, -3.2, 1.9])),
+    "eye target up fov": (["--eye", "4,1,2", "--target", "0.1,0,0.2", "--up", "0,0.2,1", "--fov", "20"],
+                          dict(eye=[4.0, 1.0, 2.0], target=[0.1, 0.0, 0.2], up=[0.0, 0.2, 1.0], fov=20.0)),
+    "eye ortho": (["--eye", "0,-5,0", "--ortho", "2", "--size", "400x400"],
+                  dict(eye=[0.0, -5.0, 0.0], ortho=2.0, size=(400, 400))),
+}
+
+
+@pytest.fixture(scope="module")
+def offset_box(tmp_path_factory):
+    """A box off the origin, so the default target (the box's centre) and
+    the framing both matter."""
+    path = tmp_path_factory.mktemp("mesh") / "box.obj"
+    box = trimesh.creation.box(extents=(1.2, 0.5, 0.8))
+    box.apply_translation((0.3, -0.2, 0.7))
+    box.export(path)
+    return path
+
+
+@pytest.mark.parametrize("case", list(OPTION_SETS))
+def test_from_options_is_the_camera_of_linegeo_draw(case, offset_box, tmp_path, capsys):
+    from linegeo.cli import main
+
+    argv, kwargs = OPTION_SETS[case]
+    out = tmp_path / "summary.json"
+    assert main(["draw", str(offset_box), "-o", str(tmp_path / "d.svg"), "--json", str(out), *argv]) == 0
+    capsys.readouterr()
+    model = linegeo.load(offset_box)
+    cam = Camera.from_options(model.vertices, **kwargs)
+    assert json.loads(out.read_text())["camera"] == json.loads(json.dumps(cam.describe()))
+
+
+def test_from_options_frames_the_points_without_an_eye():
+    rng = np.random.default_rng(3)
+    P = rng.normal(size=(200, 3)) * (2.0, 1.0, 0.5) + (10.0, -4.0, 3.0)
+    cam = Camera.from_options(P, size=(W, H))
+    ref = Camera.frame(P, size=(W, H), fov=35.0)
+    assert np.array_equal(cam.eye, ref.eye) and np.array_equal(cam.rotation, ref.rotation)
+    assert cam.fov == 35.0 and cam.size == (W, H)
+    px, _ = cam.project(P)
+    assert np.all((px >= 0) & (px <= (W, H)))  # the whole set is in view
+    ortho = Camera.from_options(P, ortho=4.0, size=(W, H))
+    assert ortho.ortho_height == 4.0 and ortho.fov is None
+    framed = Camera.frame(P, size=(W, H), ortho=True)
+    np.testing.assert_array_equal(ortho.eye, framed.eye)
+    np.testing.assert_allclose(ortho.rotation, framed.rotation, atol=1e-15)
+
+
+def test_from_options_aims_at_the_centre_of_the_box_without_a_target():
+    P = np.array([[0.0, 0.0, 0.0], [2.0, 4.0, 6.0], [1.0, 1.0, 1.0]])
+    cam = Camera.from_options(P, eye=(10.0, -10.0, 3.0))
+    ref = Camera.look_at((10.0, -10.0, 3.0), (1.0, 2.0, 3.0), (0, 0, 1), 35.0, (800, 600))
+    assert np.array_equal(cam.eye, ref.eye) and np.array_equal(cam.rotation, ref.rotation)
+    # given both, no points are needed
+    assert Camera.from_options(eye=(0, -5, 0), target=(0, 0, 0), ortho=2.0).ortho_height == 2.0
+
+
+BAD_OPTIONS = {
+    "fov and ortho": (dict(fov=30.0, ortho=3.0), "--fov and --ortho exclude each other"),
+    "target without eye": (dict(target=(0, 0, 0)), "--target needs --eye"),
+    "no points to frame": (dict(points=None), "needs the mesh's points"),
+    "no points to aim at": (dict(points=None, eye=(0, -5, 0)), "needs the mesh's points"),
+    "empty points": (dict(points=np.zeros((0, 3))), "empty"),
+    "points of two columns": (dict(points=np.zeros((5, 2))), r"\(N, 3\)"),
+    "eye at target": (dict(eye=(1, 2, 3), target=(1, 2, 3)), "same point"),
+    "eye at the default target": (dict(eye=(0.5, 0.5, 0.5)), "same point"),
+    "up along the view": (dict(eye=(5, 0.5, 0.5), up=(1, 0, 0)), "parallel"),
+    "up zero": (dict(eye=(5, 0, 0), up=(0, 0, 0)), "zero vector"),
+    "eye of two numbers": (dict(eye=(1, 2)), "three numbers"),
+    "eye not finite": (dict(eye=(math.nan, 0, 0)), "finite"),
+    "fov 0": (dict(fov=0.0), "between 0 and 180"),
+    "fov 180 with an eye": (dict(eye=(0, -5, 0), fov=180.0), "between 0 and 180"),
+    "ortho 0": (dict(ortho=0.0), "positive"),
+    "ortho negative with an eye": (dict(eye=(0, -5, 0), ortho=-1.0), "positive"),
+    "size 0x10": (dict(size=(0, 10)), "size"),
+    "size huge": (dict(size=(100000, 10)), "size"),
+}
+
+
+@pytest.mark.parametrize("case", list(BAD_OPTIONS))
+def test_bad_options_raise_camera_error(case):
+    kwargs, words = BAD_OPTIONS[case]
+    kwargs = {"points": np.array([[0.0, 0.0, 0.0], [1.0, 1.0, 1.0]]), **kwargs}
+    with pytest.raises(CameraError, match=words):
+        Camera.from_options(**kwargs)
