@@ -75,6 +75,47 @@ def add_line_options(parser, hidden_help="hidden lines: leave out (default), or 
     parser.add_argument("--join", type=float, metavar="PX", help="join paths that meet end to end within PX pixels")
 
 
+#: the options ``add_camera_options`` adds, by the names ``Camera.from_options`` takes
+CAMERA_OPTIONS = ("eye", "target", "up", "fov", "ortho", "size")
+
+
+def add_camera_options(parser, default_size=(800, 600), default_fov=None, pose=True, size_type=size):
+    """The options of the view: --eye, --target, --up, --fov, --ortho and
+    --size, for ``Camera.from_options(points, **camera_options(args))``.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser or argument group
+    default_size : (int, int)
+        The default of --size.
+    default_fov : float, optional
+        The default of --fov (None: 35 degrees, unless --ortho is given).
+    pose : bool
+        Also --eye, --target, --up and --ortho (``linegeo batch`` places its
+        own cameras and takes only --size and --fov).
+    size_type : callable
+        The parser of --size values (the viewer bounds them by its textures).
+    """
+    if pose:
+        parser.add_argument("--eye", type=vector, metavar="X,Y,Z", help="camera position (default: frame the mesh)")
+        parser.add_argument("--target", type=vector, metavar="X,Y,Z",
+                            help="point looked at (default: the mesh centre)")
+        parser.add_argument("--up", type=vector, metavar="X,Y,Z", help="up direction (default 0,0,1)")
+    parser.add_argument("--fov", type=number, default=default_fov, metavar="DEG",
+                        help=f"vertical field of view (default {35.0 if default_fov is None else default_fov:g})")
+    if pose:
+        parser.add_argument("--ortho", type=number, metavar="HEIGHT", help="orthographic, view HEIGHT world units tall")
+    w, h = default_size
+    parser.add_argument("--size", type=size_type, default=default_size, metavar="WxH",
+                        help=f"image size (default {w}x{h})")
+
+
+def camera_options(args) -> dict:
+    """The camera options of parsed ``args`` as ``Camera.from_options``
+    keywords (those the parser has)."""
+    return {k: getattr(args, k) for k in CAMERA_OPTIONS if hasattr(args, k)}
+
+
 def glue_negative_vectors(argv, options=("--eye", "--target", "--up")):
     """``--eye -2,3,1`` reads as an unknown option to argparse; glue such
     values to their option (``--eye=-2,3,1``) before parsing."""

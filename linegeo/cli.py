@@ -16,9 +16,8 @@ from pathlib import Path
 import numpy as np
 
 from ._threads import command_started
-from .arguments import (OneLineParser, add_line_options, glue_negative_vectors, non_negative, number, run_command,
-                        vector)
-from .arguments import size as size_arg
+from .arguments import (OneLineParser, add_camera_options, add_line_options, camera_options, glue_negative_vectors,
+                        non_negative, number, run_command)
 from .errors import LinegeoError
 from .files import savez, write_all, write_text
 
@@ -106,38 +105,17 @@ class _Progress:
             sys.stderr.flush()
 
 
-def _camera(args, model):
-    from .camera import Camera
-
-    w, h = args.size
-    if args.eye is None:
-        if args.target is not None:
-            raise CommandError("--target needs --eye (without --eye the view frames the whole mesh)")
-        cam = Camera.frame(model.vertices, size=(w, h), fov=35.0 if args.fov is None else args.fov,
-                           ortho=args.ortho is not None, up=args.up or (0, 0, 1))
-        if args.ortho is not None:
-            cam = Camera.ortho(cam.eye, cam.eye + cam.forward, cam.rotation[1], args.ortho, (w, h))
-        return cam
-    target = args.target if args.target is not None else 0.5 * (model.bounds[0] + model.bounds[1])
-    up = args.up or (0, 0, 1)
-    if args.ortho is not None:
-        return Camera.ortho(args.eye, target, up, args.ortho, (w, h))
-    return Camera.look_at(args.eye, target, up, 35.0 if args.fov is None else args.fov, (w, h))
-
-
 def cmd_draw(args) -> int:
-    from . import draw, load
+    from . import Camera, draw, load
     from .svg import svg_document, svg_to_png
 
-    if args.fov is not None and args.ortho is not None:
-        raise CommandError("--fov and --ortho exclude each other")
     progress = _Progress(4)
     timings = {}
     t = time.perf_counter()
     progress.step("loading mesh")
     model = load(_mesh_arg(args.mesh))
     timings["load"] = time.perf_counter() - t
-    camera = _camera(args, model)
+    camera = Camera.from_options(model.vertices, **camera_options(args))
     progress.step("lines and visibility")
     t = time.perf_counter()
     # Hidden lines left out: visible-or-hidden is all the SVG needs (the
@@ -216,14 +194,12 @@ def cmd_hull(args) -> int:
 def cmd_compare(args) -> int:
     from PIL import Image
 
-    from . import draw, load
+    from . import Camera, draw, load
     from .compare import compare_detector, markdown_table, overlay, rasterize, report_json
     from .screen import DETECTORS, create_context, gbuffer
 
-    if args.fov is not None and args.ortho is not None:
-        raise CommandError("--fov and --ortho exclude each other")
     model = load(_mesh_arg(args.mesh))
-    camera = _camera(args, model)
+    camera = Camera.from_options(model.vertices, **camera_options(args))
     drawing = draw(model, camera, crease_angle=args.crease_angle)
     lines = rasterize(drawing)
     ctx = create_context()
@@ -276,12 +252,7 @@ def build_parser(argv=None) -> argparse.ArgumentParser:
     d.add_argument("mesh", nargs="?", help="mesh file (default: the bundled character)")
     d.add_argument("-o", "--output", default="drawing.svg", help="SVG file to write (default drawing.svg)")
     d.add_argument("--png", metavar="FILE", help="also write a PNG of the drawing")
-    d.add_argument("--eye", type=vector, metavar="X,Y,Z", help="camera position (default: frame the mesh)")
-    d.add_argument("--target", type=vector, metavar="X,Y,Z", help="point looked at (default: the mesh centre)")
-    d.add_argument("--up", type=vector, metavar="X,Y,Z", help="up direction (default 0,0,1)")
-    d.add_argument("--fov", type=number, metavar="DEG", help="vertical field of view (default 35)")
-    d.add_argument("--ortho", type=number, metavar="HEIGHT", help="orthographic, view HEIGHT world units tall")
-    d.add_argument("--size", type=size_arg, default=(800, 600), metavar="WxH", help="image size (default 800x600)")
+    add_camera_options(d)
     add_line_options(d, "hidden lines: leave out (default), or draw dashed or thin in layers of their own")
     d.add_argument("--json", metavar="FILE", help="write a summary (sizes, lengths, timings) as JSON")
     d.set_defaults(func=cmd_draw)
@@ -299,12 +270,7 @@ def build_parser(argv=None) -> argparse.ArgumentParser:
     c = sub.add_parser("compare", help="screen-space edge detectors measured against the object-space lines")
     c.add_argument("mesh", nargs="?", help="mesh file (default: the bundled character)")
     c.add_argument("-o", "--output", default="report", help="folder for compare.png, metrics.json, metrics.md")
-    c.add_argument("--eye", type=vector, metavar="X,Y,Z")
-    c.add_argument("--target", type=vector, metavar="X,Y,Z")
-    c.add_argument("--up", type=vector, metavar="X,Y,Z")
-    c.add_argument("--fov", type=number, metavar="DEG")
-    c.add_argument("--ortho", type=number, metavar="HEIGHT")
-    c.add_argument("--size", type=size_arg, default=(640, 480), metavar="WxH")
+    add_camera_options(c, default_size=(640, 480))
     c.add_argument("--crease-angle", type=number, default=30.0, metavar="DEG")
     c.add_argument("--tolerance", type=non_negative, default=1.5, metavar="PX", help="match tolerance (default 1.5)")
     c.set_defaults(func=cmd_compare)

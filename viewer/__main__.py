@@ -15,7 +15,8 @@ import sys
 from pathlib import Path
 
 from linegeo import DRAW_KINDS, Camera
-from linegeo.arguments import OneLineParser, count, glue_negative_vectors, run_command, size, vector
+from linegeo.arguments import (OneLineParser, add_camera_options, camera_options, count, glue_negative_vectors,
+                               run_command, size, vector)
 from linegeo.files import write_all
 
 from .controls import key_help
@@ -64,13 +65,7 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--fps", type=float, default=30.0, help="frames per second of light motion (default 30)")
     g.add_argument("--show-keys", action="store_true", help="draw the status and key list on the image")
 
-    g = p.add_argument_group("camera")
-    g.add_argument("--size", type=_size, default=(800, 600), metavar="WxH", help="image size (default 800x600)")
-    g.add_argument("--eye", type=vector, metavar="X,Y,Z", help="camera position (default: frame the mesh)")
-    g.add_argument("--target", type=vector, metavar="X,Y,Z", help="point looked at (default: the mesh centre)")
-    g.add_argument("--up", type=vector, metavar="X,Y,Z", help="up direction (default 0,0,1)")
-    g.add_argument("--fov", type=float, metavar="DEG", help="vertical field of view (default 35)")
-    g.add_argument("--ortho", type=float, metavar="HEIGHT", help="orthographic, view HEIGHT world units tall")
+    add_camera_options(p.add_argument_group("camera"), size_type=_size)
 
     g = p.add_argument_group("shading")
     g.add_argument("--mode", choices=MODES, help="shading mode (default toon)")
@@ -153,23 +148,9 @@ def settings_from_args(args):
 
 
 def make_camera(args, model) -> Camera:
-    """The view of the options, as ``linegeo draw`` makes it (same defaults,
-    so the viewer's lines are that command's SVG)."""
-    w, h = args.size
-    up = args.up or (0, 0, 1)
-    if args.fov is not None and args.ortho is not None:
-        raise ViewerError("--fov and --ortho exclude each other")
-    if args.eye is None:
-        if args.target is not None:
-            raise ViewerError("--target needs --eye (without --eye the view frames the whole mesh)")
-        cam = Camera.frame(model.vertices, size=(w, h), fov=args.fov or 35.0, ortho=args.ortho is not None, up=up)
-        if args.ortho is not None:
-            cam = Camera.ortho(cam.eye, cam.eye + cam.forward, cam.rotation[1], args.ortho, (w, h))
-        return cam
-    target = args.target if args.target is not None else 0.5 * (model.vertices.min(0) + model.vertices.max(0))
-    if args.ortho is not None:
-        return Camera.ortho(args.eye, target, up, args.ortho, (w, h))
-    return Camera.look_at(args.eye, target, up, args.fov or 35.0, (w, h))
+    """The view of the options, as ``linegeo draw`` makes it (so the
+    viewer's lines are that command's SVG)."""
+    return Camera.from_options(model.vertices, **camera_options(args))
 
 
 def check_labels(scene, settings) -> None:
