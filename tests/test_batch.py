@@ -317,7 +317,7 @@ def test_interrupt_leaves_no_temporary_file(dataset, tmp_path, monkeypatch):
         raise KeyboardInterrupt
 
     done = batch.run(dataset["good"][:1], tmp_path, views=1, formats="svg,npz", workers=0, progress=False)
-    monkeypatch.setattr(batch, "savez", interrupted)
+    monkeypatch.setattr(batch.unit, "savez", interrupted)
     with pytest.raises(KeyboardInterrupt):
         batch.run(dataset["good"][:3], tmp_path, views=1, formats="svg,npz", workers=0, progress=False)
     assert not list(tmp_path.rglob("*.tmp"))
@@ -338,7 +338,7 @@ def _crash_or_name(unit):
 
 def test_a_worker_that_dies_is_isolated_and_recorded():
     units = [{"path": f"/m/{n}", "name": n, "views": [None]} for n in ("a", "b", "crash", "c", "d")]
-    results = list(batch._run_pool(units, 2, target=_crash_or_name))
+    results = list(batch.executors.run_pool(units, 2, target=_crash_or_name))
     names = sorted(r for r in results if isinstance(r, str))
     failed = [r for r in results if isinstance(r, dict)]
     assert names == ["a", "b", "c", "d"]
@@ -452,7 +452,7 @@ def test_missing_dask_is_a_clear_error(dataset, tmp_path, monkeypatch):
 
 
 def test_a_second_run_on_the_same_folder_is_refused(dataset, tmp_path):
-    with batch._Lock(tmp_path):
+    with batch.lock.OutputLock(tmp_path):
         with pytest.raises(batch.BatchError, match="another linegeo batch"):
             batch.run(dataset["good"][:1], tmp_path, workers=0)
 
