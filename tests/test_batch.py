@@ -330,19 +330,19 @@ def test_interrupt_leaves_no_temporary_file(dataset, tmp_path, monkeypatch):
 
 
 def _crash_or_name(unit):
-    if unit["name"] == "crash":
+    if unit.name == "crash":
         os._exit(3)
     time.sleep(0.05)
-    return unit["name"]
+    return unit.name
 
 
 def test_a_worker_that_dies_is_isolated_and_recorded():
-    units = [{"path": f"/m/{n}", "name": n, "views": [None]} for n in ("a", "b", "crash", "c", "d")]
+    units = [batch.Unit(f"/m/{n}", n, "/m", [None], {}, None, "") for n in ("a", "b", "crash", "c", "d")]
     results = list(batch.executors.run_pool(units, 2, target=_crash_or_name))
     names = sorted(r for r in results if isinstance(r, str))
-    failed = [r for r in results if isinstance(r, dict)]
+    failed = [r for r in results if isinstance(r, batch.Entry)]
     assert names == ["a", "b", "c", "d"]
-    assert len(failed) == 1 and failed[0]["name"] == "crash" and "worker process died" in failed[0]["error"]
+    assert len(failed) == 1 and failed[0].name == "crash" and "worker process died" in failed[0].error
 
 
 # -- inputs, views, cameras ---------------------------------------------------

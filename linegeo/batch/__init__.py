@@ -39,11 +39,11 @@ from .inputs import MESH_EXTENSIONS, find_meshes, output_names
 from .lock import LOCK
 from .manifest import MANIFEST, STATE, read_manifest
 from .runner import FORMATS, run
-from .unit import draw_mesh
+from .unit import Entry, Unit, draw_mesh
 from .views import CAMERA_KEYS, draw_arguments, fibonacci_directions, read_cameras
 
 __all__ = [
     "run", "find_meshes", "output_names", "fibonacci_directions", "read_cameras", "draw_arguments",
-    "draw_mesh", "read_manifest", "add_arguments", "cmd_batch", "main", "BatchError",
+    "draw_mesh", "Unit", "Entry", "read_manifest", "add_arguments", "cmd_batch", "main", "BatchError",
     "MESH_EXTENSIONS", "FORMATS", "MANIFEST", "STATE", "LOCK", "CAMERA_KEYS",
 ]

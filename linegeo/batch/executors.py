@@ -131,7 +131,7 @@ def run_dask(units, client):
     try:
         for i, u in enumerate(units):
             f = client.submit(draw_mesh, u, pure=False, priority=len(units) - i,
-                              key=f"linegeo-batch-{u['name']}-{os.urandom(4).hex()}")
+                              key=f"linegeo-batch-{u.name}-{os.urandom(4).hex()}")
             futures[f] = u
         for f in distributed.as_completed(list(futures)):
             try:

@@ -16,7 +16,7 @@ from .executors import dask_client, import_dask, run_dask, run_pool, run_serial
 from .inputs import find_meshes, output_names
 from .lock import OutputLock
 from .manifest import MANIFEST, read_manifest, write_manifest
-from .unit import make_units, plan
+from .unit import Unit, plan
 from .views import check_fov, check_number, check_size, fibonacci_directions, read_cameras
 
 #: output formats, per view
@@ -36,9 +36,9 @@ class _Progress:
 
     def update(self, entry):
         self.done += 1
-        self.views_done += entry["views_done"]
-        self.drawn += entry["views_drawn"]
-        self.failed += entry["status"] != "ok"
+        self.views_done += entry.views_done
+        self.drawn += entry.views_drawn
+        self.failed += entry.status != "ok"
         self._draw()
 
     def _draw(self):
@@ -175,11 +175,11 @@ def run(inputs, outdir, views=3, cameras=None, lines=DRAW_KINDS,
     if outdir.exists() and not outdir.is_dir():
         raise BatchError(f"output folder {outdir} is a file")
     paths = find_meshes(inputs, exclude=outdir)
-    units = make_units(paths, output_names(paths), outdir, specs, settings)
+    units = [Unit.of(p, name, outdir, specs, settings) for p, name in zip(paths, output_names(paths))]
     # Meshes whose views are all done get their entry here (nothing is
     # loaded); the others go to the workers, biggest first.
     ready, todo = [], []
-    for u in sorted(units, key=lambda u: -(u["stat"] or [0])[0]):
+    for u in sorted(units, key=lambda u: -(u.stat or [0])[0]):
         (ready if all(plan(u)[2]) else todo).append(u)
 
     closing = []
@@ -211,10 +211,10 @@ def run(inputs, outdir, views=3, cameras=None, lines=DRAW_KINDS,
             entries = {}
             try:
                 for entry in jobs:
-                    entries[entry["path"]] = entry
                     bar.update(entry)
+                    entries[entry.path] = entry.as_dict()
                     if callable(progress):
-                        progress(entry)
+                        progress(entries[entry.path])
             except BaseException:
                 jobs.close()  # stop the workers first, then clear what they left
                 for close in closing:
@@ -222,7 +222,7 @@ def run(inputs, outdir, views=3, cameras=None, lines=DRAW_KINDS,
                 closing.clear()
                 if scheduler is None or scheduler == "local":
                     for u in todo:
-                        sweep_temps(outdir / u["name"])
+                        sweep_temps(u.folder)
                 raise
             finally:
                 bar.close()
@@ -231,7 +231,7 @@ def run(inputs, outdir, views=3, cameras=None, lines=DRAW_KINDS,
         for close in closing:
             close()
 
-    mine = [entries[u["path"]] for u in units]
+    mine = [entries[u.path] for u in units]
     seconds = time.perf_counter() - t0
     drawn = sum(e["views_drawn"] for e in mine)
     return {
