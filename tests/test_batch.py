@@ -426,6 +426,44 @@ def test_bad_cameras_name_the_problem(tmp_path, cameras, words):
     assert words in str(exc.value)
 
 
+@pytest.mark.parametrize("camera, options", [
+    ({"eye": [1, 2, 3], "fov": 200}, dict(eye=[1, 2, 3], target=[0, 0, 0], fov=200)),
+    ({"eye": [1, 2, 3], "ortho": -1}, dict(eye=[1, 2, 3], target=[0, 0, 0], ortho=-1)),
+    ({"eye": [1, 1, 1], "target": [1, 1, 1]}, dict(eye=[1, 1, 1], target=[1, 1, 1])),
+    ({"eye": [1, 2, 3], "up": [0, 0, 0]}, dict(eye=[1, 2, 3], target=[0, 0, 0], up=[0, 0, 0])),
+    ({"eye": [0, 0, 5], "target": [0, 0, 0]}, dict(eye=[0, 0, 5], target=[0, 0, 0])),
+])
+def test_camera_values_are_judged_by_the_library(camera, options):
+    """Before any mesh is loaded, with the library's message, naming the camera."""
+    with pytest.raises(linegeo.CameraError) as library:
+        linegeo.Camera.from_options(**options)
+    with pytest.raises(batch.BatchError) as mine:
+        batch.read_cameras([camera])
+    assert str(mine.value) == f"cameras: camera 0: {library.value}"
+
+
+def test_a_camera_aimed_at_each_centre_is_judged_only_by_what_is_known():
+    """Looking down from above with up (0, 0, 1) is along the view only for a
+    mesh centred under the eye: the file is accepted; a view that fails is
+    recorded for its mesh."""
+    assert batch.read_cameras([{"eye": [0, 0, 10]}])[0]["target"] is None
+
+
+def test_unit_and_entry(tmp_path):
+    mesh = tmp_path / "m.obj"
+    mesh.write_text("v 0 0 0\n")
+    unit = batch.Unit.of(mesh, "m", tmp_path, [{"direction": [1.0, 0.0, 0.0]}], {"formats": ["svg"]})
+    st = mesh.stat()
+    assert unit.stat == [st.st_size, st.st_mtime_ns] and unit.version == linegeo.__version__
+    assert unit.path == str(mesh) and unit.folder == tmp_path / "m"
+    ok = batch.Entry.of(unit).finish(started=time.perf_counter()).as_dict()
+    assert list(ok) == ["path", "name", "status", "error", "views", "views_done", "views_drawn", "views_skipped",
+                        "faces", "outputs", "seconds", "finished"]
+    assert ok["status"] == "ok" and ok["error"] is None and ok["views"] == 1 and ok["seconds"]["total"] >= 0
+    bad = batch.Entry.of(unit).finish(["a", "b", "c", "d"])
+    assert bad.status == "failed" and bad.error == "a; b; c; and 1 more" and bad.finished
+
+
 @pytest.mark.parametrize("kwargs, words", [
     ({"views": 0}, "views must be"),
     ({"formats": "svg,gif"}, "unknown output format"),

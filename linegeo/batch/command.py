@@ -5,8 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..arguments import OneLineParser, add_line_options, count, number, run_command
-from ..arguments import size as size_arg
+from ..arguments import OneLineParser, add_camera_options, add_line_options, count, run_command
 from .errors import BatchError
 from .runner import run
 from .signals import sigterm_interrupts
@@ -25,10 +24,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
     v.add_argument("--cameras", metavar="FILE",
                    help='cameras.json: a list of {"eye", "target", "up", "fov" or "ortho", "size"}')
     add_line_options(parser)
-    parser.add_argument("--size", type=size_arg, default=(800, 600), metavar="WxH",
-                        help="image size (default 800x600)")
-    parser.add_argument("--fov", type=number, default=35.0, metavar="DEG",
-                        help="vertical field of view (default 35)")
+    add_camera_options(parser, default_fov=35.0, pose=False)  # the views place the cameras
     parser.add_argument("--formats", default="svg,json", metavar="LIST",
                         help="per-view files, from svg,png,npz,json (default svg,json)")
     parser.add_argument("--workers", type=count, metavar="N",

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..camera import Camera
 from ..drawing import DRAW_KINDS
 from ..files import sweep_temps
 from .errors import BatchError
@@ -17,7 +18,7 @@ from .inputs import find_meshes, output_names
 from .lock import OutputLock
 from .manifest import MANIFEST, read_manifest, write_manifest
 from .unit import Unit, plan
-from .views import check_fov, check_number, check_size, fibonacci_directions, read_cameras
+from .views import check_number, check_size, fibonacci_directions, read_cameras
 
 #: output formats, per view
 FORMATS = ("svg", "png", "npz", "json")
@@ -66,17 +67,16 @@ def _cores() -> int:
 
 
 def _settings(lines, crease_angle, smooth, hidden, size, fov, formats, join):
+    """The run's drawing settings and formats, checked (by the library's
+    own checks where it has them) and normalised."""
+    from ..drawing import _wanted as check_lines  # draw()'s own check: known kinds, at least one
     from ..features import check_crease_angle
-    from ..lines import kind_code
     from ..svg import HIDDEN_MODES
 
     if isinstance(lines, str):
         lines = [s.strip() for s in lines.split(",") if s.strip()]
     lines = [str(k).strip().lower() for k in lines]
-    for k in lines:
-        kind_code(k)
-    if not lines:
-        raise BatchError("no line kinds selected: ask for at least one of silhouette, boundary, crease, material")
+    check_lines(lines)
     check_crease_angle(crease_angle)
     if hidden not in HIDDEN_MODES:
         raise BatchError(f"hidden must be one of {', '.join(HIDDEN_MODES)}, got {hidden!r}")
@@ -96,8 +96,10 @@ def _settings(lines, crease_angle, smooth, hidden, size, fov, formats, join):
         join = check_number(join, "join")
         if join < 0:
             raise BatchError(f"join must be a distance in pixels >= 0, got {join!r}")
+    size = check_size(size)  # whole pixels: the library would round
+    lens = Camera.from_options(eye=(0, 0, 0), target=(0, 1, 0), fov=fov, size=size)  # the library's fov check
     return {"lines": lines, "crease_angle": float(crease_angle), "smooth": bool(smooth), "hidden": hidden,
-            "size": check_size(size), "fov": check_fov(fov), "formats": formats, "join": join}
+            "size": size, "fov": lens.fov, "formats": formats, "join": join}
 
 
 def run(inputs, outdir, views=3, cameras=None, lines=DRAW_KINDS,
@@ -149,10 +151,12 @@ def run(inputs, outdir, views=3, cameras=None, lines=DRAW_KINDS,
 
     Raises
     ------
-    BatchError
-        Bad arguments, missing inputs, Dask asked for but not installed,
-        an unreachable scheduler, or another run writing to ``outdir``.
-        A mesh that cannot be drawn does not raise: its entry is failed.
+    LinegeoError
+        Bad arguments (a ``BatchError``, or the error the library raises
+        for the value: ``CameraError`` for ``fov``...), missing inputs, Dask
+        asked for but not installed, an unreachable scheduler, or another
+        run writing to ``outdir``.  A mesh that cannot be drawn does not
+        raise: its entry is failed.
     """
     t0 = time.perf_counter()
     settings = _settings(lines, crease_angle, smooth, hidden, size, fov, formats, join)

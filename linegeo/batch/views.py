@@ -11,6 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..camera import Camera
+from ..errors import CameraError
 from .errors import BatchError
 
 CAMERA_KEYS = ("eye", "target", "up", "fov", "ortho", "size")
@@ -50,11 +52,19 @@ def check_size(size, what="size"):
     return [int(w), int(h)]
 
 
-def check_fov(fov, what="fov"):
-    f = check_number(fov, what)
-    if not 0.0 < f < 180.0:
-        raise BatchError(f"{what} must be between 0 and 180 degrees (exclusive), got {fov!r}")
-    return f
+def _check_camera(cam: dict, name: str):
+    """Judge a camera's values by the library's own checks (and messages)
+    before any mesh is loaded.  One aimed at each mesh's centre, unknown
+    yet, is tried from the origin towards the axis least along its up,
+    which is never parallel to it."""
+    eye, target = cam["eye"], cam["target"]
+    if target is None:
+        eye, target = [0.0, 0.0, 0.0], np.eye(3)[np.argmin(np.abs(cam["up"]))]
+    try:
+        Camera.from_options(eye=eye, target=target, up=cam["up"], fov=cam["fov"], ortho=cam["ortho"],
+                            size=cam["size"] or (1, 1))
+    except CameraError as exc:
+        raise BatchError(f"{name}: {exc}") from None
 
 
 def read_cameras(source) -> list[dict]:
@@ -109,23 +119,16 @@ def read_cameras(source) -> list[dict]:
             raise BatchError(f"{name} has no \"eye\"")
         if c.get("fov") is not None and c.get("ortho") is not None:
             raise BatchError(f"{name} has both \"fov\" and \"ortho\"; give one")
+        # JSON's types here; what makes a camera, the library's checks
         cam = {
             "eye": _triple(c["eye"], f"{name} eye"),
             "target": None if c.get("target") is None else _triple(c["target"], f"{name} target"),
             "up": [0.0, 0.0, 1.0] if c.get("up") is None else _triple(c["up"], f"{name} up"),
-            "fov": None if c.get("fov") is None else check_fov(c["fov"], f"{name} fov"),
-            "ortho": None,
+            "fov": None if c.get("fov") is None else check_number(c["fov"], f"{name} fov"),
+            "ortho": None if c.get("ortho") is None else check_number(c["ortho"], f"{name} ortho"),
             "size": None if c.get("size") is None else check_size(c["size"], f"{name} size"),
         }
-        if c.get("ortho") is not None:
-            h = check_number(c["ortho"], f"{name} ortho")
-            if h <= 0:
-                raise BatchError(f"{name} ortho (the view height) must be positive, got {c['ortho']!r}")
-            cam["ortho"] = h
-        if cam["target"] is not None and cam["eye"] == cam["target"]:
-            raise BatchError(f"{name}: eye and target are the same point")
-        if not any(cam["up"]):
-            raise BatchError(f"{name}: up must not be the zero vector")
+        _check_camera(cam, name)
         out.append(cam)
     return out
 
@@ -136,23 +139,16 @@ def _csv(v) -> str:
 
 def view_camera(spec, model, settings):
     """The camera of one view, and the ``look_at`` values that rebuild it."""
-    from ..camera import Camera
-
-    V = model.vertices
-    size = tuple(spec.get("size") or settings["size"])
-    centre = 0.5 * (model.bounds[0] + model.bounds[1])  # as Camera.frame and ``linegeo draw`` take it
+    size = list(spec.get("size") or settings["size"])
+    centre = (0.5 * (model.bounds[0] + model.bounds[1])).tolist()  # as Camera.frame and ``linegeo draw`` take it
     if "direction" in spec:
-        cam = Camera.frame(V, direction=spec["direction"], fov=settings["fov"], size=size)
-        return cam, {"eye": cam.eye.tolist(), "target": centre.tolist(), "up": [0.0, 0.0, 1.0],
-                     "fov": settings["fov"], "ortho": None, "size": list(size)}
-    target = spec["target"] if spec["target"] is not None else centre.tolist()
-    if spec["ortho"] is not None:
-        cam = Camera.ortho(spec["eye"], target, spec["up"], spec["ortho"], size)
-    else:
-        cam = Camera.look_at(spec["eye"], target, spec["up"], spec["fov"] or settings["fov"], size)
-    return cam, {"eye": list(spec["eye"]), "target": list(target), "up": list(spec["up"]),
-                 "fov": None if spec["ortho"] is not None else (spec["fov"] or settings["fov"]),
-                 "ortho": spec["ortho"], "size": list(size)}
+        cam = Camera.frame(model.vertices, direction=spec["direction"], fov=settings["fov"], size=size)
+        return cam, {"eye": cam.eye.tolist(), "target": centre, "up": [0.0, 0.0, 1.0],
+                     "fov": settings["fov"], "ortho": None, "size": size}
+    look = {"eye": list(spec["eye"]), "target": list(centre if spec["target"] is None else spec["target"]), "up": list(spec["up"]),
+            "fov": None if spec["ortho"] is not None else (spec["fov"] or settings["fov"]),
+            "ortho": spec["ortho"], "size": size}
+    return Camera.from_options(**look), look
 
 
 def draw_arguments(look: dict, settings: dict) -> list[str]:
