@@ -43,8 +43,8 @@ from .model import Model, Report, load, weld_vertices
 
 __version__ = "0.1.0"
 
-#: submodules of the public API, imported on first use (``python -m
-#: linegeo.batch`` must not find its module already imported)
+#: submodules of the public API, imported on first use (a command that
+#: needs none of them does not pay for their imports)
 SUBMODULES = ("screen", "compare", "batch")
 
 

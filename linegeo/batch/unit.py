@@ -105,6 +105,8 @@ class Entry:
 
 
 def error_message(exc: BaseException) -> str:
+    """An exception as the manifest says it: a linegeo error's own message,
+    an OS error's reason and file, else the type and the text."""
     if isinstance(exc, LinegeoError):
         return str(exc)
     if isinstance(exc, OSError) and exc.strerror:

@@ -30,6 +30,7 @@ def fibonacci_directions(n: int) -> np.ndarray:
 
 
 def check_number(value, what):
+    """A finite JSON number (a bool is not one), as a float."""
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         raise BatchError(f"{what} must be a finite number, got {value!r}")
     return float(value)
@@ -42,6 +43,8 @@ def _triple(value, what):
 
 
 def check_size(size, what="size"):
+    """``[width, height]`` in whole pixels: a batch's record of its views
+    holds what it was asked, where ``Camera`` would round 800.5."""
     try:
         w, h = size
     except (TypeError, ValueError):
