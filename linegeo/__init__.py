@@ -8,6 +8,8 @@ The whole public API::
 
     camera = linegeo.Camera.look_at(eye, target, up=(0, 0, 1), fov=45.0, size=(800, 600))
     camera = linegeo.Camera.ortho(eye, target, up, height=2.0, size=(800, 600))
+    camera = linegeo.Camera.from_options(model.vertices, eye=None, target=None, up=None,
+                                         fov=None, ortho=None, size=(800, 600))  # the commands' camera
     sil = linegeo.silhouette_edges(model, camera)             # Edges: mesh contours (+ boundaries)
     sc = linegeo.smooth_contours(model, camera)               # ContourSegments (Hertzmann-Zorin)
     drawing = linegeo.draw(model, camera, lines=("silhouette", "boundary", "crease", "material"),
@@ -41,8 +43,8 @@ from .model import Model, Report, load, weld_vertices
 
 __version__ = "0.1.0"
 
-#: submodules of the public API, imported on first use (``python -m
-#: linegeo.batch`` must not find its module already imported)
+#: submodules of the public API, imported on first use (a command that
+#: needs none of them does not pay for their imports)
 SUBMODULES = ("screen", "compare", "batch")
 
 

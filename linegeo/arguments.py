@@ -6,6 +6,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from .drawing import DRAW_KINDS
+
 
 class OneLineParser(argparse.ArgumentParser):
     """An ``ArgumentParser`` whose errors are one line and exit with 2."""
@@ -64,13 +66,54 @@ def count(value, least=0):
 def add_line_options(parser, hidden_help="hidden lines: leave out (default), or draw dashed or thin"):
     """The options that say which lines a drawing has and how they are
     written: --lines, --crease-angle, --smooth, --hidden, --join."""
-    parser.add_argument("--lines", default="silhouette,boundary,crease,material",
-                        help="kinds to draw, comma-separated (default silhouette,boundary,crease,material)")
+    parser.add_argument("--lines", default=",".join(DRAW_KINDS),
+                        help=f"kinds to draw, comma-separated (default {','.join(DRAW_KINDS)})")
     parser.add_argument("--crease-angle", type=number, default=30.0, metavar="DEG",
                         help="angle between face normals that makes a crease (default 30)")
     parser.add_argument("--smooth", action="store_true", help="interpolated (smooth) contours instead of mesh contours")
     parser.add_argument("--hidden", choices=("omit", "dashed", "thin"), default="omit", help=hidden_help)
     parser.add_argument("--join", type=float, metavar="PX", help="join paths that meet end to end within PX pixels")
+
+
+#: the options ``add_camera_options`` adds, by the names ``Camera.from_options`` takes
+CAMERA_OPTIONS = ("eye", "target", "up", "fov", "ortho", "size")
+
+
+def add_camera_options(parser, default_size=(800, 600), default_fov=None, pose=True, size_type=size):
+    """The options of the view: --eye, --target, --up, --fov, --ortho and
+    --size, for ``Camera.from_options(points, **camera_options(args))``.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser or argument group
+    default_size : (int, int)
+        The default of --size.
+    default_fov : float, optional
+        The default of --fov (None: 35 degrees, unless --ortho is given).
+    pose : bool
+        Also --eye, --target, --up and --ortho (``linegeo batch`` places its
+        own cameras and takes only --size and --fov).
+    size_type : callable
+        The parser of --size values (the viewer bounds them by its textures).
+    """
+    if pose:
+        parser.add_argument("--eye", type=vector, metavar="X,Y,Z", help="camera position (default: frame the mesh)")
+        parser.add_argument("--target", type=vector, metavar="X,Y,Z",
+                            help="point looked at (default: the mesh centre)")
+        parser.add_argument("--up", type=vector, metavar="X,Y,Z", help="up direction (default 0,0,1)")
+    parser.add_argument("--fov", type=number, default=default_fov, metavar="DEG",
+                        help=f"vertical field of view (default {35.0 if default_fov is None else default_fov:g})")
+    if pose:
+        parser.add_argument("--ortho", type=number, metavar="HEIGHT", help="orthographic, view HEIGHT world units tall")
+    w, h = default_size
+    parser.add_argument("--size", type=size_type, default=default_size, metavar="WxH",
+                        help=f"image size (default {w}x{h})")
+
+
+def camera_options(args) -> dict:
+    """The camera options of parsed ``args`` as ``Camera.from_options``
+    keywords (those the parser has)."""
+    return {k: getattr(args, k) for k in CAMERA_OPTIONS if hasattr(args, k)}
 
 
 def glue_negative_vectors(argv, options=("--eye", "--target", "--up")):
