@@ -98,7 +98,9 @@ class Drawing(PieceArrays):
                 "kinds": self.kinds, "qi": self.qi, "closed": self.closed, "chain": self.chain}
 
 
-def _wanted(lines) -> set:
+def check_kinds(lines) -> set:
+    """The ``Kind`` codes of kind names (a list, or one comma-separated
+    string), checked: known kinds, at least one."""
     if isinstance(lines, str):
         lines = [s for s in lines.split(",") if s.strip()]
     wanted = {kind_code(k) for k in lines}
@@ -198,7 +200,7 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
         raise LinegeoError(f"draw needs a linegeo.Model (from linegeo.load), got {type(model).__name__}")
     if not isinstance(camera, Camera):
         raise LinegeoError(f"draw needs a linegeo.Camera, got {type(camera).__name__}")
-    wanted = _wanted(lines)
+    wanted = check_kinds(lines)
     angle = check_crease_angle(crease_angle)
     if max_qi is not None and (isinstance(max_qi, bool) or not isinstance(max_qi, (int, np.integer)) or max_qi < 1):
         raise LinegeoError(f"max_qi must be a whole number >= 1 or None, got {max_qi!r}")

@@ -29,9 +29,11 @@ STEP = 1e-6
 #: scale, about float32's resolution) go through it and do not hide it: a
 #: coincident copy of the line's own faces, hit anywhere along a grazing ray
 TOUCH = 1e-7
-#: points nearer the eye than this (times the model scale) count as behind
-#: it: the near plane, as ``visibility.NEAR``
-NEAR = 1e-3
+#: the near plane, as a fraction of the model scale: points nearer the eye
+#: count as behind it, lines are cut where they pass it (``visibility``), and
+#: the G-buffer's near plane is no nearer (``screen``).  The one definition.
+NEAR_PLANE = 1e-3
+NEAR = NEAR_PLANE  # (its name before there was one)
 #: a ray gives up after this many hits (QI saturates here)
 MAX_HITS = 64
 #: hits on faces whose normal is this close to perpendicular to the ray
@@ -162,7 +164,7 @@ def exit_faces(model: Model, camera: Camera, toward=None):
         return None
     lo, hi = model.bounds
     corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
-    margin = NEAR * model.scale
+    margin = NEAR_PLANE * model.scale
     if camera.perspective:
         if np.all(camera.eye > lo - margin) and np.all(camera.eye < hi + margin):
             return None  # the eye may be inside a solid
@@ -214,4 +216,4 @@ def occluder_count(model: Model, camera: Camera, points: np.ndarray, exclude: np
     if isinstance(scene, SceneJob):
         scene = scene.result()
     # The rays to the eye and the behind-the-eye test are made per ray in C.
-    return scene.count(points, exclude, near, limit, camera, NEAR * model.scale)
+    return scene.count(points, exclude, near, limit, camera, NEAR_PLANE * model.scale)

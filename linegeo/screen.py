@@ -18,7 +18,9 @@ from scipy import ndimage
 from .camera import Camera
 from .errors import LinegeoError
 from .model import Model
-from .visibility import NEAR  # the near plane (times the model scale) where the lines are cut too
+from .rays import NEAR_PLANE  # (times the model scale) where the lines are cut too
+
+NEAR = NEAR_PLANE  # (its name here before there was one)
 
 SHADERS = Path(__file__).resolve().parent / "shaders"
 
@@ -98,7 +100,7 @@ def gbuffer(model: Model, camera: Camera, ctx=None) -> GBuffer:
         centre = 0.5 * (model.bounds[0] + model.bounds[1])
         radius = 0.5 * model.scale
         zc = float((centre - camera.eye) @ camera.forward)
-        near = max(zc - 1.01 * radius, NEAR * model.scale)
+        near = max(zc - 1.01 * radius, NEAR_PLANE * model.scale)
         far = max(zc + 1.01 * radius, 2 * near)
         prog = gbuffer_program(ctx)
         prog["view"].write(camera.view_matrix().T.astype("f4").tobytes())

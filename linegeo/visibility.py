@@ -20,11 +20,9 @@ from . import _kernels
 from .camera import Camera
 from .lines import HiddenSummary, Kind, Pieces, Polylines, piece_rows
 from .model import Model
-from .rays import MAX_HITS, occluder_count
+from .rays import MAX_HITS, NEAR_PLANE, occluder_count
 
-#: lines are cut where they pass this depth (times the model scale) in front
-#: of the eye; what lies nearer or behind is not drawn visible
-NEAR = 1e-3
+NEAR = NEAR_PLANE  # (its name here before there was one)
 
 
 @dataclass(frozen=True, eq=False)
@@ -228,12 +226,12 @@ def classify(model: Model, camera: Camera, batch: Batch, occluders: Occluders | 
     else:
         ia, t = crossings(np.take(px, seg, axis=0), np.take(z, seg), occluders, camera.perspective, min_dist)
     # Cuts at the crossings, at the vertices of occluding lines and where a
-    # line passes the plane NEAR in front of the eye (the part behind is not
+    # line passes the plane NEAR_PLANE in front of the eye (the part behind is not
     # seen: QI ``rays.MAX_HITS``); the pieces between, their points, and the
     # middle of each one's longest sub-segment in the image, where its ray
     # starts: one C walk per chain (``_kernels.pieces``).
     pc, npts, mseg, X, P3, pix, depth, si = _kernels.pieces(
-        lines.offsets, lines.closed, lines.points, z, NEAR * model.scale, batch.cut, ia, t, camera)
+        lines.offsets, lines.closed, lines.points, z, NEAR_PLANE * model.scale, batch.cut, ia, t, camera)
     limit = MAX_HITS if max_qi is None else max_qi
     exclude, scene = batch.exclude, options.scene
     if dark:

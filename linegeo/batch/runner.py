@@ -69,7 +69,7 @@ def _cores() -> int:
 def _settings(lines, crease_angle, smooth, hidden, size, fov, formats, join):
     """The run's drawing settings and formats, checked (by the library's
     own checks where it has them) and normalised."""
-    from ..drawing import _wanted as check_lines  # draw()'s own check: known kinds, at least one
+    from ..drawing import check_kinds as check_lines  # draw()'s own check: known kinds, at least one
     from ..features import check_crease_angle
     from ..svg import HIDDEN_MODES
 
