@@ -94,6 +94,23 @@ static PyObject *edge_topology(PyObject *self, PyObject *args)
         PyErr_SetString(PyExc_ValueError, "edge_topology: output buffers too small");
         goto done;
     }
+    if (n < 0) {
+        PyErr_SetString(PyExc_ValueError, "edge_topology: n_vertices must not be negative");
+        goto done;
+    }
+    /* Every id is an index below: checked in one pass first (as unsigned, a
+     * negative id is huge).  The buckets are only needed up to the largest
+     * id, so a huge n_vertices with few faces allocates nothing big. */
+    uint64_t top = 0;
+    Py_BEGIN_ALLOW_THREADS
+#pragma omp parallel for schedule(static) reduction(max : top) if (H >= 600000)
+    for (i64 j = 0; j < H; j++) top = (uint64_t)F[j] > top ? (uint64_t)F[j] : top;
+    Py_END_ALLOW_THREADS
+    if (H && top >= (uint64_t)n) {
+        PyErr_SetString(PyExc_ValueError, "edge_topology: faces hold a vertex id out of range(n_vertices)");
+        goto done;
+    }
+    n = H ? (Py_ssize_t)top + 1 : 0;
     start = (i64 *)calloc((size_t)n + 1, sizeof(i64));
     /* the upper vertex of each placed half-edge, beside perm, so the bucket
      * sort below reads contiguous memory instead of chasing faces; it lives
