@@ -266,6 +266,12 @@ done:
  * Merge vertices that fall in the same cell of a grid of size tol from lo
  * (cell = floor((v - lo) / tol + 0.5) per axis); tol == 0 merges exact
  * duplicates only (the bits of the coordinates are the key, -0.0 as 0.0).
+ * A NaN, infinite or huge coordinate (or a tiny tol) has no integer cell,
+ * and a C cast of one is undefined.  The cast is x86's cvttsd2si, here
+ * called as an intrinsic: defined (all of those become INT64_MIN, one cell
+ * per axis) at the cost of the cast, where a range check per coordinate
+ * cost weld 11%.  floor goes by another name since GCC inlines a floor()
+ * whose result is not cast, slower than libm's (SSE4.1 where there is one).
  * inverse: out (n,) the new id of every vertex, ids in first-seen order;
  * first: out (n,) for each new id the first vertex with that key.
  * An open-addressing table of (vertex, 32-bit fingerprint) slots; keys are
@@ -280,11 +286,18 @@ static inline uint64_t mix(uint64_t x)
     return x;
 }
 
+extern double libm_floor(double) __asm__("floor");
+
 static inline void weld_key(const double *p, const double *lo, double inv_tol, int exact, i64 *k)
 {
     for (int d = 0; d < 3; d++) {
-        if (exact) { double v = p[d] + 0.0; memcpy(&k[d], &v, 8); }
-        else k[d] = (i64)floor((p[d] - lo[d]) * inv_tol + 0.5);
+        if (exact) { double v = p[d] + 0.0; memcpy(&k[d], &v, 8); continue; }
+        double c = libm_floor((p[d] - lo[d]) * inv_tol + 0.5);
+#ifdef __SSE2__
+        k[d] = _mm_cvttsd_si64(_mm_set_sd(c));
+#else
+        k[d] = fabs(c) < 9.2e18 ? (i64)c : INT64_MIN;
+#endif
     }
 }
 
@@ -293,11 +306,11 @@ static PyObject *weld(PyObject *self, PyObject *args)
     PyObject *ov, *olo, *oinv, *ofirst;
     double tol;
     if (!PyArg_ParseTuple(args, "OOdOO", &ov, &olo, &tol, &oinv, &ofirst)) return NULL;
-    Py_buffer bv, blo, binv, bfirst;
-    if (get_f64(ov, &bv, 0, "V") < 0) return NULL;
-    if (get_f64(olo, &blo, 0, "lo") < 0) { PyBuffer_Release(&bv); return NULL; }
-    if (get_i64(oinv, &binv, 1, "inverse") < 0) { PyBuffer_Release(&bv); PyBuffer_Release(&blo); return NULL; }
-    if (get_i64(ofirst, &bfirst, 1, "first") < 0) { PyBuffer_Release(&bv); PyBuffer_Release(&blo); PyBuffer_Release(&binv); return NULL; }
+    static const char *const names[4] = {"V", "lo", "inverse", "first"};
+    PyObject *o[4] = {ov, olo, oinv, ofirst};
+    Py_buffer b[4];
+    if (get_buffers(o, b, 4, "ddQQ", 0, names) < 0) return NULL;
+    Py_buffer bv = b[0], blo = b[1], binv = b[2], bfirst = b[3];
     const double *V = (const double *)bv.buf, *lo = (const double *)blo.buf;
     i64 n = (i64)(bv.len / 24);
     i64 *inv = (i64 *)binv.buf, *first = (i64 *)bfirst.buf;
@@ -317,8 +330,13 @@ static PyObject *weld(PyObject *self, PyObject *args)
     uint32_t *table = NULL;
     uint64_t *hash = (uint64_t *)first;
     i64 *rep = inv, pstart[NPART + 1];
-    if (binv.len / 8 < n || bfirst.len / 8 < n || blo.len / 8 < 3 || n >= ((i64)1 << 31) || !(tol >= 0)) {
-        PyErr_SetString(PyExc_ValueError, "weld: bad buffers or tolerance");
+    if (binv.len / 8 < n || bfirst.len / 8 < n || blo.len / 8 < 3) {
+        PyErr_SetString(PyExc_ValueError, "weld: lo needs 3 items, inverse and first one per vertex of V");
+        goto done;
+    }
+    if (n >= ((i64)1 << 31) || !(tol >= 0)) {
+        PyErr_SetString(PyExc_ValueError, n >= ((i64)1 << 31) ? "weld: V has 2**31 vertices or more"
+                                                               : "weld: tol must be a number >= 0");
         goto done;
     }
     ent = (wentry *)malloc((size_t)(n + 1) * sizeof(wentry));
@@ -388,7 +406,7 @@ static PyObject *weld(PyObject *self, PyObject *args)
 
 done:
     free(ent); free(table);
-    PyBuffer_Release(&bv); PyBuffer_Release(&blo); PyBuffer_Release(&binv); PyBuffer_Release(&bfirst);
+    release_buffers(b, 4);
     if (U < 0) return NULL;
     return PyLong_FromLongLong(U);
 }
