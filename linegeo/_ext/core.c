@@ -433,14 +433,12 @@ static PyObject *chain(PyObject *self, PyObject *args)
     if (!PyArg_ParseTuple(args, "OOnOOOOOL", &op, &ok, &n, &opts, &osegs, &opo, &oso, &ocl, &first)) return NULL;
     Py_buffer b[7];
     PyObject *objs[7] = {op, ok, opts, osegs, opo, oso, ocl};
-    const char *names[7] = {"pairs", "kinds", "pts", "segs", "pt_off", "seg_off", "closed"};
-    int got = 0;
-    for (; got < 7; got++)
-        if (get_i64(objs[got], &b[got], got >= 2, names[got]) < 0) break;
+    static const char *const names[7] = {"pairs", "kinds", "pts", "segs", "pt_off", "seg_off", "closed"};
+    if (get_buffers(objs, b, 7, "qqQQQQQ", 0, names) < 0) return NULL;
+    int got = 7;
     PyObject *result = NULL;
     i64 *deg = NULL, *adj = NULL;
     unsigned char *used = NULL, *pass = NULL;
-    if (got < 7) goto done;
 
     const i64 *P = (const i64 *)b[0].buf, *kind = (const i64 *)b[1].buf;
     i64 K = (i64)(b[0].len / 16);
@@ -449,9 +447,15 @@ static PyObject *chain(PyObject *self, PyObject *args)
         PyErr_SetString(PyExc_ValueError, "chain: buffers too small");
         goto done;
     }
+    if (n < 0) { PyErr_SetString(PyExc_ValueError, "chain: n_points must not be negative"); goto done; }
+    /* the per-point tables are only needed up to the largest id, so a huge
+     * n_points with few segments allocates nothing big */
+    i64 top = -1;
     for (i64 e = 0; e < 2 * K; e++) {
-        if (P[e] < 0 || P[e] >= n) { PyErr_SetString(PyExc_ValueError, "chain: point id out of range"); goto done; }
+        if (P[e] < 0 || P[e] >= n) { PyErr_SetString(PyExc_ValueError, "chain: pairs hold a point id out of range(n_points)"); goto done; }
+        top = P[e] > top ? P[e] : top;
     }
+    n = (Py_ssize_t)(top + 1);
     for (i64 e = 0; e < K; e++) {
         if (P[2 * e] == P[2 * e + 1]) { PyErr_SetString(PyExc_ValueError, "chain: a segment joins a point to itself"); goto done; }
     }
