@@ -545,19 +545,19 @@ static PyObject *components(PyObject *self, PyObject *args)
     PyObject *op, *om, *ol;
     Py_ssize_t n;
     if (!PyArg_ParseTuple(args, "OOnO", &op, &om, &n, &ol)) return NULL;
-    Py_buffer bp, bm, bl;
+    static const char *const names[3] = {"pairs", "mask", "labels"};
+    PyObject *o[3] = {op, om, ol};
+    Py_buffer b[3];
+    if (get_buffers(o, b, 3, "qbQ", 1u << 1, names) < 0) return NULL;
+    Py_buffer bp = b[0], bm = b[1], bl = b[2];
     int have_mask = om != Py_None;
-    if (get_i64(op, &bp, 0, "pairs") < 0) return NULL;
-    if (have_mask && get_u8(om, &bm, 0, "mask") < 0) { PyBuffer_Release(&bp); return NULL; }
-    if (get_i64(ol, &bl, 1, "labels") < 0) {
-        PyBuffer_Release(&bp); if (have_mask) PyBuffer_Release(&bm); return NULL;
-    }
     const i64 *P = (const i64 *)bp.buf;
     const unsigned char *M = have_mask ? (const unsigned char *)bm.buf : NULL;
     i64 K = (i64)(bp.len / 16);
     i64 *lab = (i64 *)bl.buf;
     i64 C = -1;
-    if (bl.len / 8 < n || (M && bm.len < K)) { PyErr_SetString(PyExc_ValueError, "components: buffers too small"); goto done; }
+    if (n < 0) { PyErr_SetString(PyExc_ValueError, "components: n must not be negative"); goto done; }
+    if (bl.len / 8 < n || (have_mask && bm.len < K)) { PyErr_SetString(PyExc_ValueError, "components: labels needs n items, mask one per pair"); goto done; }
     for (i64 j = 0; j < 2 * K; j++)
         if (P[j] >= n) { PyErr_SetString(PyExc_ValueError, "components: node out of range"); goto done; }
     Py_BEGIN_ALLOW_THREADS
@@ -583,8 +583,7 @@ static PyObject *components(PyObject *self, PyObject *args)
     C = c;
     Py_END_ALLOW_THREADS
 done:
-    PyBuffer_Release(&bp); PyBuffer_Release(&bl);
-    if (have_mask) PyBuffer_Release(&bm);
+    release_buffers(b, 3);
     if (C < 0) return NULL;
     return PyLong_FromLongLong(C);
 }
