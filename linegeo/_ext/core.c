@@ -681,23 +681,12 @@ static PyObject *face_geometry(PyObject *self, PyObject *args)
     double tol;
     if (!PyArg_ParseTuple(args, "OOdOOOOO", &ov, &of, &tol, &olab, &oc, &oa, &odg, &ovol)) return NULL;
     Py_buffer b[7];
-    int got = 0;
+    PyObject *o[7] = {ov, of, olab, oc, oa, odg, ovol};
+    static const char *const names[7] = {"V", "F", "labels", "normals", "areas", "degenerate", "volume"};
     PyObject *result = NULL;
     double *part = NULL;
-    if (get_f64(ov, &b[0], 0, "V") < 0) goto rel;
-    got = 1;
-    if (get_i64(of, &b[1], 0, "F") < 0) goto rel;
-    got = 2;
-    if (get_i64(olab, &b[2], 0, "labels") < 0) goto rel;
-    got = 3;
-    if (get_f64(oc, &b[3], 1, "normals") < 0) goto rel;
-    got = 4;
-    if (get_f64(oa, &b[4], 1, "areas") < 0) goto rel;
-    got = 5;
-    if (get_u8(odg, &b[5], 1, "degenerate") < 0) goto rel;
-    got = 6;
-    if (get_f64(ovol, &b[6], 1, "volume") < 0) goto rel;
-    got = 7;
+    if (get_buffers(o, b, 7, "dqqDDBD", 0, names) < 0) return NULL;
+    int got = 7;
     {
         const double *V = (const double *)b[0].buf;
         const i64 *F = (const i64 *)b[1].buf, *LAB = (const i64 *)b[2].buf;
@@ -779,12 +768,11 @@ static PyObject *edge_cos(PyObject *self, PyObject *args)
 {
     PyObject *on, *oef, *ocnt, *odeg, *oout;
     if (!PyArg_ParseTuple(args, "OOOOO", &on, &oef, &ocnt, &odeg, &oout)) return NULL;
-    Py_buffer bn, bef, bcnt, bdeg, bout;
-    if (get_f64(on, &bn, 0, "normals") < 0) return NULL;
-    if (get_i64(oef, &bef, 0, "edge_faces") < 0) { PyBuffer_Release(&bn); return NULL; }
-    if (get_i64(ocnt, &bcnt, 0, "counts") < 0) { PyBuffer_Release(&bn); PyBuffer_Release(&bef); return NULL; }
-    if (get_u8(odeg, &bdeg, 0, "degenerate") < 0) { PyBuffer_Release(&bn); PyBuffer_Release(&bef); PyBuffer_Release(&bcnt); return NULL; }
-    if (get_f64(oout, &bout, 1, "out") < 0) { PyBuffer_Release(&bn); PyBuffer_Release(&bef); PyBuffer_Release(&bcnt); PyBuffer_Release(&bdeg); return NULL; }
+    static const char *const names[5] = {"normals", "edge_faces", "counts", "degenerate", "out"};
+    PyObject *o[5] = {on, oef, ocnt, odeg, oout};
+    Py_buffer b[5];
+    if (get_buffers(o, b, 5, "dqqbD", 0, names) < 0) return NULL;
+    Py_buffer bn = b[0], bef = b[1], bcnt = b[2], bdeg = b[3], bout = b[4];
     const double *N = (const double *)bn.buf;
     const i64 *EF = (const i64 *)bef.buf, *CNT = (const i64 *)bcnt.buf;
     const unsigned char *DG = (const unsigned char *)bdeg.buf;
@@ -804,7 +792,7 @@ static PyObject *edge_cos(PyObject *self, PyObject *args)
         Py_END_ALLOW_THREADS
         if (bad) { PyErr_SetString(PyExc_ValueError, "edge_cos: face id out of range"); ok = 0; }
     }
-    PyBuffer_Release(&bn); PyBuffer_Release(&bef); PyBuffer_Release(&bcnt); PyBuffer_Release(&bdeg); PyBuffer_Release(&bout);
+    release_buffers(b, 5);
     if (!ok) return NULL;
     Py_RETURN_NONE;
 }
@@ -816,14 +804,21 @@ static PyObject *bounds(PyObject *self, PyObject *args)
 {
     PyObject *ov, *oo;
     if (!PyArg_ParseTuple(args, "OO", &ov, &oo)) return NULL;
-    Py_buffer bv, bo;
-    if (get_f64(ov, &bv, 0, "V") < 0) return NULL;
-    if (get_f64(oo, &bo, 1, "out") < 0) { PyBuffer_Release(&bv); return NULL; }
+    static const char *const names[2] = {"V", "out"};
+    PyObject *ob[2] = {ov, oo};
+    Py_buffer b[2];
+    if (get_buffers(ob, b, 2, "dD", 0, names) < 0) return NULL;
+    Py_buffer bv = b[0], bo = b[1];
     const double *V = (const double *)bv.buf;
     double *o = (double *)bo.buf;
     i64 n = (i64)(bv.len / 24), bad = 0;
     double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-    if (bo.len / 8 >= 6) {
+    if (bo.len / 8 < 6) {
+        release_buffers(b, 2);
+        PyErr_SetString(PyExc_ValueError, "bounds: out needs 6 items");
+        return NULL;
+    }
+    {
         for (i64 i = 0; i < n; i++) {
             const double *p = V + 3 * i;
             if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) { bad++; continue; }
@@ -834,7 +829,7 @@ static PyObject *bounds(PyObject *self, PyObject *args)
         }
         for (int d = 0; d < 3; d++) { o[d] = lo[d]; o[3 + d] = hi[d]; }
     }
-    PyBuffer_Release(&bv); PyBuffer_Release(&bo);
+    release_buffers(b, 2);
     return PyLong_FromLongLong(bad);
 }
 
