@@ -895,7 +895,7 @@ typedef struct {
 static inline i64 cell_of(double v, double v0, double cell, i64 n)
 {
     double c = floor((v - v0) / cell);
-    if (c < 0) return 0;
+    if (!(c >= 0)) return 0;  /* (NaN too: it has no integer value) */
     if (c >= (double)n) return n - 1;
     return (i64)c;
 }
@@ -913,14 +913,25 @@ static PyObject *crossing_grid(PyObject *self, PyObject *args)
     double x0, y0, cell;
     Py_ssize_t gx, gy;
     if (!PyArg_ParseTuple(args, "OOdddnn", &ob, &ozb, &x0, &y0, &cell, &gx, &gy)) return NULL;
-    if (gx <= 0 || gy <= 0 || gx > (1 << 30) || gy > (1 << 30) || !(cell > 0)) {
-        PyErr_SetString(PyExc_ValueError, "crossing_grid: bad grid");
+    if (gx <= 0 || gy <= 0 || gx > (1 << 30) || gy > (1 << 30) || !(cell > 0) || !isfinite(cell) || !isfinite(x0)
+        || !isfinite(y0)) {
+        PyErr_SetString(PyExc_ValueError, "crossing_grid: gx, gy must be in 1..2**30, cell > 0, cell, x0, y0 finite");
         return NULL;
     }
     Py_buffer bb, bzb;
     if (get_f64(ob, &bb, 0, "B") < 0) return NULL;
     if (get_f64(ozb, &bzb, 0, "zb") < 0) { PyBuffer_Release(&bb); return NULL; }
     i64 M = (i64)(bb.len / 32), ncell = (i64)gx * (i64)gy;
+    /* The cells are counted and then walked whether or not they hold
+     * anything: bounded by the segments (visibility makes about one cell per
+     * segment, 4097 x 4097 at most), so a huge gx * gy is refused rather
+     * than gigabytes of empty cells zeroed. */
+    if (ncell > ((i64)1 << 26) + 16 * M) {
+        PyBuffer_Release(&bb); PyBuffer_Release(&bzb);
+        PyErr_Format(PyExc_ValueError, "crossing_grid: gx * gy = %lld cells for %lld segments: more than 2**26 + 16 per segment",
+                     (long long)ncell, (long long)M);
+        return NULL;
+    }
     grid_t *g = (grid_t *)calloc(1, sizeof(grid_t));
     int nomem = !g;
     if (g) {
@@ -1048,7 +1059,7 @@ static PyObject *crossings(PyObject *self, PyObject *args)
 
     Py_BEGIN_ALLOW_THREADS
     if (!nomem) {
-        #pragma omp parallel
+        #pragma omp parallel num_threads(nthreads)  /* outs has a slot per thread */
         {
             int tid = 0;
 #ifdef _OPENMP
@@ -1171,7 +1182,7 @@ static PyObject *self_crossings(PyObject *self, PyObject *args)
     int nomem = !outs || !nouts || !at;
     Py_BEGIN_ALLOW_THREADS
     if (!nomem) {
-        #pragma omp parallel
+        #pragma omp parallel num_threads(nthreads)  /* outs has a slot per thread */
         {
             int tid = 0;
 #ifdef _OPENMP
