@@ -1269,47 +1269,77 @@ done:
  * one end per cell, searched in growing rings, so each step costs about
  * the number of cells around the answer rather than n.
  */
+/* The cell of coordinate v on an axis of g cells of size `cell` from lo,
+ * clamped to the grid; 0 for NaN (converting a NaN or huge double to an
+ * integer is undefined behaviour). */
+static inline i64 grid_cell(double v, double lo, double cell, i64 g)
+{
+    double c = (v - lo) / cell;
+    if (!(c >= 0)) return 0;
+    if (c >= (double)g) return g - 1;
+    return (i64)c;
+}
+
+/* Cells along an axis of width w: 1 when w / cell is NaN, at most 2**40
+ * (the grid is then coarsened until gx * gy is small). */
+static inline i64 grid_dim(double w, double cell)
+{
+    double c = w / cell;
+    if (!(c < 1099511627776.0)) return c >= 1099511627776.0 ? (i64)1 << 40 : 1;
+    return (i64)c + 1;
+}
+
 static PyObject *order_paths(PyObject *self, PyObject *args)
 {
-    PyObject *oe, *oc, *oo, *orv;
+    PyObject *o[4];
     double x0, y0;
-    if (!PyArg_ParseTuple(args, "OOddOO", &oe, &oc, &x0, &y0, &oo, &orv)) return NULL;
-    Py_buffer be, bc, bo, br;
-    if (get_f64(oe, &be, 0, "ends") < 0) return NULL;
-    if (get_i64(oc, &bc, 0, "closed") < 0) { PyBuffer_Release(&be); return NULL; }
-    if (get_i64(oo, &bo, 1, "order") < 0) { PyBuffer_Release(&be); PyBuffer_Release(&bc); return NULL; }
-    if (get_i64(orv, &br, 1, "reversed") < 0) { PyBuffer_Release(&be); PyBuffer_Release(&bc); PyBuffer_Release(&bo); return NULL; }
-    const double *E = (const double *)be.buf;
-    const i64 *CL = (const i64 *)bc.buf;
-    i64 *order = (i64 *)bo.buf, *rev = (i64 *)br.buf;
-    i64 n = (i64)(bc.len / 8);
-    double travel = -1.0;
+    if (!PyArg_ParseTuple(args, "OOddOO", &o[0], &o[1], &x0, &y0, &o[2], &o[3])) return NULL;
+    static const char *const names[4] = {"ends", "closed", "order", "reversed"};
+    Py_buffer b[4];
+    if (get_buffers(o, b, 4, "dqQQ", 0, names) < 0) return NULL;
+    const double *E = (const double *)b[0].buf;
+    const i64 *CL = (const i64 *)b[1].buf;
+    i64 *order = (i64 *)b[2].buf, *rev = (i64 *)b[3].buf;
+    i64 n = (i64)(b[1].len / 8);
+    double travel = 0.0;
+    int failed = 1;
     i64 *start = NULL, *items = NULL;
     unsigned char *done = NULL;
-    if (be.len / 8 < 4 * n || bo.len / 8 < n || br.len / 8 < n) { PyErr_SetString(PyExc_ValueError, "order_paths: buffers too small"); goto fin; }
-    travel = 0.0;
+    if (b[0].len / 8 / 4 < n || b[2].len / 8 < n || b[3].len / 8 < n) {
+        PyErr_SetString(PyExc_ValueError, "order_paths: ends needs 4 items per path, order and reversed one");
+        goto fin;
+    }
+    failed = 0;
     if (n == 0) goto fin;
-    double lox = E[0], hix = E[0], loy = E[1], hiy = E[1];
+    /* The grid spans the finite ends; the others (and a NaN start) fall in
+     * its first cell and, at a NaN distance, are never the nearest: they are
+     * taken in path order once no finite one is left. */
+    double lox = INFINITY, hix = -INFINITY, loy = INFINITY, hiy = -INFINITY;
     for (i64 k = 0; k < 2 * n; k++) {
         double x = E[2 * k], y = E[2 * k + 1];
+        if (!(isfinite(x) && isfinite(y))) continue;
         lox = x < lox ? x : lox; hix = x > hix ? x : hix;
         loy = y < loy ? y : loy; hiy = y > hiy ? y : hiy;
     }
-    double w = hix - lox + 1e-9, h = hiy - loy + 1e-9;
+    if (!(lox <= hix)) lox = hix = loy = hiy = 0.0;
+    double w = hix - lox + 1e-9, h = hiy - loy + 1e-9;  /* (may overflow to inf: DBL_MAX then) */
+    w = w > 1.79769313486231570815e308 ? 1.79769313486231570815e308 : w;
+    h = h > 1.79769313486231570815e308 ? 1.79769313486231570815e308 : h;
     double cell = sqrt(w * h / (double)(2 * n)) + 1e-12;
-    i64 gx = (i64)(w / cell) + 1, gy = (i64)(h / cell) + 1;
-    while (gx * gy > 8 * n + 64) { cell *= 1.5; gx = (i64)(w / cell) + 1; gy = (i64)(h / cell) + 1; }
+    i64 gx = grid_dim(w, cell), gy = grid_dim(h, cell);
+    while ((double)gx * (double)gy > 8.0 * (double)n + 64) { cell *= 1.5; gx = grid_dim(w, cell); gy = grid_dim(h, cell); }
     start = (i64 *)calloc((size_t)(gx * gy + 1), sizeof(i64));
     items = (i64 *)malloc((size_t)(2 * n) * sizeof(i64));
     done = (unsigned char *)calloc((size_t)n, 1);
-    if (!start || !items || !done) { PyErr_NoMemory(); travel = -1.0; goto fin; }
-    #define CX(x) ((i64)(((x) - lox) / cell) < 0 ? 0 : ((i64)(((x) - lox) / cell) >= gx ? gx - 1 : (i64)(((x) - lox) / cell)))
-    #define CY(y) ((i64)(((y) - loy) / cell) < 0 ? 0 : ((i64)(((y) - loy) / cell) >= gy ? gy - 1 : (i64)(((y) - loy) / cell)))
+    if (!start || !items || !done) { PyErr_NoMemory(); failed = 1; goto fin; }
+    #define CX(x) grid_cell((x), lox, cell, gx)
+    #define CY(y) grid_cell((y), loy, cell, gy)
     for (i64 k = 0; k < 2 * n; k++) start[CY(E[2 * k + 1]) * gx + CX(E[2 * k]) + 1]++;
     for (i64 c = 0; c < gx * gy; c++) start[c + 1] += start[c];
     for (i64 k = 0; k < 2 * n; k++) items[start[CY(E[2 * k + 1]) * gx + CX(E[2 * k])]++] = k;
     /* start[c] is now the end of cell c */
     double px = x0, py = y0;
+    i64 next_free = 0;  /* the lowest path not yet taken */
     for (i64 step = 0; step < n; step++) {
         i64 cx = CX(px), cy = CY(py), best = -1;
         double bestd = INFINITY;
@@ -1332,6 +1362,12 @@ static PyObject *order_paths(PyObject *self, PyObject *args)
                 }
             }
         }
+        while (done[next_free]) next_free++;
+        if (best < 0) {  /* no end at a finite distance: the next path, as it is */
+            best = next_free;
+            double dx = E[2 * best] - px, dy = E[2 * best + 1] - py;
+            bestd = dx * dx + dy * dy;
+        }
         i64 pth = best % n;
         int at_tail = best >= n;
         done[pth] = 1;
@@ -1346,8 +1382,8 @@ static PyObject *order_paths(PyObject *self, PyObject *args)
     #undef CY
 fin:
     free(start); free(items); free(done);
-    PyBuffer_Release(&be); PyBuffer_Release(&bc); PyBuffer_Release(&bo); PyBuffer_Release(&br);
-    if (travel < 0) return NULL;
+    release_buffers(b, 4);
+    if (failed) return NULL;
     return PyFloat_FromDouble(travel);
 }
 
