@@ -1406,9 +1406,33 @@ fin:
  * branchless (a contour is a coin flip on a noisy mesh, so a branch would
  * mispredict): every row is written and the count advances by the test,
  * into a block the size of the thread's share, of which only the used
- * pages are touched.  The caller checks the face ids once, when it builds
- * pairs.
+ * pages are touched.  The face ids of pairs are checked block by block
+ * just before the block is read (so the pairs stream from memory once, and
+ * the check is a vectorized pass over L1): a clamp of each id in the pair
+ * loop itself made the loop twice as slow.
  */
+
+/* 1 when an id among w[0..n) (int32 or int64 ids seen as unsigned) is not
+ * in [0, m).  x | ~(x - m) has its top bit clear exactly when 0 <= x < m
+ * (for m at most 2**31, resp. 2**63): a compare-free form that SSE2
+ * vectorizes, which unsigned 64-bit compares are not. */
+static inline int ids_out_of_range32(const uint32_t *w, i64 n, i64 m)
+{
+    const uint32_t um = (uint32_t)(m < ((i64)1 << 31) ? m : ((i64)1 << 31));
+    uint32_t acc = 0;
+    for (i64 j = 0; j < n; j++) acc |= w[j] | ~(w[j] - um);
+    return (int)(acc >> 31);
+}
+
+static inline int ids_out_of_range64(const uint64_t *w, i64 n, i64 m)
+{
+    const uint64_t um = (uint64_t)m;
+    uint64_t acc = 0;
+    for (i64 j = 0; j < n; j++) acc |= w[j] | ~(w[j] - um);
+    return (int)(acc >> 63);
+}
+
+enum { PAIR_BLOCK = 2048 };  /* pairs checked at a time: 16 or 32 kB */
 static PyObject *contour_edges(PyObject *self, PyObject *args)
 {
     enum { NB = 7 };
@@ -1434,17 +1458,21 @@ static PyObject *contour_edges(PyObject *self, PyObject *args)
             PyErr_SetString(PyExc_ValueError, "contour_edges: buffers too small");
             goto rel;
         }
+        if (K && !m) {
+            PyErr_SetString(PyExc_ValueError, "contour_edges: pairs hold face ids but there are no faces");
+            goto rel;
+        }
         int T = 1;
 #ifdef _OPENMP
         T = omp_get_max_threads();
 #endif
         i64 **outs = (i64 **)calloc((size_t)T, sizeof(i64 *));
         i64 *nouts = (i64 *)calloc((size_t)T, sizeof(i64));
-        int nomem = !outs || !nouts;
+        int nomem = !outs || !nouts, bad = 0;
         Py_BEGIN_ALLOW_THREADS
         double vx = v[0], vy = v[1], vz = v[2];
         if (!nomem) {
-#pragma omp parallel num_threads(T)
+#pragma omp parallel num_threads(T) reduction(| : bad)
             {
                 /* one loop per camera kind, so each vectorizes */
                 if (persp && !TW) {
@@ -1472,16 +1500,22 @@ static PyObject *contour_edges(PyObject *self, PyObject *args)
                 i64 lo = K * tid / team, hi = K * (tid + 1) / team, n = 0;
                 i64 *out = (i64 *)malloc((size_t)(hi - lo + 1) * sizeof(i64));
                 if (out) {
-                    if (PR)
-                        for (i64 k = lo; k < hi; k++) {
-                            out[n] = k;
-                            n += FR[PR[2 * k]] != FR[PR[2 * k + 1]];
+                    for (i64 k0 = lo; k0 < hi && !bad; k0 += PAIR_BLOCK) {
+                        i64 k1 = k0 + PAIR_BLOCK < hi ? k0 + PAIR_BLOCK : hi;
+                        if (PR) {
+                            if ((bad = ids_out_of_range32((const uint32_t *)(PR + 2 * k0), 2 * (k1 - k0), m))) break;
+                            for (i64 k = k0; k < k1; k++) {
+                                out[n] = k;
+                                n += FR[PR[2 * k]] != FR[PR[2 * k + 1]];
+                            }
+                        } else {
+                            if ((bad = ids_out_of_range64((const uint64_t *)(PW + 2 * k0), 2 * (k1 - k0), m))) break;
+                            for (i64 k = k0; k < k1; k++) {
+                                out[n] = k;
+                                n += FR[PW[2 * k]] != FR[PW[2 * k + 1]];
+                            }
                         }
-                    else
-                        for (i64 k = lo; k < hi; k++) {
-                            out[n] = k;
-                            n += FR[PW[2 * k]] != FR[PW[2 * k + 1]];
-                        }
+                    }
                     if (PI)
                         for (i64 j = 0; j < n; j++) out[j] = PI[out[j]];
                 } else {
@@ -1495,6 +1529,8 @@ static PyObject *contour_edges(PyObject *self, PyObject *args)
         Py_END_ALLOW_THREADS
         if (nomem) {
             PyErr_NoMemory();
+        } else if (bad) {
+            PyErr_Format(PyExc_ValueError, "contour_edges: pairs hold a face id out of range(%lld)", (long long)m);
         } else {
             i64 total = 0;
             for (int t = 0; t < T; t++) total += nouts[t];
