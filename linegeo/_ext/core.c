@@ -1672,7 +1672,10 @@ static PyObject *edge_rows(PyObject *self, PyObject *args)
             /* a finite cosine means two faces, both valid ids */
             if (!W[k] || !isfinite(c)) continue;
             if (f0 < 0 || f0 >= m || f1 < 0 || f1 >= m) { bad++; continue; }
-            i64 opp = FA[3 * f1] + FA[3 * f1 + 1] + FA[3 * f1 + 2] - lo - hi;
+            /* in unsigned arithmetic: the corners are not checked, and a
+             * signed sum of arbitrary ids may overflow (undefined) */
+            i64 opp = (i64)((uint64_t)FA[3 * f1] + (uint64_t)FA[3 * f1 + 1] + (uint64_t)FA[3 * f1 + 2]
+                            - (uint64_t)lo - (uint64_t)hi);
             if (opp < 0 || opp >= n || lo < 0 || lo >= n) { bad++; continue; }
             const double *q = V + 3 * opp, *p = V + 3 * lo, *nn = N + 3 * f0;
             double d = (q[0] - p[0]) * nn[0] + (q[1] - p[1]) * nn[1] + (q[2] - p[2]) * nn[2];
@@ -1680,7 +1683,8 @@ static PyObject *edge_rows(PyObject *self, PyObject *args)
         }
         Py_END_ALLOW_THREADS
         if (bad) {
-            PyErr_Format(PyExc_IndexError, "edge_rows: %lld ids out of range", (long long)bad);
+            PyErr_Format(PyExc_ValueError, "edge_rows: %lld rows with an edge, face or vertex id out of range",
+                         (long long)bad);
             goto rel;
         }
         result = Py_None;
