@@ -1702,15 +1702,17 @@ static PyObject *repeated_corners(PyObject *self, PyObject *args)
 {
     PyObject *of, *oo;
     if (!PyArg_ParseTuple(args, "OO", &of, &oo)) return NULL;
-    Py_buffer bf, bo;
-    if (get_i64(of, &bf, 0, "F") < 0) return NULL;
-    if (PyObject_GetBuffer(oo, &bo, PyBUF_C_CONTIGUOUS | PyBUF_WRITABLE) < 0) { PyBuffer_Release(&bf); return NULL; }
+    static const char *const names[2] = {"F", "out"};
+    PyObject *o[2] = {of, oo};
+    Py_buffer b[2];
+    if (get_buffers(o, b, 2, "qB", 0, names) < 0) return NULL;
+    Py_buffer bf = b[0], bo = b[1];
     const i64 *F = (const i64 *)bf.buf;
     unsigned char *out = (unsigned char *)bo.buf;
     i64 m = (i64)(bf.len / 24), count = 0;
     if (bo.len < m) {
         PyErr_SetString(PyExc_ValueError, "repeated_corners: out too small");
-        PyBuffer_Release(&bf); PyBuffer_Release(&bo);
+        release_buffers(b, 2);
         return NULL;
     }
     for (i64 f = 0; f < m; f++) {
@@ -1718,7 +1720,7 @@ static PyObject *repeated_corners(PyObject *self, PyObject *args)
         out[f] = (a == b) | (b == c) | (c == a);
         count += out[f];
     }
-    PyBuffer_Release(&bf); PyBuffer_Release(&bo);
+    release_buffers(b, 2);
     return PyLong_FromLongLong(count);
 }
 
@@ -1785,7 +1787,7 @@ static PyObject *path_elements(PyObject *self, PyObject *args)
             if (isfinite(a) && a > most) most = a;
         }
     }
-    if (bad) { PyErr_SetString(PyExc_IndexError, "path_elements: bad offsets or point id out of range"); goto fin; }
+    if (bad) { PyErr_SetString(PyExc_ValueError, "path_elements: bad offsets or point id out of range"); goto fin; }
     /* each path formatted into its own slot of one buffer, on OpenMP threads:
      * a point takes " L", two numbers of sign, digits, "." and three
      * decimals, and a space ("nan" and "inf" are shorter); the slots are
@@ -1795,7 +1797,16 @@ static PyObject *path_elements(PyObject *self, PyObject *args)
     len = (size_t *)malloc((size_t)(n + 1) * sizeof(size_t));
     if (!start || !len) { PyErr_NoMemory(); goto fin; }
     start[0] = 0;
-    for (i64 i = 0; i < n; i++) start[i + 1] = start[i] + (size_t)(off[i + 1] - off[i]) * per + fixed;
+    for (i64 i = 0; i < n; i++) {
+        /* (a long head times many paths could wrap size_t) */
+        size_t room;
+        if (__builtin_mul_overflow((size_t)(off[i + 1] - off[i]), per, &room) ||
+            __builtin_add_overflow(room, fixed, &room) || __builtin_add_overflow(start[i], room, &start[i + 1])) {
+            PyErr_NoMemory();
+            goto fin;
+        }
+    }
+    if (start[n] >= (size_t)PY_SSIZE_T_MAX) { PyErr_NoMemory(); goto fin; }
     buf = (char *)malloc(start[n] + 1);
     if (!buf) { PyErr_NoMemory(); goto fin; }
     size_t total = 0;
