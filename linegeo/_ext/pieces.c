@@ -67,6 +67,9 @@ static i64 chain_cuts(const lines_t *c, i64 l, double **buf, i64 *cap)
     pos[n++] = (double)s1;
     for (i64 k = k1; k < k2; k++) {  /* a crossing at a segment's end is a cut at that vertex */
         double t = c->t[k];
+        /* a NaN cuts nothing: every position must be a number in [s0, s1]
+         * (a NaN breaks the sort and the dedup, and has no segment id) */
+        if (isnan(t)) continue;
         t = t < 1e-7 ? 0.0 : (t > 1 - 1e-7 ? 1.0 : t);
         pos[n++] = (double)c->ia[k] + t;
     }
@@ -74,7 +77,10 @@ static i64 chain_cuts(const lines_t *c, i64 l, double **buf, i64 *cap)
     for (i64 q = 0; q < ns; q++) {
         i64 a = p0 + q, b = q + 1 < np ? a + 1 : p0;
         double za = c->Z[a], zb = c->Z[b];
-        if ((za - c->zn) * (zb - c->zn) < 0) pos[n++] = (double)(s0 + q) + (c->zn - za) / (zb - za);
+        if ((za - c->zn) * (zb - c->zn) < 0) {
+            double f = (c->zn - za) / (zb - za);  /* NaN when a depth is infinite */
+            pos[n++] = (double)(s0 + q) + (!(f > 0) ? 0.0 : f < 1 ? f : 1.0);
+        }
     }
     for (i64 i = 0; i < np; i++)  /* vertices of occluding lines */
         if (c->cut[p0 + i]) pos[n++] = (double)(s0 + i);
@@ -160,8 +166,12 @@ PyObject *lg_pieces(PyObject *self, PyObject *args)
     if (!seg_start || !npc || !ptc) { PyErr_NoMemory(); goto done; }
     seg_start[0] = 0;
     for (i64 l = 0; l < L; l++) {
+        /* compared before they are subtracted: arbitrary offsets could overflow */
+        if (c.off[l + 1] < c.off[l] || c.off[l + 1] > NP) {
+            PyErr_SetString(PyExc_ValueError, "pieces: offsets must not decrease");
+            goto done;
+        }
         i64 np = c.off[l + 1] - c.off[l];
-        if (np < 0) { PyErr_SetString(PyExc_ValueError, "pieces: offsets must not decrease"); goto done; }
         i64 ns = np - 1 + (c.closed[l] != 0);
         seg_start[l + 1] = seg_start[l] + (ns > 0 ? ns : 0);
     }
