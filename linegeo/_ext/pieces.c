@@ -309,12 +309,15 @@ PyObject *lg_merge_pieces(PyObject *self, PyObject *args)
                  b[8].len / 8 >= n && b[9].len >= n && b[10].len / 8 >= n && b[11].len / 8 >= n;
         first = (i64 *)malloc((size_t)(n + 1) * sizeof(i64));  /* each piece's first point */
         if (!first) { PyErr_NoMemory(); goto done; }
+        /* the points must fit src and pixels: checked as they are summed, so
+         * that huge counts cannot overflow the sum */
+        i64 room = b[5].len / 8 < b[4].len / 16 ? b[5].len / 8 : b[4].len / 16;
         for (i64 k = 0; ok && k < n; k++) {
-            ok = PC[k] >= 0 && PC[k] < L && (k == 0 || PC[k] >= PC[k - 1]) && NP[k] >= 1;
+            ok = PC[k] >= 0 && PC[k] < L && (k == 0 || PC[k] >= PC[k - 1]) && NP[k] >= 1 && NP[k] <= room - total;
             first[k] = total;
-            total += NP[k];
+            total += ok ? NP[k] : 0;
         }
-        if (!ok || b[5].len / 8 < total || b[4].len / 16 < total) {
+        if (!ok) {
             PyErr_SetString(PyExc_ValueError, "merge_pieces: pieces must be sorted by chain, buffers large enough");
             goto done;
         }
