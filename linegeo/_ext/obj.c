@@ -179,7 +179,7 @@ static void parse_block(block_t *b)
         if (!eol) eol = end;
         while (p < eol && (*p == ' ' || *p == '\t')) p++;
         if (p + 1 < eol && p[0] == 'v' && (p[1] == ' ' || p[1] == '\t')) {
-            double xyz[3];
+            double xyz[3] = {0.0, 0.0, 0.0};  /* (a short line leaves some unread) */
             const char *q = p + 2;
             for (int k = 0; k < 3; k++) {
                 char *stop;
@@ -188,7 +188,9 @@ static void parse_block(block_t *b)
                 q = stop;
             }
             if (!b->err[0] && gb_push(&b->V, xyz, sizeof xyz) < 0) snprintf(b->err, sizeof b->err, "out of memory");
-            if (isfinite(xyz[0]) && isfinite(xyz[1]) && isfinite(xyz[2])) {
+            if (b->err[0]) {
+                /* the reading stops here */
+            } else if (isfinite(xyz[0]) && isfinite(xyz[1]) && isfinite(xyz[2])) {
                 for (int k = 0; k < 3; k++) {
                     if (xyz[k] < b->lo[k]) b->lo[k] = xyz[k];
                     if (xyz[k] > b->hi[k]) b->hi[k] = xyz[k];
