@@ -130,6 +130,22 @@ static PyObject *scene(PyObject *self, PyObject *args)
     const i64 *F = (const i64 *)fb.buf;
     i64 n = vb.len / 24, m = fb.len / 24;
     i64 *ids = NULL;
+    /* Embree takes 32-bit indices and counts; its build qualities are 0..2
+     * (it throws a C++ exception at another); the vertices go in as
+     * (v - centre) * scale.  The face ids are checked here rather than left
+     * to Embree's own check (which drops such a triangle). */
+    const char *bad = NULL;
+    if (n > (i64)UINT32_MAX || m > (i64)UINT32_MAX) bad = "scene: more than 2**32 - 1 vertices or faces";
+    else if (quality < RTC_BUILD_QUALITY_LOW || quality > RTC_BUILD_QUALITY_HIGH) bad = "scene: quality must be 0, 1 or 2";
+    else if (!(isfinite(cx) && isfinite(cy) && isfinite(cz) && isfinite(s) && s > 0))
+        bad = "scene: the centre must be finite and the scale finite and positive";
+    for (i64 j = 0; !bad && j < 3 * m; j++)
+        if ((uint64_t)F[j] >= (uint64_t)n) bad = "scene: faces hold a vertex id out of range";
+    if (bad) {
+        PyBuffer_Release(&vb); PyBuffer_Release(&fb);
+        PyErr_SetString(PyExc_ValueError, bad);
+        return NULL;
+    }
     if (io != Py_None) {
         Py_buffer ib;
         if (get_i64(io, &ib, 0, "ids") < 0) {
@@ -299,8 +315,14 @@ static PyObject *occluders(PyObject *self, PyObject *args)
     i64 R = b[4].len / 8;
     if (limit < 1)
         limit = 1;
-    if (k < 0 || b[0].len / 24 < R || b[1].len / 8 < (i64)k * R || (near && b[2].len / 8 < R) || b[3].len / 8 < 7) {
+    /* (k R by a division: the product may overflow) */
+    if (k < 0 || b[0].len / 24 < R || (k && b[1].len / 8 / k < R) || (near && b[2].len / 8 < R) || b[3].len / 8 < 7) {
         PyErr_SetString(PyExc_ValueError, "occluders: buffers too small");
+        release_buffers(b, NB);
+        return NULL;
+    }
+    if (!(isfinite(cx) && isfinite(cy) && isfinite(cz) && isfinite(s))) {
+        PyErr_SetString(PyExc_ValueError, "occluders: the scene's centre and scale must be finite");
         release_buffers(b, NB);
         return NULL;
     }
@@ -343,11 +365,18 @@ static PyObject *occluders(PyObject *self, PyObject *args)
             ray.org_x = (float)((p[0] - cx) * s);
             ray.org_y = (float)((p[1] - cy) * s);
             ray.org_z = (float)((p[2] - cz) * s);
+            ray.tfar = (float)(far * s);
+            /* a ray float32 cannot hold (a point beyond its range in scene
+             * units) is not given to Embree, which wants finite rays: it is
+             * not seen, as behind the eye */
+            if (!(isfinite(ray.org_x) && isfinite(ray.org_y) && isfinite(ray.org_z) && ray.tfar >= 0)) {
+                qi[r] = limit;
+                continue;
+            }
             ray.dir_x = q.dx = (float)dx;
             ray.dir_y = q.dy = (float)dy;
             ray.dir_z = q.dz = (float)dz;
             ray.tnear = 0.0f;
-            ray.tfar = (float)(far * s);
             ray.time = 0.0f;
             ray.mask = 0xFFFFFFFFu;
             ray.id = 0;
