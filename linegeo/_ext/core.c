@@ -1432,7 +1432,7 @@ static inline int ids_out_of_range64(const uint64_t *w, i64 n, i64 m)
     return (int)(acc >> 63);
 }
 
-enum { PAIR_BLOCK = 2048 };  /* pairs checked at a time: 16 or 32 kB */
+enum { PAIR_BLOCK = 2048 };  /* int32 pairs checked at a time (16 kB; int64: half as many) */
 static PyObject *contour_edges(PyObject *self, PyObject *args)
 {
     enum { NB = 7 };
@@ -1500,19 +1500,30 @@ static PyObject *contour_edges(PyObject *self, PyObject *args)
                 i64 lo = K * tid / team, hi = K * (tid + 1) / team, n = 0;
                 i64 *out = (i64 *)malloc((size_t)(hi - lo + 1) * sizeof(i64));
                 if (out) {
-                    for (i64 k0 = lo; k0 < hi && !bad; k0 += PAIR_BLOCK) {
-                        i64 k1 = k0 + PAIR_BLOCK < hi ? k0 + PAIR_BLOCK : hi;
+                    const i64 blk = PR ? PAIR_BLOCK : PAIR_BLOCK / 2;
+                    for (i64 k0 = lo; k0 < hi && !bad; k0 += blk) {
+                        i64 k1 = k0 + blk < hi ? k0 + blk : hi;
+                        /* (the next block is fetched meanwhile, a line per 8 pairs, so that
+                         * its check does not wait on memory; integer arithmetic, as the
+                         * address may lie past the end, which prefetch allows) */
                         if (PR) {
                             if ((bad = ids_out_of_range32((const uint32_t *)(PR + 2 * k0), 2 * (k1 - k0), m))) break;
-                            for (i64 k = k0; k < k1; k++) {
-                                out[n] = k;
-                                n += FR[PR[2 * k]] != FR[PR[2 * k + 1]];
+                            for (i64 k8 = k0; k8 < k1; k8 += 8) {
+                                __builtin_prefetch((const void *)((uintptr_t)(PR + 2 * k8) + 8 * PAIR_BLOCK), 0, 2);
+                                for (i64 k = k8, ke = k8 + 8 < k1 ? k8 + 8 : k1; k < ke; k++) {
+                                    out[n] = k;
+                                    n += FR[PR[2 * k]] != FR[PR[2 * k + 1]];
+                                }
                             }
                         } else {
                             if ((bad = ids_out_of_range64((const uint64_t *)(PW + 2 * k0), 2 * (k1 - k0), m))) break;
-                            for (i64 k = k0; k < k1; k++) {
-                                out[n] = k;
-                                n += FR[PW[2 * k]] != FR[PW[2 * k + 1]];
+                            for (i64 k8 = k0; k8 < k1; k8 += 8) {
+                                __builtin_prefetch((const void *)((uintptr_t)(PW + 2 * k8) + 16 * blk), 0, 2);
+                                __builtin_prefetch((const void *)((uintptr_t)(PW + 2 * k8) + 16 * blk + 64), 0, 2);
+                                for (i64 k = k8, ke = k8 + 8 < k1 ? k8 + 8 : k1; k < ke; k++) {
+                                    out[n] = k;
+                                    n += FR[PW[2 * k]] != FR[PW[2 * k + 1]];
+                                }
                             }
                         }
                     }
