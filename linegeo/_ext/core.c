@@ -98,19 +98,25 @@ static PyObject *edge_topology(PyObject *self, PyObject *args)
         PyErr_SetString(PyExc_ValueError, "edge_topology: n_vertices must not be negative");
         goto done;
     }
-    /* Every id is an index below: checked in one pass first (as unsigned, a
-     * negative id is huge).  The buckets are only needed up to the largest
-     * id, so a huge n_vertices with few faces allocates nothing big. */
-    uint64_t top = 0;
+    /* Every id is an index below: checked in one pass first (x | ~(x - n)
+     * has its top bit clear exactly when 0 <= x < n: compare-free, so SSE2
+     * vectorizes it, where it does not an unsigned 64-bit max).  The buckets
+     * are only needed up to the largest id: where n_vertices is far above
+     * the face count (a mesh has fewer vertices than corners), a second pass
+     * finds it, so a huge n_vertices with few faces allocates nothing big. */
+    uint64_t acc = 0, top = 0;
+    const uint64_t un = (uint64_t)n;
     Py_BEGIN_ALLOW_THREADS
-#pragma omp parallel for schedule(static) reduction(max : top) if (H >= 600000)
-    for (i64 j = 0; j < H; j++) top = (uint64_t)F[j] > top ? (uint64_t)F[j] : top;
+#pragma omp parallel for schedule(static) reduction(| : acc) if (H >= 600000)
+    for (i64 j = 0; j < H; j++) acc |= (uint64_t)F[j] | ~((uint64_t)F[j] - un);
+    if (!(acc >> 63) && n > H + 1024)
+        for (i64 j = 0; j < H; j++) top = (uint64_t)F[j] > top ? (uint64_t)F[j] : top;
     Py_END_ALLOW_THREADS
-    if (H && top >= (uint64_t)n) {
+    if (acc >> 63) {
         PyErr_SetString(PyExc_ValueError, "edge_topology: faces hold a vertex id out of range(n_vertices)");
         goto done;
     }
-    n = H ? (Py_ssize_t)top + 1 : 0;
+    if (n > H + 1024) n = H ? (Py_ssize_t)top + 1 : 0;
     start = (i64 *)calloc((size_t)n + 1, sizeof(i64));
     /* the upper vertex of each placed half-edge, beside perm, so the bucket
      * sort below reads contiguous memory instead of chasing faces; it lives
@@ -448,14 +454,17 @@ static PyObject *chain(PyObject *self, PyObject *args)
         goto done;
     }
     if (n < 0) { PyErr_SetString(PyExc_ValueError, "chain: n_points must not be negative"); goto done; }
-    /* the per-point tables are only needed up to the largest id, so a huge
-     * n_points with few segments allocates nothing big */
-    i64 top = -1;
     for (i64 e = 0; e < 2 * K; e++) {
         if (P[e] < 0 || P[e] >= n) { PyErr_SetString(PyExc_ValueError, "chain: pairs hold a point id out of range(n_points)"); goto done; }
-        top = P[e] > top ? P[e] : top;
     }
-    n = (Py_ssize_t)(top + 1);
+    /* the per-point tables are only needed up to the largest id: where
+     * n_points is far above the segments, it is found, so that a huge
+     * n_points allocates nothing big */
+    if (n > 2 * K + 1024) {
+        i64 top = -1;
+        for (i64 e = 0; e < 2 * K; e++) top = P[e] > top ? P[e] : top;
+        n = (Py_ssize_t)(top + 1);
+    }
     for (i64 e = 0; e < K; e++) {
         if (P[2 * e] == P[2 * e + 1]) { PyErr_SetString(PyExc_ValueError, "chain: a segment joins a point to itself"); goto done; }
     }
