@@ -94,6 +94,29 @@ static PyObject *edge_topology(PyObject *self, PyObject *args)
         PyErr_SetString(PyExc_ValueError, "edge_topology: output buffers too small");
         goto done;
     }
+    if (n < 0) {
+        PyErr_SetString(PyExc_ValueError, "edge_topology: n_vertices must not be negative");
+        goto done;
+    }
+    /* Every id is an index below: checked in one pass first (x | ~(x - n)
+     * has its top bit clear exactly when 0 <= x < n: compare-free, so SSE2
+     * vectorizes it, where it does not an unsigned 64-bit max).  The buckets
+     * are only needed up to the largest id: where n_vertices is far above
+     * the face count (a mesh has fewer vertices than corners), a second pass
+     * finds it, so a huge n_vertices with few faces allocates nothing big. */
+    uint64_t acc = 0, top = 0;
+    const uint64_t un = (uint64_t)n;
+    Py_BEGIN_ALLOW_THREADS
+#pragma omp parallel for schedule(static) reduction(| : acc) if (H >= 600000)
+    for (i64 j = 0; j < H; j++) acc |= (uint64_t)F[j] | ~((uint64_t)F[j] - un);
+    if (!(acc >> 63) && n > H + 1024)
+        for (i64 j = 0; j < H; j++) top = (uint64_t)F[j] > top ? (uint64_t)F[j] : top;
+    Py_END_ALLOW_THREADS
+    if (acc >> 63) {
+        PyErr_SetString(PyExc_ValueError, "edge_topology: faces hold a vertex id out of range(n_vertices)");
+        goto done;
+    }
+    if (n > H + 1024) n = H ? (Py_ssize_t)top + 1 : 0;
     start = (i64 *)calloc((size_t)n + 1, sizeof(i64));
     /* the upper vertex of each placed half-edge, beside perm, so the bucket
      * sort below reads contiguous memory instead of chasing faces; it lives
@@ -249,6 +272,12 @@ done:
  * Merge vertices that fall in the same cell of a grid of size tol from lo
  * (cell = floor((v - lo) / tol + 0.5) per axis); tol == 0 merges exact
  * duplicates only (the bits of the coordinates are the key, -0.0 as 0.0).
+ * A NaN, infinite or huge coordinate (or a tiny tol) has no integer cell,
+ * and a C cast of one is undefined.  The cast is x86's cvttsd2si, here
+ * called as an intrinsic: defined (all of those become INT64_MIN, one cell
+ * per axis) at the cost of the cast, where a range check per coordinate
+ * cost weld 11%.  floor goes by another name since GCC inlines a floor()
+ * whose result is not cast, slower than libm's (SSE4.1 where there is one).
  * inverse: out (n,) the new id of every vertex, ids in first-seen order;
  * first: out (n,) for each new id the first vertex with that key.
  * An open-addressing table of (vertex, 32-bit fingerprint) slots; keys are
@@ -263,11 +292,18 @@ static inline uint64_t mix(uint64_t x)
     return x;
 }
 
+extern double libm_floor(double) __asm__("floor");
+
 static inline void weld_key(const double *p, const double *lo, double inv_tol, int exact, i64 *k)
 {
     for (int d = 0; d < 3; d++) {
-        if (exact) { double v = p[d] + 0.0; memcpy(&k[d], &v, 8); }
-        else k[d] = (i64)floor((p[d] - lo[d]) * inv_tol + 0.5);
+        if (exact) { double v = p[d] + 0.0; memcpy(&k[d], &v, 8); continue; }
+        double c = libm_floor((p[d] - lo[d]) * inv_tol + 0.5);
+#ifdef __SSE2__
+        k[d] = _mm_cvttsd_si64(_mm_set_sd(c));
+#else
+        k[d] = fabs(c) < 9.2e18 ? (i64)c : INT64_MIN;
+#endif
     }
 }
 
@@ -276,11 +312,11 @@ static PyObject *weld(PyObject *self, PyObject *args)
     PyObject *ov, *olo, *oinv, *ofirst;
     double tol;
     if (!PyArg_ParseTuple(args, "OOdOO", &ov, &olo, &tol, &oinv, &ofirst)) return NULL;
-    Py_buffer bv, blo, binv, bfirst;
-    if (get_f64(ov, &bv, 0, "V") < 0) return NULL;
-    if (get_f64(olo, &blo, 0, "lo") < 0) { PyBuffer_Release(&bv); return NULL; }
-    if (get_i64(oinv, &binv, 1, "inverse") < 0) { PyBuffer_Release(&bv); PyBuffer_Release(&blo); return NULL; }
-    if (get_i64(ofirst, &bfirst, 1, "first") < 0) { PyBuffer_Release(&bv); PyBuffer_Release(&blo); PyBuffer_Release(&binv); return NULL; }
+    static const char *const names[4] = {"V", "lo", "inverse", "first"};
+    PyObject *o[4] = {ov, olo, oinv, ofirst};
+    Py_buffer b[4];
+    if (get_buffers(o, b, 4, "ddQQ", 0, names) < 0) return NULL;
+    Py_buffer bv = b[0], blo = b[1], binv = b[2], bfirst = b[3];
     const double *V = (const double *)bv.buf, *lo = (const double *)blo.buf;
     i64 n = (i64)(bv.len / 24);
     i64 *inv = (i64 *)binv.buf, *first = (i64 *)bfirst.buf;
@@ -300,8 +336,13 @@ static PyObject *weld(PyObject *self, PyObject *args)
     uint32_t *table = NULL;
     uint64_t *hash = (uint64_t *)first;
     i64 *rep = inv, pstart[NPART + 1];
-    if (binv.len / 8 < n || bfirst.len / 8 < n || blo.len / 8 < 3 || n >= ((i64)1 << 31) || !(tol >= 0)) {
-        PyErr_SetString(PyExc_ValueError, "weld: bad buffers or tolerance");
+    if (binv.len / 8 < n || bfirst.len / 8 < n || blo.len / 8 < 3) {
+        PyErr_SetString(PyExc_ValueError, "weld: lo needs 3 items, inverse and first one per vertex of V");
+        goto done;
+    }
+    if (n >= ((i64)1 << 31) || !(tol >= 0)) {
+        PyErr_SetString(PyExc_ValueError, n >= ((i64)1 << 31) ? "weld: V has 2**31 vertices or more"
+                                                               : "weld: tol must be a number >= 0");
         goto done;
     }
     ent = (wentry *)malloc((size_t)(n + 1) * sizeof(wentry));
@@ -371,7 +412,7 @@ static PyObject *weld(PyObject *self, PyObject *args)
 
 done:
     free(ent); free(table);
-    PyBuffer_Release(&bv); PyBuffer_Release(&blo); PyBuffer_Release(&binv); PyBuffer_Release(&bfirst);
+    release_buffers(b, 4);
     if (U < 0) return NULL;
     return PyLong_FromLongLong(U);
 }
@@ -398,14 +439,12 @@ static PyObject *chain(PyObject *self, PyObject *args)
     if (!PyArg_ParseTuple(args, "OOnOOOOOL", &op, &ok, &n, &opts, &osegs, &opo, &oso, &ocl, &first)) return NULL;
     Py_buffer b[7];
     PyObject *objs[7] = {op, ok, opts, osegs, opo, oso, ocl};
-    const char *names[7] = {"pairs", "kinds", "pts", "segs", "pt_off", "seg_off", "closed"};
-    int got = 0;
-    for (; got < 7; got++)
-        if (get_i64(objs[got], &b[got], got >= 2, names[got]) < 0) break;
+    static const char *const names[7] = {"pairs", "kinds", "pts", "segs", "pt_off", "seg_off", "closed"};
+    if (get_buffers(objs, b, 7, "qqQQQQQ", 0, names) < 0) return NULL;
+    int got = 7;
     PyObject *result = NULL;
     i64 *deg = NULL, *adj = NULL;
     unsigned char *used = NULL, *pass = NULL;
-    if (got < 7) goto done;
 
     const i64 *P = (const i64 *)b[0].buf, *kind = (const i64 *)b[1].buf;
     i64 K = (i64)(b[0].len / 16);
@@ -414,8 +453,17 @@ static PyObject *chain(PyObject *self, PyObject *args)
         PyErr_SetString(PyExc_ValueError, "chain: buffers too small");
         goto done;
     }
+    if (n < 0) { PyErr_SetString(PyExc_ValueError, "chain: n_points must not be negative"); goto done; }
     for (i64 e = 0; e < 2 * K; e++) {
-        if (P[e] < 0 || P[e] >= n) { PyErr_SetString(PyExc_ValueError, "chain: point id out of range"); goto done; }
+        if (P[e] < 0 || P[e] >= n) { PyErr_SetString(PyExc_ValueError, "chain: pairs hold a point id out of range(n_points)"); goto done; }
+    }
+    /* the per-point tables are only needed up to the largest id: where
+     * n_points is far above the segments, it is found, so that a huge
+     * n_points allocates nothing big */
+    if (n > 2 * K + 1024) {
+        i64 top = -1;
+        for (i64 e = 0; e < 2 * K; e++) top = P[e] > top ? P[e] : top;
+        n = (Py_ssize_t)(top + 1);
     }
     for (i64 e = 0; e < K; e++) {
         if (P[2 * e] == P[2 * e + 1]) { PyErr_SetString(PyExc_ValueError, "chain: a segment joins a point to itself"); goto done; }
@@ -506,19 +554,19 @@ static PyObject *components(PyObject *self, PyObject *args)
     PyObject *op, *om, *ol;
     Py_ssize_t n;
     if (!PyArg_ParseTuple(args, "OOnO", &op, &om, &n, &ol)) return NULL;
-    Py_buffer bp, bm, bl;
+    static const char *const names[3] = {"pairs", "mask", "labels"};
+    PyObject *o[3] = {op, om, ol};
+    Py_buffer b[3];
+    if (get_buffers(o, b, 3, "qbQ", 1u << 1, names) < 0) return NULL;
+    Py_buffer bp = b[0], bm = b[1], bl = b[2];
     int have_mask = om != Py_None;
-    if (get_i64(op, &bp, 0, "pairs") < 0) return NULL;
-    if (have_mask && get_u8(om, &bm, 0, "mask") < 0) { PyBuffer_Release(&bp); return NULL; }
-    if (get_i64(ol, &bl, 1, "labels") < 0) {
-        PyBuffer_Release(&bp); if (have_mask) PyBuffer_Release(&bm); return NULL;
-    }
     const i64 *P = (const i64 *)bp.buf;
     const unsigned char *M = have_mask ? (const unsigned char *)bm.buf : NULL;
     i64 K = (i64)(bp.len / 16);
     i64 *lab = (i64 *)bl.buf;
     i64 C = -1;
-    if (bl.len / 8 < n || (M && bm.len < K)) { PyErr_SetString(PyExc_ValueError, "components: buffers too small"); goto done; }
+    if (n < 0) { PyErr_SetString(PyExc_ValueError, "components: n must not be negative"); goto done; }
+    if (bl.len / 8 < n || (have_mask && bm.len < K)) { PyErr_SetString(PyExc_ValueError, "components: labels needs n items, mask one per pair"); goto done; }
     for (i64 j = 0; j < 2 * K; j++)
         if (P[j] >= n) { PyErr_SetString(PyExc_ValueError, "components: node out of range"); goto done; }
     Py_BEGIN_ALLOW_THREADS
@@ -544,8 +592,7 @@ static PyObject *components(PyObject *self, PyObject *args)
     C = c;
     Py_END_ALLOW_THREADS
 done:
-    PyBuffer_Release(&bp); PyBuffer_Release(&bl);
-    if (have_mask) PyBuffer_Release(&bm);
+    release_buffers(b, 3);
     if (C < 0) return NULL;
     return PyLong_FromLongLong(C);
 }
@@ -643,23 +690,12 @@ static PyObject *face_geometry(PyObject *self, PyObject *args)
     double tol;
     if (!PyArg_ParseTuple(args, "OOdOOOOO", &ov, &of, &tol, &olab, &oc, &oa, &odg, &ovol)) return NULL;
     Py_buffer b[7];
-    int got = 0;
+    PyObject *o[7] = {ov, of, olab, oc, oa, odg, ovol};
+    static const char *const names[7] = {"V", "F", "labels", "normals", "areas", "degenerate", "volume"};
     PyObject *result = NULL;
     double *part = NULL;
-    if (get_f64(ov, &b[0], 0, "V") < 0) goto rel;
-    got = 1;
-    if (get_i64(of, &b[1], 0, "F") < 0) goto rel;
-    got = 2;
-    if (get_i64(olab, &b[2], 0, "labels") < 0) goto rel;
-    got = 3;
-    if (get_f64(oc, &b[3], 1, "normals") < 0) goto rel;
-    got = 4;
-    if (get_f64(oa, &b[4], 1, "areas") < 0) goto rel;
-    got = 5;
-    if (get_u8(odg, &b[5], 1, "degenerate") < 0) goto rel;
-    got = 6;
-    if (get_f64(ovol, &b[6], 1, "volume") < 0) goto rel;
-    got = 7;
+    if (get_buffers(o, b, 7, "dqqDDBD", 0, names) < 0) return NULL;
+    int got = 7;
     {
         const double *V = (const double *)b[0].buf;
         const i64 *F = (const i64 *)b[1].buf, *LAB = (const i64 *)b[2].buf;
@@ -741,12 +777,11 @@ static PyObject *edge_cos(PyObject *self, PyObject *args)
 {
     PyObject *on, *oef, *ocnt, *odeg, *oout;
     if (!PyArg_ParseTuple(args, "OOOOO", &on, &oef, &ocnt, &odeg, &oout)) return NULL;
-    Py_buffer bn, bef, bcnt, bdeg, bout;
-    if (get_f64(on, &bn, 0, "normals") < 0) return NULL;
-    if (get_i64(oef, &bef, 0, "edge_faces") < 0) { PyBuffer_Release(&bn); return NULL; }
-    if (get_i64(ocnt, &bcnt, 0, "counts") < 0) { PyBuffer_Release(&bn); PyBuffer_Release(&bef); return NULL; }
-    if (get_u8(odeg, &bdeg, 0, "degenerate") < 0) { PyBuffer_Release(&bn); PyBuffer_Release(&bef); PyBuffer_Release(&bcnt); return NULL; }
-    if (get_f64(oout, &bout, 1, "out") < 0) { PyBuffer_Release(&bn); PyBuffer_Release(&bef); PyBuffer_Release(&bcnt); PyBuffer_Release(&bdeg); return NULL; }
+    static const char *const names[5] = {"normals", "edge_faces", "counts", "degenerate", "out"};
+    PyObject *o[5] = {on, oef, ocnt, odeg, oout};
+    Py_buffer b[5];
+    if (get_buffers(o, b, 5, "dqqbD", 0, names) < 0) return NULL;
+    Py_buffer bn = b[0], bef = b[1], bcnt = b[2], bdeg = b[3], bout = b[4];
     const double *N = (const double *)bn.buf;
     const i64 *EF = (const i64 *)bef.buf, *CNT = (const i64 *)bcnt.buf;
     const unsigned char *DG = (const unsigned char *)bdeg.buf;
@@ -766,7 +801,7 @@ static PyObject *edge_cos(PyObject *self, PyObject *args)
         Py_END_ALLOW_THREADS
         if (bad) { PyErr_SetString(PyExc_ValueError, "edge_cos: face id out of range"); ok = 0; }
     }
-    PyBuffer_Release(&bn); PyBuffer_Release(&bef); PyBuffer_Release(&bcnt); PyBuffer_Release(&bdeg); PyBuffer_Release(&bout);
+    release_buffers(b, 5);
     if (!ok) return NULL;
     Py_RETURN_NONE;
 }
@@ -778,14 +813,21 @@ static PyObject *bounds(PyObject *self, PyObject *args)
 {
     PyObject *ov, *oo;
     if (!PyArg_ParseTuple(args, "OO", &ov, &oo)) return NULL;
-    Py_buffer bv, bo;
-    if (get_f64(ov, &bv, 0, "V") < 0) return NULL;
-    if (get_f64(oo, &bo, 1, "out") < 0) { PyBuffer_Release(&bv); return NULL; }
+    static const char *const names[2] = {"V", "out"};
+    PyObject *ob[2] = {ov, oo};
+    Py_buffer b[2];
+    if (get_buffers(ob, b, 2, "dD", 0, names) < 0) return NULL;
+    Py_buffer bv = b[0], bo = b[1];
     const double *V = (const double *)bv.buf;
     double *o = (double *)bo.buf;
     i64 n = (i64)(bv.len / 24), bad = 0;
     double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-    if (bo.len / 8 >= 6) {
+    if (bo.len / 8 < 6) {
+        release_buffers(b, 2);
+        PyErr_SetString(PyExc_ValueError, "bounds: out needs 6 items");
+        return NULL;
+    }
+    {
         for (i64 i = 0; i < n; i++) {
             const double *p = V + 3 * i;
             if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) { bad++; continue; }
@@ -796,7 +838,7 @@ static PyObject *bounds(PyObject *self, PyObject *args)
         }
         for (int d = 0; d < 3; d++) { o[d] = lo[d]; o[3 + d] = hi[d]; }
     }
-    PyBuffer_Release(&bv); PyBuffer_Release(&bo);
+    release_buffers(b, 2);
     return PyLong_FromLongLong(bad);
 }
 
@@ -862,7 +904,7 @@ typedef struct {
 static inline i64 cell_of(double v, double v0, double cell, i64 n)
 {
     double c = floor((v - v0) / cell);
-    if (c < 0) return 0;
+    if (!(c >= 0)) return 0;  /* (NaN too: it has no integer value) */
     if (c >= (double)n) return n - 1;
     return (i64)c;
 }
@@ -880,14 +922,25 @@ static PyObject *crossing_grid(PyObject *self, PyObject *args)
     double x0, y0, cell;
     Py_ssize_t gx, gy;
     if (!PyArg_ParseTuple(args, "OOdddnn", &ob, &ozb, &x0, &y0, &cell, &gx, &gy)) return NULL;
-    if (gx <= 0 || gy <= 0 || gx > (1 << 30) || gy > (1 << 30) || !(cell > 0)) {
-        PyErr_SetString(PyExc_ValueError, "crossing_grid: bad grid");
+    if (gx <= 0 || gy <= 0 || gx > (1 << 30) || gy > (1 << 30) || !(cell > 0) || !isfinite(cell) || !isfinite(x0)
+        || !isfinite(y0)) {
+        PyErr_SetString(PyExc_ValueError, "crossing_grid: gx, gy must be in 1..2**30, cell > 0, cell, x0, y0 finite");
         return NULL;
     }
     Py_buffer bb, bzb;
     if (get_f64(ob, &bb, 0, "B") < 0) return NULL;
     if (get_f64(ozb, &bzb, 0, "zb") < 0) { PyBuffer_Release(&bb); return NULL; }
     i64 M = (i64)(bb.len / 32), ncell = (i64)gx * (i64)gy;
+    /* The cells are counted and then walked whether or not they hold
+     * anything: bounded by the segments (visibility makes about one cell per
+     * segment, 4097 x 4097 at most), so a huge gx * gy is refused rather
+     * than gigabytes of empty cells zeroed. */
+    if (ncell > ((i64)1 << 26) + 16 * M) {
+        PyBuffer_Release(&bb); PyBuffer_Release(&bzb);
+        PyErr_Format(PyExc_ValueError, "crossing_grid: gx * gy = %lld cells for %lld segments: more than 2**26 + 16 per segment",
+                     (long long)ncell, (long long)M);
+        return NULL;
+    }
     grid_t *g = (grid_t *)calloc(1, sizeof(grid_t));
     int nomem = !g;
     if (g) {
@@ -1015,7 +1068,7 @@ static PyObject *crossings(PyObject *self, PyObject *args)
 
     Py_BEGIN_ALLOW_THREADS
     if (!nomem) {
-        #pragma omp parallel
+        #pragma omp parallel num_threads(nthreads)  /* outs has a slot per thread */
         {
             int tid = 0;
 #ifdef _OPENMP
@@ -1138,7 +1191,7 @@ static PyObject *self_crossings(PyObject *self, PyObject *args)
     int nomem = !outs || !nouts || !at;
     Py_BEGIN_ALLOW_THREADS
     if (!nomem) {
-        #pragma omp parallel
+        #pragma omp parallel num_threads(nthreads)  /* outs has a slot per thread */
         {
             int tid = 0;
 #ifdef _OPENMP
@@ -1225,47 +1278,77 @@ done:
  * one end per cell, searched in growing rings, so each step costs about
  * the number of cells around the answer rather than n.
  */
+/* The cell of coordinate v on an axis of g cells of size `cell` from lo,
+ * clamped to the grid; 0 for NaN (converting a NaN or huge double to an
+ * integer is undefined behaviour). */
+static inline i64 grid_cell(double v, double lo, double cell, i64 g)
+{
+    double c = (v - lo) / cell;
+    if (!(c >= 0)) return 0;
+    if (c >= (double)g) return g - 1;
+    return (i64)c;
+}
+
+/* Cells along an axis of width w: 1 when w / cell is NaN, at most 2**40
+ * (the grid is then coarsened until gx * gy is small). */
+static inline i64 grid_dim(double w, double cell)
+{
+    double c = w / cell;
+    if (!(c < 1099511627776.0)) return c >= 1099511627776.0 ? (i64)1 << 40 : 1;
+    return (i64)c + 1;
+}
+
 static PyObject *order_paths(PyObject *self, PyObject *args)
 {
-    PyObject *oe, *oc, *oo, *orv;
+    PyObject *o[4];
     double x0, y0;
-    if (!PyArg_ParseTuple(args, "OOddOO", &oe, &oc, &x0, &y0, &oo, &orv)) return NULL;
-    Py_buffer be, bc, bo, br;
-    if (get_f64(oe, &be, 0, "ends") < 0) return NULL;
-    if (get_i64(oc, &bc, 0, "closed") < 0) { PyBuffer_Release(&be); return NULL; }
-    if (get_i64(oo, &bo, 1, "order") < 0) { PyBuffer_Release(&be); PyBuffer_Release(&bc); return NULL; }
-    if (get_i64(orv, &br, 1, "reversed") < 0) { PyBuffer_Release(&be); PyBuffer_Release(&bc); PyBuffer_Release(&bo); return NULL; }
-    const double *E = (const double *)be.buf;
-    const i64 *CL = (const i64 *)bc.buf;
-    i64 *order = (i64 *)bo.buf, *rev = (i64 *)br.buf;
-    i64 n = (i64)(bc.len / 8);
-    double travel = -1.0;
+    if (!PyArg_ParseTuple(args, "OOddOO", &o[0], &o[1], &x0, &y0, &o[2], &o[3])) return NULL;
+    static const char *const names[4] = {"ends", "closed", "order", "reversed"};
+    Py_buffer b[4];
+    if (get_buffers(o, b, 4, "dqQQ", 0, names) < 0) return NULL;
+    const double *E = (const double *)b[0].buf;
+    const i64 *CL = (const i64 *)b[1].buf;
+    i64 *order = (i64 *)b[2].buf, *rev = (i64 *)b[3].buf;
+    i64 n = (i64)(b[1].len / 8);
+    double travel = 0.0;
+    int failed = 1;
     i64 *start = NULL, *items = NULL;
     unsigned char *done = NULL;
-    if (be.len / 8 < 4 * n || bo.len / 8 < n || br.len / 8 < n) { PyErr_SetString(PyExc_ValueError, "order_paths: buffers too small"); goto fin; }
-    travel = 0.0;
+    if (b[0].len / 8 / 4 < n || b[2].len / 8 < n || b[3].len / 8 < n) {
+        PyErr_SetString(PyExc_ValueError, "order_paths: ends needs 4 items per path, order and reversed one");
+        goto fin;
+    }
+    failed = 0;
     if (n == 0) goto fin;
-    double lox = E[0], hix = E[0], loy = E[1], hiy = E[1];
+    /* The grid spans the finite ends; the others (and a NaN start) fall in
+     * its first cell and, at a NaN distance, are never the nearest: they are
+     * taken in path order once no finite one is left. */
+    double lox = INFINITY, hix = -INFINITY, loy = INFINITY, hiy = -INFINITY;
     for (i64 k = 0; k < 2 * n; k++) {
         double x = E[2 * k], y = E[2 * k + 1];
+        if (!(isfinite(x) && isfinite(y))) continue;
         lox = x < lox ? x : lox; hix = x > hix ? x : hix;
         loy = y < loy ? y : loy; hiy = y > hiy ? y : hiy;
     }
-    double w = hix - lox + 1e-9, h = hiy - loy + 1e-9;
+    if (!(lox <= hix)) lox = hix = loy = hiy = 0.0;
+    double w = hix - lox + 1e-9, h = hiy - loy + 1e-9;  /* (may overflow to inf: DBL_MAX then) */
+    w = w > 1.79769313486231570815e308 ? 1.79769313486231570815e308 : w;
+    h = h > 1.79769313486231570815e308 ? 1.79769313486231570815e308 : h;
     double cell = sqrt(w * h / (double)(2 * n)) + 1e-12;
-    i64 gx = (i64)(w / cell) + 1, gy = (i64)(h / cell) + 1;
-    while (gx * gy > 8 * n + 64) { cell *= 1.5; gx = (i64)(w / cell) + 1; gy = (i64)(h / cell) + 1; }
+    i64 gx = grid_dim(w, cell), gy = grid_dim(h, cell);
+    while ((double)gx * (double)gy > 8.0 * (double)n + 64) { cell *= 1.5; gx = grid_dim(w, cell); gy = grid_dim(h, cell); }
     start = (i64 *)calloc((size_t)(gx * gy + 1), sizeof(i64));
     items = (i64 *)malloc((size_t)(2 * n) * sizeof(i64));
     done = (unsigned char *)calloc((size_t)n, 1);
-    if (!start || !items || !done) { PyErr_NoMemory(); travel = -1.0; goto fin; }
-    #define CX(x) ((i64)(((x) - lox) / cell) < 0 ? 0 : ((i64)(((x) - lox) / cell) >= gx ? gx - 1 : (i64)(((x) - lox) / cell)))
-    #define CY(y) ((i64)(((y) - loy) / cell) < 0 ? 0 : ((i64)(((y) - loy) / cell) >= gy ? gy - 1 : (i64)(((y) - loy) / cell)))
+    if (!start || !items || !done) { PyErr_NoMemory(); failed = 1; goto fin; }
+    #define CX(x) grid_cell((x), lox, cell, gx)
+    #define CY(y) grid_cell((y), loy, cell, gy)
     for (i64 k = 0; k < 2 * n; k++) start[CY(E[2 * k + 1]) * gx + CX(E[2 * k]) + 1]++;
     for (i64 c = 0; c < gx * gy; c++) start[c + 1] += start[c];
     for (i64 k = 0; k < 2 * n; k++) items[start[CY(E[2 * k + 1]) * gx + CX(E[2 * k])]++] = k;
     /* start[c] is now the end of cell c */
     double px = x0, py = y0;
+    i64 next_free = 0;  /* the lowest path not yet taken */
     for (i64 step = 0; step < n; step++) {
         i64 cx = CX(px), cy = CY(py), best = -1;
         double bestd = INFINITY;
@@ -1288,6 +1371,12 @@ static PyObject *order_paths(PyObject *self, PyObject *args)
                 }
             }
         }
+        while (done[next_free]) next_free++;
+        if (best < 0) {  /* no end at a finite distance: the next path, as it is */
+            best = next_free;
+            double dx = E[2 * best] - px, dy = E[2 * best + 1] - py;
+            bestd = dx * dx + dy * dy;
+        }
         i64 pth = best % n;
         int at_tail = best >= n;
         done[pth] = 1;
@@ -1302,8 +1391,8 @@ static PyObject *order_paths(PyObject *self, PyObject *args)
     #undef CY
 fin:
     free(start); free(items); free(done);
-    PyBuffer_Release(&be); PyBuffer_Release(&bc); PyBuffer_Release(&bo); PyBuffer_Release(&br);
-    if (travel < 0) return NULL;
+    release_buffers(b, 4);
+    if (failed) return NULL;
     return PyFloat_FromDouble(travel);
 }
 
@@ -1326,9 +1415,33 @@ fin:
  * branchless (a contour is a coin flip on a noisy mesh, so a branch would
  * mispredict): every row is written and the count advances by the test,
  * into a block the size of the thread's share, of which only the used
- * pages are touched.  The caller checks the face ids once, when it builds
- * pairs.
+ * pages are touched.  The face ids of pairs are checked block by block
+ * just before the block is read (so the pairs stream from memory once, and
+ * the check is a vectorized pass over L1): a clamp of each id in the pair
+ * loop itself made the loop twice as slow.
  */
+
+/* 1 when an id among w[0..n) (int32 or int64 ids seen as unsigned) is not
+ * in [0, m).  x | ~(x - m) has its top bit clear exactly when 0 <= x < m
+ * (for m at most 2**31, resp. 2**63): a compare-free form that SSE2
+ * vectorizes, which unsigned 64-bit compares are not. */
+static inline int ids_out_of_range32(const uint32_t *w, i64 n, i64 m)
+{
+    const uint32_t um = (uint32_t)(m < ((i64)1 << 31) ? m : ((i64)1 << 31));
+    uint32_t acc = 0;
+    for (i64 j = 0; j < n; j++) acc |= w[j] | ~(w[j] - um);
+    return (int)(acc >> 31);
+}
+
+static inline int ids_out_of_range64(const uint64_t *w, i64 n, i64 m)
+{
+    const uint64_t um = (uint64_t)m;
+    uint64_t acc = 0;
+    for (i64 j = 0; j < n; j++) acc |= w[j] | ~(w[j] - um);
+    return (int)(acc >> 63);
+}
+
+enum { PAIR_BLOCK = 2048 };  /* int32 pairs checked at a time (16 kB; int64: half as many) */
 static PyObject *contour_edges(PyObject *self, PyObject *args)
 {
     enum { NB = 7 };
@@ -1354,17 +1467,21 @@ static PyObject *contour_edges(PyObject *self, PyObject *args)
             PyErr_SetString(PyExc_ValueError, "contour_edges: buffers too small");
             goto rel;
         }
+        if (K && !m) {
+            PyErr_SetString(PyExc_ValueError, "contour_edges: pairs hold face ids but there are no faces");
+            goto rel;
+        }
         int T = 1;
 #ifdef _OPENMP
         T = omp_get_max_threads();
 #endif
         i64 **outs = (i64 **)calloc((size_t)T, sizeof(i64 *));
         i64 *nouts = (i64 *)calloc((size_t)T, sizeof(i64));
-        int nomem = !outs || !nouts;
+        int nomem = !outs || !nouts, bad = 0;
         Py_BEGIN_ALLOW_THREADS
         double vx = v[0], vy = v[1], vz = v[2];
         if (!nomem) {
-#pragma omp parallel num_threads(T)
+#pragma omp parallel num_threads(T) reduction(| : bad)
             {
                 /* one loop per camera kind, so each vectorizes */
                 if (persp && !TW) {
@@ -1392,16 +1509,33 @@ static PyObject *contour_edges(PyObject *self, PyObject *args)
                 i64 lo = K * tid / team, hi = K * (tid + 1) / team, n = 0;
                 i64 *out = (i64 *)malloc((size_t)(hi - lo + 1) * sizeof(i64));
                 if (out) {
-                    if (PR)
-                        for (i64 k = lo; k < hi; k++) {
-                            out[n] = k;
-                            n += FR[PR[2 * k]] != FR[PR[2 * k + 1]];
+                    const i64 blk = PR ? PAIR_BLOCK : PAIR_BLOCK / 2;
+                    for (i64 k0 = lo; k0 < hi && !bad; k0 += blk) {
+                        i64 k1 = k0 + blk < hi ? k0 + blk : hi;
+                        /* (the next block is fetched meanwhile, a line per 8 pairs, so that
+                         * its check does not wait on memory; integer arithmetic, as the
+                         * address may lie past the end, which prefetch allows) */
+                        if (PR) {
+                            if ((bad = ids_out_of_range32((const uint32_t *)(PR + 2 * k0), 2 * (k1 - k0), m))) break;
+                            for (i64 k8 = k0; k8 < k1; k8 += 8) {
+                                __builtin_prefetch((const void *)((uintptr_t)(PR + 2 * k8) + 8 * PAIR_BLOCK), 0, 2);
+                                for (i64 k = k8, ke = k8 + 8 < k1 ? k8 + 8 : k1; k < ke; k++) {
+                                    out[n] = k;
+                                    n += FR[PR[2 * k]] != FR[PR[2 * k + 1]];
+                                }
+                            }
+                        } else {
+                            if ((bad = ids_out_of_range64((const uint64_t *)(PW + 2 * k0), 2 * (k1 - k0), m))) break;
+                            for (i64 k8 = k0; k8 < k1; k8 += 8) {
+                                __builtin_prefetch((const void *)((uintptr_t)(PW + 2 * k8) + 16 * blk), 0, 2);
+                                __builtin_prefetch((const void *)((uintptr_t)(PW + 2 * k8) + 16 * blk + 64), 0, 2);
+                                for (i64 k = k8, ke = k8 + 8 < k1 ? k8 + 8 : k1; k < ke; k++) {
+                                    out[n] = k;
+                                    n += FR[PW[2 * k]] != FR[PW[2 * k + 1]];
+                                }
+                            }
                         }
-                    else
-                        for (i64 k = lo; k < hi; k++) {
-                            out[n] = k;
-                            n += FR[PW[2 * k]] != FR[PW[2 * k + 1]];
-                        }
+                    }
                     if (PI)
                         for (i64 j = 0; j < n; j++) out[j] = PI[out[j]];
                 } else {
@@ -1415,6 +1549,8 @@ static PyObject *contour_edges(PyObject *self, PyObject *args)
         Py_END_ALLOW_THREADS
         if (nomem) {
             PyErr_NoMemory();
+        } else if (bad) {
+            PyErr_Format(PyExc_ValueError, "contour_edges: pairs hold a face id out of range(%lld)", (long long)m);
         } else {
             i64 total = 0;
             for (int t = 0; t < T; t++) total += nouts[t];
@@ -1556,7 +1692,10 @@ static PyObject *edge_rows(PyObject *self, PyObject *args)
             /* a finite cosine means two faces, both valid ids */
             if (!W[k] || !isfinite(c)) continue;
             if (f0 < 0 || f0 >= m || f1 < 0 || f1 >= m) { bad++; continue; }
-            i64 opp = FA[3 * f1] + FA[3 * f1 + 1] + FA[3 * f1 + 2] - lo - hi;
+            /* in unsigned arithmetic: the corners are not checked, and a
+             * signed sum of arbitrary ids may overflow (undefined) */
+            i64 opp = (i64)((uint64_t)FA[3 * f1] + (uint64_t)FA[3 * f1 + 1] + (uint64_t)FA[3 * f1 + 2]
+                            - (uint64_t)lo - (uint64_t)hi);
             if (opp < 0 || opp >= n || lo < 0 || lo >= n) { bad++; continue; }
             const double *q = V + 3 * opp, *p = V + 3 * lo, *nn = N + 3 * f0;
             double d = (q[0] - p[0]) * nn[0] + (q[1] - p[1]) * nn[1] + (q[2] - p[2]) * nn[2];
@@ -1564,7 +1703,8 @@ static PyObject *edge_rows(PyObject *self, PyObject *args)
         }
         Py_END_ALLOW_THREADS
         if (bad) {
-            PyErr_Format(PyExc_IndexError, "edge_rows: %lld ids out of range", (long long)bad);
+            PyErr_Format(PyExc_ValueError, "edge_rows: %lld rows with an edge, face or vertex id out of range",
+                         (long long)bad);
             goto rel;
         }
         result = Py_None;
@@ -1582,15 +1722,17 @@ static PyObject *repeated_corners(PyObject *self, PyObject *args)
 {
     PyObject *of, *oo;
     if (!PyArg_ParseTuple(args, "OO", &of, &oo)) return NULL;
-    Py_buffer bf, bo;
-    if (get_i64(of, &bf, 0, "F") < 0) return NULL;
-    if (PyObject_GetBuffer(oo, &bo, PyBUF_C_CONTIGUOUS | PyBUF_WRITABLE) < 0) { PyBuffer_Release(&bf); return NULL; }
+    static const char *const names[2] = {"F", "out"};
+    PyObject *o[2] = {of, oo};
+    Py_buffer b[2];
+    if (get_buffers(o, b, 2, "qB", 0, names) < 0) return NULL;
+    Py_buffer bf = b[0], bo = b[1];
     const i64 *F = (const i64 *)bf.buf;
     unsigned char *out = (unsigned char *)bo.buf;
     i64 m = (i64)(bf.len / 24), count = 0;
     if (bo.len < m) {
         PyErr_SetString(PyExc_ValueError, "repeated_corners: out too small");
-        PyBuffer_Release(&bf); PyBuffer_Release(&bo);
+        release_buffers(b, 2);
         return NULL;
     }
     for (i64 f = 0; f < m; f++) {
@@ -1598,7 +1740,7 @@ static PyObject *repeated_corners(PyObject *self, PyObject *args)
         out[f] = (a == b) | (b == c) | (c == a);
         count += out[f];
     }
-    PyBuffer_Release(&bf); PyBuffer_Release(&bo);
+    release_buffers(b, 2);
     return PyLong_FromLongLong(count);
 }
 
@@ -1665,7 +1807,7 @@ static PyObject *path_elements(PyObject *self, PyObject *args)
             if (isfinite(a) && a > most) most = a;
         }
     }
-    if (bad) { PyErr_SetString(PyExc_IndexError, "path_elements: bad offsets or point id out of range"); goto fin; }
+    if (bad) { PyErr_SetString(PyExc_ValueError, "path_elements: bad offsets or point id out of range"); goto fin; }
     /* each path formatted into its own slot of one buffer, on OpenMP threads:
      * a point takes " L", two numbers of sign, digits, "." and three
      * decimals, and a space ("nan" and "inf" are shorter); the slots are
@@ -1675,7 +1817,16 @@ static PyObject *path_elements(PyObject *self, PyObject *args)
     len = (size_t *)malloc((size_t)(n + 1) * sizeof(size_t));
     if (!start || !len) { PyErr_NoMemory(); goto fin; }
     start[0] = 0;
-    for (i64 i = 0; i < n; i++) start[i + 1] = start[i] + (size_t)(off[i + 1] - off[i]) * per + fixed;
+    for (i64 i = 0; i < n; i++) {
+        /* (a long head times many paths could wrap size_t) */
+        size_t room;
+        if (__builtin_mul_overflow((size_t)(off[i + 1] - off[i]), per, &room) ||
+            __builtin_add_overflow(room, fixed, &room) || __builtin_add_overflow(start[i], room, &start[i + 1])) {
+            PyErr_NoMemory();
+            goto fin;
+        }
+    }
+    if (start[n] >= (size_t)PY_SSIZE_T_MAX) { PyErr_NoMemory(); goto fin; }
     buf = (char *)malloc(start[n] + 1);
     if (!buf) { PyErr_NoMemory(); goto fin; }
     size_t total = 0;

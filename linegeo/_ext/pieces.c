@@ -67,6 +67,9 @@ static i64 chain_cuts(const lines_t *c, i64 l, double **buf, i64 *cap)
     pos[n++] = (double)s1;
     for (i64 k = k1; k < k2; k++) {  /* a crossing at a segment's end is a cut at that vertex */
         double t = c->t[k];
+        /* a NaN cuts nothing: every position must be a number in [s0, s1]
+         * (a NaN breaks the sort and the dedup, and has no segment id) */
+        if (isnan(t)) continue;
         t = t < 1e-7 ? 0.0 : (t > 1 - 1e-7 ? 1.0 : t);
         pos[n++] = (double)c->ia[k] + t;
     }
@@ -74,7 +77,10 @@ static i64 chain_cuts(const lines_t *c, i64 l, double **buf, i64 *cap)
     for (i64 q = 0; q < ns; q++) {
         i64 a = p0 + q, b = q + 1 < np ? a + 1 : p0;
         double za = c->Z[a], zb = c->Z[b];
-        if ((za - c->zn) * (zb - c->zn) < 0) pos[n++] = (double)(s0 + q) + (c->zn - za) / (zb - za);
+        if ((za - c->zn) * (zb - c->zn) < 0) {
+            double f = (c->zn - za) / (zb - za);  /* NaN when a depth is infinite */
+            pos[n++] = (double)(s0 + q) + (!(f > 0) ? 0.0 : f < 1 ? f : 1.0);
+        }
     }
     for (i64 i = 0; i < np; i++)  /* vertices of occluding lines */
         if (c->cut[p0 + i]) pos[n++] = (double)(s0 + i);
@@ -160,8 +166,12 @@ PyObject *lg_pieces(PyObject *self, PyObject *args)
     if (!seg_start || !npc || !ptc) { PyErr_NoMemory(); goto done; }
     seg_start[0] = 0;
     for (i64 l = 0; l < L; l++) {
+        /* compared before they are subtracted: arbitrary offsets could overflow */
+        if (c.off[l + 1] < c.off[l] || c.off[l + 1] > NP) {
+            PyErr_SetString(PyExc_ValueError, "pieces: offsets must not decrease");
+            goto done;
+        }
         i64 np = c.off[l + 1] - c.off[l];
-        if (np < 0) { PyErr_SetString(PyExc_ValueError, "pieces: offsets must not decrease"); goto done; }
         i64 ns = np - 1 + (c.closed[l] != 0);
         seg_start[l + 1] = seg_start[l] + (ns > 0 ? ns : 0);
     }
@@ -299,12 +309,15 @@ PyObject *lg_merge_pieces(PyObject *self, PyObject *args)
                  b[8].len / 8 >= n && b[9].len >= n && b[10].len / 8 >= n && b[11].len / 8 >= n;
         first = (i64 *)malloc((size_t)(n + 1) * sizeof(i64));  /* each piece's first point */
         if (!first) { PyErr_NoMemory(); goto done; }
+        /* the points must fit src and pixels: checked as they are summed, so
+         * that huge counts cannot overflow the sum */
+        i64 room = b[5].len / 8 < b[4].len / 16 ? b[5].len / 8 : b[4].len / 16;
         for (i64 k = 0; ok && k < n; k++) {
-            ok = PC[k] >= 0 && PC[k] < L && (k == 0 || PC[k] >= PC[k - 1]) && NP[k] >= 1;
+            ok = PC[k] >= 0 && PC[k] < L && (k == 0 || PC[k] >= PC[k - 1]) && NP[k] >= 1 && NP[k] <= room - total;
             first[k] = total;
-            total += NP[k];
+            total += ok ? NP[k] : 0;
         }
-        if (!ok || b[5].len / 8 < total || b[4].len / 16 < total) {
+        if (!ok) {
             PyErr_SetString(PyExc_ValueError, "merge_pieces: pieces must be sorted by chain, buffers large enough");
             goto done;
         }
