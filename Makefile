@@ -62,8 +62,9 @@ test-latest:
 
 # The C extensions under AddressSanitizer and UBSan (every report fatal), in
 # a copy of the tree so the normal build stays as it is: the whole suite,
-# then the long fuzz pass (FUZZ_CASES mutated files, every 25th also through
-# `linegeo draw`).  The interpreter is not instrumented, so the ASan runtime
+# then the kernels called directly with KERNEL_EXAMPLES hypothesis-made
+# argument sets per test (tests/test_kernel_inputs.py), then the long fuzz
+# pass (FUZZ_CASES mutated files, every 25th also through `linegeo draw`).  The interpreter is not instrumented, so the ASan runtime
 # is preloaded, with libstdc++ (ASan's C++ exception hook must find it at
 # start, or the first C++ exception thrown, in VTK or matplotlib, aborts);
 # Python's own allocations are not leaks of ours.
@@ -77,7 +78,8 @@ SANF       := build/sanitize-fuzzer
 FUZZ_CASES ?= 10000
 FUZZ_SEED  ?= 1
 FUZZ_RUNS  ?= 2000000
-SAN_OPTS    = ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:allocator_may_return_null=1 \
+KERNEL_EXAMPLES ?= 500
+SAN_OPTS    = ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:allocator_may_return_null=1:max_allocation_size_mb=4096 \
               UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 PYTHONPATH=.
 SAN_ENV     = LD_PRELOAD="$$(gcc -print-file-name=libasan.so) $$(gcc -print-file-name=libstdc++.so.6)" $(SAN_OPTS)
 CLANG_RT    = $$(clang -print-resource-dir)/lib/linux
@@ -88,6 +90,8 @@ sanitize: $(STAMP)
 	cd $(SAN) && $(SAN_ENV) $(abspath $(BIN))/python -c "import linegeo._core, linegeo._rays, linegeo; \
 	    assert linegeo.__file__.startswith('$(abspath $(SAN))'), linegeo.__file__"
 	cd $(SAN) && $(SAN_ENV) $(abspath $(BIN))/python -m pytest -n 2 -q -p no:cacheprovider
+	cd $(SAN) && $(SAN_ENV) LINEGEO_HYPOTHESIS_EXAMPLES=$(KERNEL_EXAMPLES) $(abspath $(BIN))/python -m pytest -q -s \
+	    -p no:cacheprovider tests/test_kernel_inputs.py
 	cd $(SAN) && $(SAN_ENV) $(abspath $(BIN))/python tests/fuzz/run.py --cases $(FUZZ_CASES) \
 	    --seed $(FUZZ_SEED) --out fuzz
 	@if ! command -v clang >/dev/null || [ ! -f "$(CLANG_RT)/libclang_rt.fuzzer_no_main-x86_64.a" ]; then \

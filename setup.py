@@ -41,7 +41,10 @@ class BuildExt(build_ext):
         flags.append("-std=gnu99")
         link = []
         if sanitize:
-            san = ["-fsanitize=address,undefined", "-fno-sanitize-recover=undefined", "-fno-omit-frame-pointer"]
+            # (float-cast-overflow, NaN or huge doubles made integers, is not
+            # in GCC's -fsanitize=undefined; the kernels take such doubles)
+            san = ["-fsanitize=address,undefined,float-cast-overflow", "-fno-sanitize-recover=all",
+                   "-fno-omit-frame-pointer"]
             if sanitize == "fuzzer":
                 san.append("-fsanitize=fuzzer-no-link")
             flags += san
