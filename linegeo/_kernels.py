@@ -136,12 +136,10 @@ def pieces(offsets, closed, points, depths, near_z, cut, ia, t, camera):
     """Chains cut where their visibility can change (``visibility.classify``;
     see ``_ext/pieces.h``).  Returns ``(pc, npts, mseg, X (n, 3), P3 (N, 3),
     pix (N, 2), depth, si)``."""
-    M = np.concatenate([np.asarray(camera.rotation, np.float64).reshape(9), np.asarray(camera.eye, np.float64)])
     raw = _core.pieces(_i64(offsets), np.ascontiguousarray(closed, np.bool_),
                        np.ascontiguousarray(points, np.float64).reshape(-1), np.ascontiguousarray(depths, np.float64),
                        float(near_z), np.ascontiguousarray(cut, np.bool_), _i64(ia),
-                       np.ascontiguousarray(t, np.float64), M, float(camera.width), float(camera.height),
-                       float(camera.focal), bool(camera.perspective))
+                       np.ascontiguousarray(t, np.float64), *camera.pinhole)
     pc, npts, mseg, X, P3, pix, depth, si = (np.frombuffer(b, np.float64 if k in (3, 4, 5, 6) else np.int64)
                                              for k, b in enumerate(raw))
     return pc, npts, mseg, X.reshape(-1, 3), P3.reshape(-1, 3), pix.reshape(-1, 2), depth, si
@@ -173,14 +171,13 @@ def plane_offsets(vertices, faces, normals):
     return out
 
 
-def project(points, rotation, eye, width, height, focal, perspective):
+def project(points, camera):
     """``(px (N, 2), z (N,))``: Blender-convention pixels and camera depth
     of world points (``Camera.project``)."""
     P = np.ascontiguousarray(points, np.float64).reshape(-1, 3)
-    M = np.concatenate([np.asarray(rotation, np.float64).reshape(9), np.asarray(eye, np.float64).reshape(3)])
     px = np.empty((len(P), 2), np.float64)
     z = np.empty(len(P), np.float64)
-    _core.project(P.reshape(-1), M, float(width), float(height), float(focal), bool(perspective), px.reshape(-1), z)
+    _core.project(P.reshape(-1), *camera.pinhole, px.reshape(-1), z)
     return px, z
 
 

@@ -273,6 +273,14 @@ class Camera:
         P = np.asarray(points, dtype=np.float64).reshape(-1, 3)
         return (P - self.eye) @ self.rotation.T
 
+    @property
+    def pinhole(self) -> tuple:
+        """The camera as the C kernels take it (``_ext/pinhole.h``): the
+        rotation's rows and the eye, ``(12,) float64``, then width, height,
+        focal and whether it is perspective."""
+        M = np.concatenate([np.asarray(self.rotation, np.float64).reshape(9), np.asarray(self.eye, np.float64)])
+        return M, float(self.width), float(self.height), float(self.focal), bool(self.perspective)
+
     def project(self, points) -> tuple[np.ndarray, np.ndarray]:
         """Pixel positions ``(N, 2)`` and depths ``(N,)`` (camera z) of points.
 
@@ -280,8 +288,7 @@ class Camera:
         """
         # One C pass (``_kernels.project``) for the camera transform and the
         # pinhole: a drawing projects millions of points per view.
-        return _kernels.project(points, self.rotation, self.eye, self.width, self.height, self.focal,
-                                self.perspective)
+        return _kernels.project(points, self)
 
     def view_vectors(self, points) -> np.ndarray:
         """Unit directions from points ``(N, 3)`` to the eye (for an

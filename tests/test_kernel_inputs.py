@@ -1187,10 +1187,14 @@ def any_array(data, max_size=12):
     return np.repeat(a, 2, axis=0)[::2] if kind == "noncontig" else a
 
 
-def camera_like(data):
-    return SimpleNamespace(rotation=np.eye(3), eye=np.array([0.0, 0.0, -5.0]), width=100.0, height=100.0,
-                           focal=data.draw(st.sampled_from([50.0, NAN, 0.0])), perspective=data.draw(st.booleans()),
-                           forward=np.array([0.0, 0.0, 1.0]))
+def camera_like(data, focal=None):
+    """What the wrappers read of a camera: its packed pinhole (``Camera.pinhole``)."""
+    focal = data.draw(st.sampled_from([50.0, NAN, 0.0])) if focal is None else focal
+    eye, perspective = np.array([0.0, 0.0, -5.0]), data.draw(st.booleans())
+    return SimpleNamespace(rotation=np.eye(3), eye=eye, width=100.0, height=100.0, focal=focal,
+                           perspective=perspective, forward=np.array([0.0, 0.0, 1.0]),
+                           pinhole=(np.concatenate([np.eye(3).reshape(9), eye]), 100.0, 100.0, float(focal),
+                                    perspective))
 
 
 def topology_like(data):
@@ -1213,8 +1217,7 @@ WRAPPERS = {
     "merge_pieces": lambda d: _kernels.merge_pieces(any_array(d), any_array(d), any_array(d), any_array(d),
                                                     any_array(d), d.draw(st.booleans())),
     "plane_offsets": lambda d: _kernels.plane_offsets(any_array(d), any_array(d), any_array(d)),
-    "project": lambda d: _kernels.project(any_array(d), np.eye(3), np.zeros(3), 100.0, 100.0, d.draw(any_float),
-                                          d.draw(st.booleans())),
+    "project": lambda d: _kernels.project(any_array(d), camera_like(d, d.draw(any_float))),
     "bounds": lambda d: _kernels.bounds(any_array(d)),
     "crossings": lambda d: _kernels.crossings(
         _kernels.crossing_grid(any_array(d), any_array(d), (d.draw(any_float), 0.0), d.draw(any_float),
