@@ -58,6 +58,12 @@ class Drawing(PieceArrays):
     timings: dict = field(default_factory=dict)
     omitted: HiddenSummary | None = None
 
+    @property
+    def near(self) -> np.ndarray:
+        """``min_dist`` by the name the rest of linegeo gives the near-hit
+        distance (``Segments.near``, ``visibility.Batch.near``)."""
+        return self.min_dist
+
     def select(self, mask) -> "Drawing":
         """The pieces where ``mask`` (boolean per piece) holds (and nothing
         of ``omitted``)."""
@@ -109,7 +115,7 @@ def check_kinds(lines) -> set:
     return wanted
 
 
-def _columns(pieces, chains: int, exclude, min_dist, left_out: list) -> dict:
+def _columns(pieces, chains: int, exclude, near, left_out: list) -> dict:
     """A batch's ``Pieces`` (of ``chains`` chains) as the arrays of a
     ``Drawing``, taken as soon as the batch is decided; where its hidden
     pieces were left out (``classify(..., keep_hidden=False)``), their
@@ -122,7 +128,7 @@ def _columns(pieces, chains: int, exclude, min_dist, left_out: list) -> dict:
     ex = np.full((len(seg), 4), -1, np.int32)
     ex[:, : exclude.shape[1]] = np.take(exclude, seg, axis=0)
     c["exclude"] = ex
-    c["near"] = np.zeros(len(seg), np.float32) if min_dist is None else min_dist[seg].astype(np.float32)
+    c["near"] = np.zeros(len(seg), np.float32) if near is None else near[seg].astype(np.float32)
     return c
 
 

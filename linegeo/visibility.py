@@ -202,7 +202,7 @@ def classify(model: Model, camera: Camera, batch: Batch, occluders: Occluders | 
         segments (ascending) and 3D parameters.
     """
     lines, max_qi, keep_hidden = batch.lines, options.max_qi, options.keep_hidden
-    min_dist, hidden_segments = batch.near, batch.known_hidden
+    near, hidden_segments = batch.near, batch.known_hidden
     seg, _ = lines.segments()
     if len(seg) == 0:
         z = np.zeros(0, np.int64)
@@ -221,10 +221,10 @@ def classify(model: Model, camera: Camera, batch: Batch, occluders: Occluders | 
         A, za = np.take(px, seg, axis=0), np.take(z, seg)
         live = np.flatnonzero(~hidden_segments)
         ia, t = crossings(np.take(A, live, axis=0), np.take(za, live, axis=0), occluders, camera.perspective,
-                          None if min_dist is None else min_dist[live])
+                          None if near is None else near[live])
         ia = live[ia]
     else:
-        ia, t = crossings(np.take(px, seg, axis=0), np.take(z, seg), occluders, camera.perspective, min_dist)
+        ia, t = crossings(np.take(px, seg, axis=0), np.take(z, seg), occluders, camera.perspective, near)
     # Cuts at the crossings, at the vertices of occluding lines and where a
     # line passes the plane NEAR_PLANE in front of the eye (the part behind is not
     # seen: QI ``rays.MAX_HITS``); the pieces between, their points, and the
@@ -238,9 +238,9 @@ def classify(model: Model, camera: Camera, batch: Batch, occluders: Occluders | 
         qi = np.full(len(pc), limit, np.int64)
         cast = np.flatnonzero(~hidden_segments[mseg])
         qi[cast] = occluder_count(model, camera, X[cast], exclude[mseg[cast]],
-                                  None if min_dist is None else min_dist[mseg[cast]], limit, scene)
+                                  None if near is None else near[mseg[cast]], limit, scene)
     else:
-        qi = occluder_count(model, camera, X, exclude[mseg], None if min_dist is None else min_dist[mseg], limit,
+        qi = occluder_count(model, camera, X, exclude[mseg], None if near is None else near[mseg], limit,
                             scene)
 
     return _merge(lines, pc, qi, npts, P3, pix, depth, si, keep_hidden)
