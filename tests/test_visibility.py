@@ -392,7 +392,7 @@ def test_property_drawing_structure(name, direction, dist, ortho, smooth, fov):
 
 def _reference_pieces(off, closed, P, z, zn, cut, ia, t, camera):
     """``_kernels.pieces`` written out chain by chain, from its definition."""
-    out = {k: [] for k in ("pc", "npts", "mseg", "X", "P3", "si")}
+    out = {k: [] for k in ("pc", "npts", "mseg", "X", "P3", "si", "ties")}
     start = 0
     for l in range(len(off) - 1):
         p0, n = int(off[l]), int(off[l + 1] - off[l])
@@ -429,12 +429,17 @@ def _reference_pieces(off, closed, P, z, zn, cut, ia, t, camera):
             step = np.nan_to_num(np.diff(pix, axis=0), nan=0.0)
             lens = np.hypot(step[:, 0], step[:, 1]) + 1e-9 * np.linalg.norm(
                 np.diff([p for p, _ in pts], axis=0), axis=1)
-            j = int(np.argmax(lens))
-            X, mseg = at(0.5 * (pos[j] + pos[j + 1]))
+            # (sub-segments as long as the longest to rounding are a tie: a
+            # closed chain of two points runs the same segment both ways, and
+            # C's lengths round otherwise than numpy's; any of them may carry
+            # the ray)
+            ties = np.flatnonzero(lens >= lens.max() * (1 - 1e-12))
+            X, mseg = at(0.5 * (pos[ties[0]] + pos[ties[0] + 1]))
             out["pc"].append(l)
             out["npts"].append(len(pos))
             out["mseg"].append(mseg)
             out["X"].append(X)
+            out["ties"].append([at(0.5 * (pos[j] + pos[j + 1])) for j in ties])
             out["P3"] += [p for p, _ in pts]
             out["si"] += [s0 if closed[l] and s >= s1 else i for s, (_, i) in zip(pos, pts)]
     return out
@@ -465,9 +470,11 @@ def test_property_pieces_kernel_matches_its_definition(data, ortho):
     cut = rng.random(len(P)) < 0.3
     pc, npts, mseg, X, P3, pix, depth, si = _kernels.pieces(off, closed, P, z, zn, cut, ia, t, cam)
     ref = _reference_pieces(off, closed, P, z, zn, cut, ia, t, cam)
-    for name, got in (("pc", pc), ("npts", npts), ("mseg", mseg), ("si", si)):
+    for name, got in (("pc", pc), ("npts", npts), ("si", si)):
         np.testing.assert_array_equal(got, np.array(ref[name], np.int64).reshape(-1), err_msg=name)
-    np.testing.assert_allclose(X, np.array(ref["X"]).reshape(-1, 3), rtol=0, atol=1e-12)
+    assert len(mseg) == len(ref["ties"])
+    for k, ties in enumerate(ref["ties"]):  # the ray point: the middle of one of the longest sub-segments
+        assert any(m == mseg[k] and np.abs(x - X[k]).max() <= 1e-12 for x, m in ties), (k, mseg[k], X[k], ties)
     np.testing.assert_allclose(P3, np.array(ref["P3"]).reshape(-1, 3), rtol=0, atol=1e-12)
     px_ref, z_ref = cam.project(P3)
     np.testing.assert_array_equal(pix, px_ref)
