@@ -1,7 +1,8 @@
 # The metadata lives in pyproject.toml; this file only declares the two small
 # C extensions, which setuptools cannot take from there:
-#   linegeo._core  (linegeo/_ext/core.c, pieces.c, obj.c): topology, welding, chaining,
-#                  crossings, line cutting, the OBJ reader
+#   linegeo._core  (linegeo/_ext/module.c, the method table, and one file per
+#                  concern: topology.c, weld.c, chain.c, contours.c, crossings.c,
+#                  pieces.c (line cutting), svg.c, obj.c (the OBJ reader))
 #   linegeo._rays  (linegeo/_ext/rays.c): surface counting with Embree 4
 #
 # Build switches, from the environment:
@@ -89,9 +90,11 @@ class BuildExt(build_ext):
 setup(
     cmdclass={"build_ext": BuildExt},
     ext_modules=[
-        Extension("linegeo._core", sources=["linegeo/_ext/core.c", "linegeo/_ext/pieces.c", "linegeo/_ext/obj.c"],
-                  depends=["linegeo/_ext/buffers.h", "linegeo/_ext/pieces.h", "linegeo/_ext/obj.h",
-                           "linegeo/_ext/pinhole.h"],
+        Extension("linegeo._core",
+                  sources=["linegeo/_ext/" + f for f in ("module.c", "topology.c", "weld.c", "chain.c", "contours.c",
+                                                         "crossings.c", "pieces.c", "svg.c", "obj.c")],
+                  depends=["linegeo/_ext/" + f for f in ("buffers.h", "topology.h", "weld.h", "chain.h", "contours.h",
+                                                         "crossings.h", "pieces.h", "svg.h", "obj.h", "pinhole.h")],
                   libraries=["m"]),
         Extension("linegeo._rays", sources=["linegeo/_ext/rays.c"], depends=["linegeo/_ext/buffers.h"],
                   include_dirs=[embree_include()], libraries=["m", "dl"]),

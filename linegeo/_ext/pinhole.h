@@ -1,4 +1,4 @@
-/* The camera's projection, shared by core.c (project) and pieces.c. */
+/* The camera's projection, shared by contours.c (project) and pieces.c. */
 #ifndef LINEGEO_PINHOLE_H
 #define LINEGEO_PINHOLE_H
 #include <math.h>

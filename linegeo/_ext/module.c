@@ -1,0 +1,65 @@
+/*
+ * linegeo._core: the C kernels that numpy cannot do fast, and this file,
+ * its module: the method table and the init.  The kernels, by file, as the
+ * Python modules they serve:
+ *   topology.c   per-mesh tables: edge_topology, components, face_geometry,
+ *                edge_cos, bounds, count_flags, edge_rows, repeated_corners
+ *                (topology.py, features.py, model.py, hull.py)
+ *   weld.c       weld (model.py, hull.py)
+ *   chain.c      chain (chain.py)
+ *   contours.c   per-view passes: project, plane_offsets, contour_edges
+ *                (camera.py, topology.py, contours.py)
+ *   crossings.c  crossing_grid, crossings, self_crossings (visibility.py)
+ *   pieces.c     pieces, merge_pieces: the line cutting (visibility.py)
+ *   svg.c        order_paths, path_elements (svg.py)
+ *   obj.c        read_obj (reading.py)
+ *
+ * Why compiled code: grouping 3.9M half-edges of a 1.3M-face mesh into
+ * unique edges costs 0.22-0.39 s with np.argsort alone (more than VTK's whole
+ * feature-edge filter), and chaining or welding are walks/hash lookups with
+ * no vectorized form.  Each kernel is O(n) or close: a counting sort, an
+ * open-addressing hash, a walk, one threaded pass.
+ * benchmarks/bench_features.py measures them.
+ *
+ * No numpy C API: the Python side (linegeo/_kernels.py) passes C-contiguous
+ * int64 / float64 buffers, output arrays preallocated at their upper bound,
+ * and slices the result.  That keeps the build free of numpy headers.
+ */
+#include "buffers.h"
+#include "topology.h"
+#include "weld.h"
+#include "chain.h"
+#include "contours.h"
+#include "crossings.h"
+#include "svg.h"
+#include "pieces.h"
+#include "obj.h"
+
+static PyMethodDef methods[] = {
+    {"edge_topology", lg_edge_topology, METH_VARARGS, "Group half-edges into unique edges (counting sort)."},
+    {"weld", lg_weld, METH_VARARGS, "Merge vertices in the same grid cell (hash), first-seen order."},
+    {"face_geometry", lg_face_geometry, METH_VARARGS, "Face normals, areas, degenerate flags; component volumes."},
+    {"repeated_corners", lg_repeated_corners, METH_VARARGS, "Triangles that use a vertex twice."},
+    {"merge_pieces", lg_merge_pieces, METH_VARARGS, "Runs of consecutive pieces with one QI."},
+    {"pieces", lg_pieces, METH_VARARGS, "Chains cut where visibility can change, with a ray point per piece."},
+    {"plane_offsets", lg_plane_offsets, METH_VARARGS, "Plane offset n . v0 of every face."},
+    {"project", lg_project, METH_VARARGS, "Pixels and depths of world points."},
+    {"count_flags", lg_count_flags, METH_VARARGS, "Boundary, non-manifold and crease flags of every edge."},
+    {"edge_rows", lg_edge_rows, METH_VARARGS, "Rows of chosen edges of the per-edge tables."},
+    {"contour_edges", lg_contour_edges, METH_VARARGS, "Front-facing faces and two-face contour edges of a view."},
+    {"path_elements", lg_path_elements, METH_VARARGS, "SVG path elements of point-id paths, one per line."},
+    {"order_paths", lg_order_paths, METH_VARARGS, "Greedy nearest-neighbour path order with reversal."},
+    {"read_obj", lg_read_obj, METH_VARARGS, "Vertices, triangles and materials of OBJ text."},
+    {"crossing_grid", lg_crossing_grid, METH_VARARGS, "Uniform grid of the cutting segments of a view."},
+    {"crossings", lg_crossings, METH_VARARGS, "Where segments pass behind the grid's segments in the image."},
+    {"self_crossings", lg_self_crossings, METH_VARARGS, "Where the grid's segments pass behind each other."},
+    {"bounds", lg_bounds, METH_VARARGS, "Bounding box and count of non-finite vertices."},
+    {"edge_cos", lg_edge_cos, METH_VARARGS, "Cosine between the two face normals of each edge."},
+    {"components", lg_components, METH_VARARGS, "Union-find connected components."},
+    {"chain", lg_chain, METH_VARARGS, "Walk segments into maximal chains."},
+    {NULL, NULL, 0, NULL},
+};
+
+static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_core", NULL, -1, methods};
+
+PyMODINIT_FUNC PyInit__core(void) { return PyModule_Create(&module); }
