@@ -1,4 +1,12 @@
-"""Thin numpy wrappers around the C kernels in ``linegeo/_ext/core.c``.
+"""Thin numpy wrappers around the C kernels of ``linegeo._core``.
+
+The kernels live in ``linegeo/_ext/``, one file per concern (``module.c``
+lists them): ``topology.c`` (edge_topology, components, face_geometry,
+edge_cos, bounds, count_flags, edge_rows, repeated_corners), ``weld.c``,
+``chain.c`` (chain_segments), ``contours.c`` (project, plane_offsets,
+contour_edges), ``crossings.c`` (crossing_grid, crossings,
+self_crossings), ``pieces.c`` (pieces, merge_pieces), ``svg.c``
+(order_paths, path_elements) and ``obj.c`` (read_obj).
 
 Each wrapper allocates the outputs at their upper bound, calls the kernel and
 returns trimmed arrays.  Nothing else in linegeo imports ``linegeo._core``.
