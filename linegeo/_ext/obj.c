@@ -265,6 +265,7 @@ static void block_free(block_t *b)
 
 PyObject *lg_read_obj(PyObject *self, PyObject *args)
 {
+    (void)self; /* (a METH_VARARGS function's module argument) */
     Py_buffer text;
     if (!PyArg_ParseTuple(args, "y*", &text)) return NULL;
     const char *p = (const char *)text.buf, *end = p + text.len;

@@ -13,16 +13,18 @@
  * threads with the GIL released.
  *
  * The Embree library is the one embreex ships (its wheel also carries the
- * headers we compile against); it is opened with dlopen at run time from the
- * path Python finds, so nothing links against its hashed file name.
+ * headers we compile against); it is opened at run time (dlopen, or
+ * LoadLibrary on Windows: platform.h) from the path Python finds
+ * (linegeo/rays.py), so nothing links against its hashed file name.
  */
 #include "buffers.h"
-#include <dlfcn.h>
+#include "platform.h"
 #include <math.h>
 #include <string.h>
 #include <embree4/rtcore.h>
 
-/* Embree entry points, looked up once by load() */
+/* Embree entry points, looked up once by load() (__typeof__: gcc, clang,
+ * and MSVC from Visual Studio 2022 17.9 on) */
 static struct {
     __typeof__(rtcNewDevice) *newDevice;
     __typeof__(rtcGetDeviceError) *getDeviceError;
@@ -45,18 +47,20 @@ static RTCDevice device = NULL;
 /* load(path): open the Embree library and create the device. */
 static PyObject *load(PyObject *self, PyObject *args)
 {
+    LG_UNUSED(self);
     const char *path;
     if (!PyArg_ParseTuple(args, "s", &path))
         return NULL;
     if (device)
         Py_RETURN_NONE;
-    void *lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+    lg_lib lib = lg_lib_open(path);
     if (!lib) {
-        PyErr_Format(PyExc_OSError, "cannot open Embree (%s)", dlerror());
+        char why[512];
+        PyErr_Format(PyExc_OSError, "cannot open Embree (%s)", lg_lib_error(why, sizeof why));
         return NULL;
     }
 #define SYM(field, name)                                                            \
-    if (!(*(void **)&E.field = dlsym(lib, name))) {                                 \
+    if (!(*(void **)&E.field = lg_lib_symbol(lib, name))) {                         \
         PyErr_Format(PyExc_OSError, "Embree library %s lacks %s", path, name);     \
         return NULL;                                                                \
     }
@@ -110,6 +114,7 @@ static void scene_free(PyObject *capsule)
  */
 static PyObject *scene(PyObject *self, PyObject *args)
 {
+    LG_UNUSED(self);
     PyObject *vo, *fo, *io;
     double cx, cy, cz, s;
     int quality, robust;
@@ -294,6 +299,7 @@ static void count_hit(const struct RTCFilterFunctionNArguments *a)
  */
 static PyObject *occluders(PyObject *self, PyObject *args)
 {
+    LG_UNUSED(self);
     enum { NB = 5 };
     PyObject *so, *o[NB];
     int k, limit, persp;
@@ -413,6 +419,11 @@ static PyMethodDef methods[] = {
     {NULL, NULL, 0, NULL},
 };
 
-static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_rays", NULL, -1, methods};
+static struct PyModuleDef module = {
+    PyModuleDef_HEAD_INIT,
+    .m_name = "_rays",
+    .m_size = -1,
+    .m_methods = methods,
+};
 
 PyMODINIT_FUNC PyInit__rays(void) { return PyModule_Create(&module); }

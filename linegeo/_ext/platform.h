@@ -1,0 +1,91 @@
+/*
+ * The few calls that differ between POSIX (Linux, macOS) and Windows, in
+ * one place, so that a port is one #ifdef here rather than in the kernels.
+ *
+ *   lg_lib_open(path)      open a shared library (path: UTF-8, absolute);
+ *                          NULL on failure
+ *   lg_lib_symbol(lib, n)  the address of the exported function n, or NULL
+ *   lg_lib_error(buf, n)   why the last lg_lib_open failed, into buf
+ *   LG_UNUSED(x)           a parameter a METH_* signature makes us take
+ *
+ * POSIX: dlopen (RTLD_NOW | RTLD_LOCAL: every symbol resolved at once, none
+ * made global) / dlsym / dlerror; link with -ldl on glibc before 2.34.
+ * Windows: LoadLibraryExW with the library's own folder searched for its
+ * dependencies (embreex ships embree4.dll beside tbb12.dll in embreex.libs)
+ * / GetProcAddress / FormatMessage.
+ *
+ * Only rays.c includes this (the OBJ reader in obj.c is handed its bytes by
+ * Python: linegeo/reading.py maps the file with the mmap module, which is
+ * portable, and reads it when it cannot be mapped).
+ */
+#ifndef LINEGEO_PLATFORM_H
+#define LINEGEO_PLATFORM_H
+#include <stddef.h>
+#include <stdio.h>
+#include <string.h>
+
+#define LG_UNUSED(x) ((void)(x))
+
+#ifdef _WIN32
+#ifndef WIN32_LEAN_AND_MEAN
+#define WIN32_LEAN_AND_MEAN
+#endif
+#include <windows.h>
+#include <stdlib.h>
+
+typedef HMODULE lg_lib;
+
+static inline lg_lib lg_lib_open(const char *path)
+{
+    int n = MultiByteToWideChar(CP_UTF8, 0, path, -1, NULL, 0);
+    if (n <= 0)
+        return NULL;
+    wchar_t *w = (wchar_t *)malloc((size_t)n * sizeof(wchar_t));
+    if (!w)
+        return NULL;
+    MultiByteToWideChar(CP_UTF8, 0, path, -1, w, n);
+    /* the DLL's own folder first for its dependencies, then the default
+     * safe directories (those added by os.add_dll_directory included) */
+    HMODULE h = LoadLibraryExW(w, NULL, LOAD_LIBRARY_SEARCH_DLL_LOAD_DIR | LOAD_LIBRARY_SEARCH_DEFAULT_DIRS);
+    free(w);
+    return h;
+}
+
+static inline void *lg_lib_symbol(lg_lib lib, const char *name)
+{
+    FARPROC f = GetProcAddress(lib, name);
+    void *p;
+    memcpy(&p, &f, sizeof p); /* (a function pointer in a data pointer, as dlsym gives it) */
+    return p;
+}
+
+static inline const char *lg_lib_error(char *buf, size_t n)
+{
+    DWORD code = GetLastError();
+    DWORD len = FormatMessageA(FORMAT_MESSAGE_FROM_SYSTEM | FORMAT_MESSAGE_IGNORE_INSERTS, NULL, code, 0, buf,
+                               (DWORD)n, NULL);
+    while (len && (buf[len - 1] == '\n' || buf[len - 1] == '\r' || buf[len - 1] == '.'))
+        buf[--len] = '\0';
+    if (!len)
+        snprintf(buf, n, "Windows error %lu", (unsigned long)code);
+    return buf;
+}
+
+#else /* POSIX */
+#include <dlfcn.h>
+
+typedef void *lg_lib;
+
+static inline lg_lib lg_lib_open(const char *path) { return dlopen(path, RTLD_NOW | RTLD_LOCAL); }
+
+static inline void *lg_lib_symbol(lg_lib lib, const char *name) { return dlsym(lib, name); }
+
+static inline const char *lg_lib_error(char *buf, size_t n)
+{
+    const char *e = dlerror();
+    snprintf(buf, n, "%s", e ? e : "unknown error");
+    return buf;
+}
+#endif
+
+#endif
