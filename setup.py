@@ -6,8 +6,11 @@
 #
 # Build switches, from the environment:
 #   LINEGEO_OPENMP=1 | 0 | auto (default): threads by OpenMP; auto uses them
-#       when the compiler accepts -fopenmp (Apple's clang without libomp does
-#       not).  Without, every kernel runs its serial loop: the same results.
+#       when a probe program builds with the compiler's OpenMP flags (gcc and
+#       clang: -fopenmp, clang needing libomp; Apple's clang: -Xpreprocessor
+#       -fopenmp -lomp with Homebrew's libomp or LIBOMP_PREFIX; MSVC:
+#       /openmp:llvm).  Without, every kernel runs its serial loop: the same
+#       results.
 #   LINEGEO_SANITIZE=1 (make sanitize): AddressSanitizer and UBSan, every
 #       undefined-behaviour report fatal, frames kept for readable reports.
 #       The interpreter is not instrumented, so the ASan runtime must be
@@ -32,13 +35,25 @@ def embree_include():
     raise RuntimeError("Embree 4 headers not found: install libigl>=2.6 (it ships include/embree4) before building")
 
 
+#: the C standard of each extension: Embree 4's headers typedef RTCScene in
+#: two of them (rtcore_device.h, rtcore_geometry.h), which C11 allows and C99
+#: does not (clang warns: "redefinition of typedef 'RTCScene' is a C11
+#: feature"), so _rays is C11; _core stays what it was built as
+C_STD = {"linegeo._core": "gnu99", "linegeo._rays": "gnu11"}
+
+
 class BuildExt(build_ext):
     """build_ext with the switches above, decided once for the compiler in use."""
 
     def build_extensions(self):
+        msvc = self.compiler.compiler_type == "msvc"
         sanitize = os.environ.get("LINEGEO_SANITIZE", "")
-        flags = ["-O1", "-g"] if sanitize else ["-O3"]
-        flags.append("-std=gnu99")
+        if sanitize and msvc:
+            raise RuntimeError("LINEGEO_SANITIZE needs gcc or clang")
+        if msvc:
+            flags = ["/O2"]
+        else:
+            flags = ["-O1", "-g"] if sanitize else ["-O3"]
         link = []
         if sanitize:
             san = ["-fsanitize=address,undefined", "-fno-sanitize-recover=undefined", "-fno-omit-frame-pointer"]
@@ -46,29 +61,51 @@ class BuildExt(build_ext):
                 san.append("-fsanitize=fuzzer-no-link")
             flags += san
             link += san
-        if self._openmp():
-            flags.append("-fopenmp")
-            link.append("-fopenmp")
-        else:
+        omp = self._openmp()
+        if omp:
+            flags += omp[0]
+            link += omp[1]
+        elif not msvc:
             flags.append("-Wno-unknown-pragmas")  # the serial build ignores them by design
         for ext in self.extensions:
-            ext.extra_compile_args = flags + list(ext.extra_compile_args or [])
+            std = C_STD.get(ext.name, "gnu99")
+            std_flag = ["/std:c11"] if msvc else ["-std=" + std]
+            ext.extra_compile_args = flags + std_flag + list(ext.extra_compile_args or [])
             ext.extra_link_args = link + list(ext.extra_link_args or [])
         super().build_extensions()
 
-    def _openmp(self) -> bool:
+    def _openmp_candidates(self):
+        """(compile flags, link flags) that may turn OpenMP on, best first."""
+        if self.compiler.compiler_type == "msvc":
+            # the kernels use OpenMP 3.1 (atomic write): MSVC's /openmp is 2.0
+            return [(["/openmp:llvm"], [])]
+        found = [(["-fopenmp"], ["-fopenmp"])]
+        if sys.platform == "darwin":
+            # Apple's clang takes OpenMP only through the preprocessor, with
+            # Homebrew's libomp (brew install libomp) or LIBOMP_PREFIX
+            for prefix in (os.environ.get("LIBOMP_PREFIX"), "/opt/homebrew/opt/libomp", "/usr/local/opt/libomp"):
+                if prefix and os.path.isdir(prefix):
+                    found.append((["-Xpreprocessor", "-fopenmp", "-I" + os.path.join(prefix, "include")],
+                                  ["-L" + os.path.join(prefix, "lib"), "-lomp"]))
+                    break
+        return found
+
+    def _openmp(self):
+        """The OpenMP flags to build with, or None for the serial kernels."""
         want = os.environ.get("LINEGEO_OPENMP", "auto").lower()
         if want in ("0", "off", "no"):
-            return False
-        ok = self._compiles("#include <omp.h>\nint main(void) { return omp_get_max_threads() < 1; }\n", ["-fopenmp"])
-        if want in ("1", "on", "yes") and not ok:
-            raise RuntimeError("LINEGEO_OPENMP=1 but the compiler does not build with -fopenmp "
+            return None
+        source = "#include <omp.h>\nint main(void) { return omp_get_max_threads() < 1; }\n"
+        for cflags, lflags in self._openmp_candidates():
+            if self._compiles(source, cflags, lflags):
+                return cflags, lflags
+        if want in ("1", "on", "yes"):
+            raise RuntimeError("LINEGEO_OPENMP=1 but the compiler does not build with OpenMP "
                                "(install libomp, or build with LINEGEO_OPENMP=0)")
-        if not ok:
-            print("linegeo: the compiler does not take -fopenmp: building the serial kernels", file=sys.stderr)
-        return ok
+        print("linegeo: the compiler does not build with OpenMP: building the serial kernels", file=sys.stderr)
+        return None
 
-    def _compiles(self, source: str, flags) -> bool:
+    def _compiles(self, source: str, cflags, lflags) -> bool:
         from distutils.errors import CompileError, LinkError  # (setuptools' vendored distutils)
 
         with tempfile.TemporaryDirectory() as d:
@@ -76,11 +113,23 @@ class BuildExt(build_ext):
             with open(src, "w") as f:
                 f.write(source)
             try:
-                objs = self.compiler.compile([src], output_dir=d, extra_postargs=flags)
-                self.compiler.link_executable(objs, os.path.join(d, "probe"), extra_postargs=flags)
+                objs = self.compiler.compile([src], output_dir=d, extra_postargs=cflags)
+                self.compiler.link_executable(objs, os.path.join(d, "probe"), extra_postargs=lflags)
             except (CompileError, LinkError):
                 return False
         return True
+
+
+def libraries(*extra):
+    """The system libraries to link: libm, and ``extra`` (libdl) on Linux,
+    where glibc before 2.34 (manylinux_2_28's) keeps dlopen in libdl; macOS
+    has dlopen in libSystem, and Windows needs neither (LoadLibrary is in
+    kernel32, the C runtime has the maths)."""
+    if sys.platform == "win32":
+        return []
+    if sys.platform == "darwin":
+        return ["m"]
+    return ["m", *extra]
 
 
 setup(
@@ -89,8 +138,9 @@ setup(
         Extension("linegeo._core", sources=["linegeo/_ext/core.c", "linegeo/_ext/pieces.c", "linegeo/_ext/obj.c"],
                   depends=["linegeo/_ext/buffers.h", "linegeo/_ext/pieces.h", "linegeo/_ext/obj.h",
                            "linegeo/_ext/pinhole.h"],
-                  libraries=["m"]),
-        Extension("linegeo._rays", sources=["linegeo/_ext/rays.c"], depends=["linegeo/_ext/buffers.h"],
-                  include_dirs=[embree_include()], libraries=["m", "dl"]),
+                  libraries=libraries()),
+        Extension("linegeo._rays", sources=["linegeo/_ext/rays.c"],
+                  depends=["linegeo/_ext/buffers.h", "linegeo/_ext/platform.h"],
+                  include_dirs=[embree_include()], libraries=libraries("dl")),
     ],
 )
