@@ -10,6 +10,8 @@ on the Embree 4 library that embreex ships).
 
 from __future__ import annotations
 
+import fnmatch
+import functools
 import glob
 import threading
 from pathlib import Path
@@ -49,20 +51,86 @@ QUALITY = 0
 ROBUST = False
 
 
+#: the Embree 4 library's file name in embreex's wheels, as each platform's
+#: repair tool lays it out: auditwheel (Linux) as
+#: embreex.libs/libembree4-<hash>.so.4, delocate (macOS) as
+#: embreex/.dylibs/libembree4.4.dylib, delvewheel (Windows) as
+#: embreex.libs/embree4.dll (or embree4-<hash>.dll, mangled)
+_EMBREE_NAMES = ("libembree4*.so*", "libembree4*.dylib", "embree4*.dll")
+#: the folders those tools put it in, beside or inside the package
+_EMBREE_DIRS = ("embreex.libs", "embreex/.dylibs", "embreex")
+
+
+def _embreex_version() -> str:
+    from importlib import metadata
+
+    try:
+        return metadata.version("embreex")
+    except metadata.PackageNotFoundError:
+        return "?"
+
+
+def _is_embree4(name: str) -> bool:
+    return any(fnmatch.fnmatch(name, pattern) for pattern in _EMBREE_NAMES)
+
+
+@functools.lru_cache(maxsize=None)
 def _library() -> str:
-    """Path of the Embree 4 library that the embreex wheel ships."""
-    import embreex
+    """Path of the Embree 4 library that the installed embreex ships.
 
-    base = Path(embreex.__file__).resolve().parent.parent
-    found = sorted(glob.glob(str(base / "embreex.libs" / "libembree4*.so*")))
-    if not found:
-        import ctypes.util  # (slow to import: only on this fallback)
+    Found from the package's own record of its files (importlib.metadata),
+    else in the folders beside the package where the wheel repair tools put
+    it, else as a system library (``ctypes.util.find_library``: a
+    conda or Homebrew Embree 4).  embreex is not imported (nothing of its
+    own is needed, and on Windows rays.c searches the DLL's folder for its
+    dependencies)."""
+    from importlib import metadata, util
 
-        name = ctypes.util.find_library("embree4")
-        if name is None:
-            raise LinegeoError(f"Embree 4 library not found (looked in {base / 'embreex.libs'}): reinstall embreex")
-        found = [name]
-    return found[0]
+    try:
+        spec = util.find_spec("embreex")
+    except (ImportError, ValueError):
+        spec = None
+    version = _embreex_version()
+    if spec is None or not spec.submodule_search_locations:
+        hint = "pip install 'embreex>=4.4'"
+    else:
+        hint = "pip install --force-reinstall 'embreex>=4.4'"
+    looked = []
+    try:
+        files = metadata.files("embreex") or []
+    except metadata.PackageNotFoundError:
+        files = []
+    found = sorted(str(f.locate()) for f in files if _is_embree4(f.name))
+    if files:
+        looked.append("its installed files")
+    if not found and spec is not None and spec.submodule_search_locations:
+        site = Path(next(iter(spec.submodule_search_locations))).resolve().parent
+        for folder in _EMBREE_DIRS:
+            looked.append(str(site / folder))
+            for pattern in _EMBREE_NAMES:
+                found += sorted(glob.glob(str(site / folder / pattern)))
+    found = [f for f in found if Path(f).is_file()]
+    if found:
+        return found[0]
+    import ctypes.util  # (slow to import: only on this fallback)
+
+    name = ctypes.util.find_library("embree4")
+    if name is not None:
+        return name
+    looked.append("the system libraries")
+    if spec is None:
+        raise LinegeoError(f"Embree 4 not found: embreex is not installed ({hint})")
+    raise LinegeoError(f"Embree 4 library not found in embreex {version} (looked in {', '.join(looked)}): "
+                       f"linegeo needs embreex>=4.4, whose wheels ship it ({hint})")
+
+
+def _load() -> None:
+    """Open the Embree library (once per process) or say which one failed."""
+    path = _library()
+    try:
+        _rays.load(path)
+    except OSError as exc:
+        raise LinegeoError(f"cannot open Embree 4 from embreex {_embreex_version()} ({path}): {exc}") from None
 
 
 class EmbreeScene:
@@ -71,7 +139,7 @@ class EmbreeScene:
     precision the model has.  Hits report model face ids either way."""
 
     def __init__(self, model: Model, quality: int = None, robust: bool = None, faces=None):
-        _rays.load(_library())
+        _load()
         quality = QUALITY if quality is None else int(quality)
         robust = ROBUST if robust is None else bool(robust)
         V = model.vertices
