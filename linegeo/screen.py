@@ -9,6 +9,7 @@ from ``Camera``), so pixel ``(row, col)`` is the pixel whose centre is
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -56,19 +57,37 @@ class GBuffer:
     mask: np.ndarray
 
 
+def context_backends(platform: str = None) -> list:
+    """The moderngl standalone-context backends to try, in order, as
+    ``(name, keyword arguments)``: on Linux EGL (no display needed; Mesa's
+    llvmpipe will do), then GLX (a display); elsewhere the platform's own,
+    which is moderngl's default there (CGL on macOS, WGL on Windows)."""
+    platform = sys.platform if platform is None else platform
+    if platform.startswith("linux"):
+        return [("EGL", {"backend": "egl"}), ("GLX", {})]
+    if platform == "darwin":
+        return [("CGL", {})]
+    if platform in ("win32", "cygwin"):
+        return [("WGL", {})]
+    return [("default", {})]
+
+
 def create_context():
-    """A headless OpenGL 3.3+ context (EGL, no display needed)."""
+    """A headless OpenGL 3.3+ context: EGL on Linux (no display needed), else
+    the platform's own (``context_backends``).  A ``LinegeoError`` of one
+    line says what each backend answered when none gives one."""
     try:
         import moderngl
     except ImportError as exc:
         raise LinegeoError(f"screen-space rendering needs moderngl: {exc}") from None
-    try:
-        return moderngl.create_standalone_context(backend="egl")
-    except Exception:
+    failed = []
+    for name, kwargs in context_backends():
         try:
-            return moderngl.create_standalone_context()
+            return moderngl.create_standalone_context(require=330, **kwargs)
         except Exception as exc:
-            raise LinegeoError(f"no OpenGL context could be created (EGL or default): {exc}") from None
+            why = " ".join(str(exc).split()) or type(exc).__name__
+            failed.append(f"{name}: {why}")
+    raise LinegeoError(f"no OpenGL 3.3 context could be created ({'; '.join(failed)})")
 
 
 def gbuffer_program(ctx):

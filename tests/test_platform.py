@@ -1,5 +1,6 @@
-"""What differs by platform: where embreex's Embree library is, and that
-the C sources keep their platform calls in linegeo/_ext/platform.h."""
+"""What differs by platform: where embreex's Embree library is, which
+OpenGL backend makes a headless context, and that the C sources keep their
+platform calls in linegeo/_ext/platform.h."""
 
 import os
 import re
@@ -10,7 +11,8 @@ from pathlib import Path
 
 import pytest
 
-from linegeo import rays
+import glskip
+from linegeo import rays, screen
 from linegeo.errors import LinegeoError
 
 EXT = Path(__file__).resolve().parents[1] / "linegeo" / "_ext"
@@ -114,6 +116,42 @@ def test_unloadable_library_is_one_line_naming_embreex():
     out = subprocess.run([sys.executable, "-c", code], check=True, env=env, capture_output=True, text=True,
                          timeout=60).stdout
     assert out.count("\n") == 1 and out.startswith(f"cannot open Embree 4 from embreex {metadata.version('embreex')}")
+
+
+# -- OpenGL ------------------------------------------------------------------
+def test_context_backends_by_platform():
+    assert [n for n, _ in screen.context_backends("linux")] == ["EGL", "GLX"]
+    assert screen.context_backends("linux")[0][1] == {"backend": "egl"}
+    assert screen.context_backends("darwin") == [("CGL", {})]  # moderngl's default there
+    assert screen.context_backends("win32") == [("WGL", {})]
+
+
+def test_no_context_is_one_line_naming_each_backend(monkeypatch):
+    import moderngl
+
+    def fail(**kwargs):
+        raise RuntimeError("cannot open display\n(multi-line detail)")
+
+    monkeypatch.setattr(moderngl, "create_standalone_context", fail)
+    with pytest.raises(LinegeoError) as info:
+        screen.create_context()
+    msg = str(info.value)
+    assert "\n" not in msg and msg.startswith("no OpenGL 3.3 context could be created (")
+    assert all(f"{name}: cannot open display" in msg for name, _ in screen.context_backends())
+
+
+def test_rendering_tests_skip_with_one_line_without_gl(monkeypatch):
+    monkeypatch.setattr(glskip, "_FAILED", [])  # (this process's other tests keep their context)
+
+    def fail():
+        raise LinegeoError("no OpenGL 3.3 context could be created (EGL: no\ndevice)")
+
+    monkeypatch.setattr(glskip, "create_context", fail)
+    with pytest.raises(pytest.skip.Exception, match=r"^no OpenGL context: no OpenGL 3.3 context") as info:
+        glskip.context_or_skip()
+    assert "\n" not in str(info.value)
+    with pytest.raises(pytest.skip.Exception):  # remembered: not tried again
+        glskip.require_context()
 
 
 # -- the C sources -----------------------------------------------------------

@@ -25,11 +25,12 @@ from linegeo import Camera, Kind
 from linegeo.cli import BUNDLED
 from linegeo.compare import TOLERANCE, compare_detector, markdown_table, match, overlay, rasterize
 from linegeo.drawing import Drawing
-from linegeo.screen import (DETECTORS, GBuffer, combined_edges, create_context, depth_edges, gbuffer,
+from linegeo.screen import (DETECTORS, GBuffer, combined_edges, depth_edges, gbuffer,
                             label_edges, normal_edges)
 
 import meshes
 from clitools import assert_clean_failure, files_under
+from glskip import context_or_skip, require_context
 
 SIZE = (320, 240)
 SCRIPT = Path(sys.executable).with_name("linegeo")
@@ -37,7 +38,7 @@ SCRIPT = Path(sys.executable).with_name("linegeo")
 
 @pytest.fixture(scope="module")
 def ctx():
-    context = create_context()
+    context = context_or_skip()  # (a skip of one line where no GL context can be made)
     yield context
     context.release()
 
@@ -194,7 +195,7 @@ def test_gbuffer_matches_a_float64_ray_cast(ctx, labelled_cube, sphere_model, sc
     assert np.all(gb.label[~gb.mask] == -1)
 
 
-def test_gbuffer_without_a_context_makes_its_own(cube_model):
+def test_gbuffer_without_a_context_makes_its_own(ctx, cube_model):  # (ctx: skipped without GL)
     camera = cube_camera(False)
     gb = gbuffer(cube_model, camera)
     face, _ = cast(cube_model, camera)
@@ -632,6 +633,7 @@ def run_cli(*args, cwd=None):
 
 @pytest.fixture(scope="module")
 def compare_run(tmp_path_factory):
+    require_context()  # the command renders a G-buffer
     tmp = tmp_path_factory.mktemp("compare")
     proc = run_cli("--size", "320x240", "-o", tmp / "report", cwd=tmp)
     return proc, tmp / "report"

@@ -26,8 +26,9 @@ import linegeo
 import linegeo.cli
 from linegeo import Camera
 from linegeo.compare import match, rasterize
-from linegeo.screen import combined_edges, create_context, depth_edges, gbuffer, label_edges, normal_edges
+from linegeo.screen import combined_edges, depth_edges, gbuffer, label_edges, normal_edges
 
+from glskip import context_or_skip, require_context
 from viewer import Headless, Scene, Settings
 from viewer.__main__ import main as view_main
 from viewer.controls import Controller, Orbit
@@ -45,7 +46,7 @@ LIGHT = (3.0, -2.5, 2.0)
 # -- fixtures and helpers --------------------------------------------------------
 @pytest.fixture(scope="module")
 def ctx():
-    c = create_context()
+    c = context_or_skip()  # (a skip of one line where no GL context can be made)
     yield c
     c.release()
 
@@ -415,7 +416,7 @@ def test_window_without_display_says_so():
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "--headless" in r.stderr
 
 
-def test_headless_frames_move_the_light(tmp_path):
+def test_headless_frames_move_the_light(tmp_path, ctx):  # (ctx: skipped without GL)
     s_toml = tmp_path / "c.toml"
     s_toml.write_text('thresholds = [0.3]\nlevels = [0.3, 1.0]\noutlines = ["screen"]\n')
     pattern = tmp_path / "f{frame}.png"
@@ -435,6 +436,7 @@ def test_console_script_is_declared(tmp_path):
     assert r.returncode == 0 and "linegeo-view" in r.stdout
     script = Path(sys.executable).with_name("linegeo-view")
     if script.exists():  # installed (pip install -e .): runs from anywhere
+        require_context()
         r = subprocess.run([str(script), "--headless", "--out", "f.png", "--size", "64x48"], cwd=tmp_path,
                            capture_output=True, text=True, timeout=60)
         assert r.returncode == 0 and (tmp_path / "f.png").exists(), r.stderr

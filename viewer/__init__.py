@@ -2,7 +2,7 @@
 specular, a moving point light, and three ways to outline.
 
     linegeo-view [MESH]                                   # window (moderngl-window)
-    linegeo-view MESH --headless --out frame.png          # no window (EGL)
+    linegeo-view MESH --headless --out frame.png          # no window (EGL on Linux)
 
 Modules, one concern each:
 

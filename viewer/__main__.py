@@ -1,7 +1,7 @@
 """The ``linegeo-view`` command (also ``python -m viewer``).
 
     linegeo-view [MESH]                                  # a window
-    linegeo-view MESH --headless --out frame.png [...]   # one image, no window (EGL)
+    linegeo-view MESH --headless --out frame.png [...]   # one image, no window (EGL on Linux)
 
 Settings come from the defaults, then ``--config FILE`` (JSON or TOML),
 then the options given.  Errors print one line (``linegeo-view: error:
@@ -58,7 +58,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--config", metavar="FILE", help="settings file, JSON or TOML")
 
     g = p.add_argument_group("headless")
-    g.add_argument("--headless", action="store_true", help="render without a window (EGL) and exit")
+    g.add_argument("--headless", action="store_true", help="render without a window (EGL on Linux) and exit")
     g.add_argument("--out", metavar="FILE", help="image to write (PNG); '{frame}' in the name writes every frame")
     g.add_argument("--frames", type=_positive_int, default=1, metavar="N",
                    help="frames to render, the light moving between them (default 1)")

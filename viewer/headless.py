@@ -1,5 +1,6 @@
-"""Rendering without a window: an EGL context (``linegeo.screen.create_context``),
-an offscreen framebuffer, and images read back as numpy arrays.
+"""Rendering without a window: a standalone OpenGL context
+(``linegeo.screen.create_context``: EGL on Linux, CGL on macOS, WGL on
+Windows), an offscreen framebuffer, and images read back as numpy arrays.
 
     h = Headless(Scene.from_path("mesh.obj"))
     image = h.frame(camera, settings)          # (H, W, 3) uint8, rows down
