@@ -8,6 +8,17 @@
  *   lg_lib_error(buf, n)   why the last lg_lib_open failed, into buf
  *   LG_UNUSED(x)           a parameter a METH_* signature makes us take
  *
+ * and, for core.c once its performance work allows the swap, the GCC/clang
+ * builtins it calls, which MSVC's cl lacks (clang -pedantic finds no other
+ * extension in core.c, pieces.c or obj.c: no VLAs, no statement
+ * expressions; its SSE2 paths are left out where __SSE2__ is not defined,
+ * as with MSVC):
+ *
+ *   LG_PREFETCH(p)               __builtin_prefetch(p, 0, 2): read, locality 2
+ *   lg_mul_overflow_size(a, b, &r), lg_add_overflow_size(a, b, &r)
+ *                                __builtin_{mul,add}_overflow on size_t:
+ *                                r = a op b, nonzero when it wrapped
+ *
  * POSIX: dlopen (RTLD_NOW | RTLD_LOCAL: every symbol resolved at once, none
  * made global) / dlsym / dlerror; link with -ldl on glibc before 2.34.
  * Windows: LoadLibraryExW with the library's own folder searched for its
@@ -25,6 +36,30 @@
 #include <string.h>
 
 #define LG_UNUSED(x) ((void)(x))
+
+/* (-DLG_NO_BUILTINS takes the portable branch with gcc or clang, to test it) */
+#if (defined(__GNUC__) || defined(__clang__)) && !defined(LG_NO_BUILTINS)
+#define LG_PREFETCH(p) __builtin_prefetch((p), 0, 2)
+static inline int lg_mul_overflow_size(size_t a, size_t b, size_t *r) { return __builtin_mul_overflow(a, b, r); }
+static inline int lg_add_overflow_size(size_t a, size_t b, size_t *r) { return __builtin_add_overflow(a, b, r); }
+#else
+#if defined(_M_X64) || defined(_M_IX86)
+#include <xmmintrin.h>
+#define LG_PREFETCH(p) _mm_prefetch((const char *)(p), _MM_HINT_T1)
+#else
+#define LG_PREFETCH(p) ((void)(p))
+#endif
+static inline int lg_mul_overflow_size(size_t a, size_t b, size_t *r)
+{
+    *r = a * b;
+    return a != 0 && *r / a != b;
+}
+static inline int lg_add_overflow_size(size_t a, size_t b, size_t *r)
+{
+    *r = a + b;
+    return *r < a;
+}
+#endif
 
 #ifdef _WIN32
 #ifndef WIN32_LEAN_AND_MEAN
