@@ -45,6 +45,14 @@ C_STD = {"linegeo._core": "gnu99", "linegeo._rays": "gnu11"}
 class BuildExt(build_ext):
     """build_ext with the switches above, decided once for the compiler in use."""
 
+    def finalize_options(self):
+        super().finalize_options()
+        # Always compile: distutils' up-to-date check compares file times
+        # only, so an extension left in build/lib by another compiler or
+        # other switches (an in-place build goes through build/lib too) would
+        # be packed into the next wheel as it is.  The build takes seconds.
+        self.force = True
+
     def build_extensions(self):
         msvc = self.compiler.compiler_type == "msvc"
         sanitize = os.environ.get("LINEGEO_SANITIZE", "")
