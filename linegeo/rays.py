@@ -100,7 +100,7 @@ def _library() -> str:
         files = metadata.files("embreex") or []
     except metadata.PackageNotFoundError:
         files = []
-    found = sorted(str(f.locate()) for f in files if _is_embree4(f.name))
+    found = sorted(p for p in (str(f.locate()) for f in files if _is_embree4(f.name)) if Path(p).is_file())
     if files:
         looked.append("its installed files")
     if not found and spec is not None and spec.submodule_search_locations:
@@ -108,8 +108,7 @@ def _library() -> str:
         for folder in _EMBREE_DIRS:
             looked.append(str(site / folder))
             for pattern in _EMBREE_NAMES:
-                found += sorted(glob.glob(str(site / folder / pattern)))
-    found = [f for f in found if Path(f).is_file()]
+                found += sorted(p for p in glob.glob(str(site / folder / pattern)) if Path(p).is_file())
     if found:
         return found[0]
     import ctypes.util  # (slow to import: only on this fallback)

@@ -79,9 +79,13 @@ static inline lg_lib lg_lib_open(const char *path)
     if (!w)
         return NULL;
     MultiByteToWideChar(CP_UTF8, 0, path, -1, w, n);
-    /* the DLL's own folder first for its dependencies, then the default
-     * safe directories (those added by os.add_dll_directory included) */
-    HMODULE h = LoadLibraryExW(w, NULL, LOAD_LIBRARY_SEARCH_DLL_LOAD_DIR | LOAD_LIBRARY_SEARCH_DEFAULT_DIRS);
+    /* an absolute path (C:\... or \\server\...): the DLL's own folder first
+     * for its dependencies, then the default safe directories (those added
+     * by os.add_dll_directory included); a bare name (a system Embree found
+     * by ctypes.util.find_library) only the latter, which Windows requires */
+    int absolute = (w[0] && w[1] == L':') || (w[0] == L'\\' && w[1] == L'\\');
+    HMODULE h = LoadLibraryExW(w, NULL, (absolute ? LOAD_LIBRARY_SEARCH_DLL_LOAD_DIR : 0) |
+                                            LOAD_LIBRARY_SEARCH_DEFAULT_DIRS);
     free(w);
     return h;
 }
