@@ -23,6 +23,7 @@ import tempfile
 
 from setuptools import Extension, setup
 from setuptools.command.build_ext import build_ext
+from setuptools.command.build_py import build_py
 
 
 def embree_include():
@@ -144,8 +145,21 @@ def libraries(*extra):
     return ["m", *extra]
 
 
+class BuildPy(build_py):
+    """build_py that also packs the bundled character into the package
+    (``linegeo/data/``, found by ``linegeo.bundled``): a wheel carries no
+    ``data/`` beside the package, and the commands draw it by default."""
+
+    def run(self):
+        super().run()
+        target = os.path.join(self.build_lib, "linegeo", "data")
+        os.makedirs(target, exist_ok=True)
+        for name in ("character.obj", "character.mtl", "character.glb"):
+            self.copy_file(os.path.join("data", name), os.path.join(target, name))
+
+
 setup(
-    cmdclass={"build_ext": BuildExt},
+    cmdclass={"build_ext": BuildExt, "build_py": BuildPy},
     ext_modules=[
         Extension("linegeo._core",
                   sources=["linegeo/_ext/" + f for f in ("module.c", "topology.c", "weld.c", "chain.c", "contours.c",

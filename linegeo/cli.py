@@ -18,11 +18,12 @@ import numpy as np
 from ._threads import command_started
 from .arguments import (OneLineParser, add_camera_options, add_line_options, camera_options, glue_negative_vectors,
                         non_negative, number, run_command)
+from .bundled import bundled_character
 from .errors import LinegeoError
 from .files import savez, write_all, write_text
 
-#: the bundled default model (data/ beside the package, see data/make_character.py)
-BUNDLED = Path(__file__).resolve().parents[1] / "data" / "character.obj"
+#: the bundled default model (data/make_character.py; in the package where installed from a wheel)
+BUNDLED = bundled_character()
 
 
 class CommandError(LinegeoError):

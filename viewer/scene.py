@@ -14,12 +14,13 @@ import numpy as np
 
 import linegeo
 from linegeo import Camera, Model
+from linegeo.bundled import bundled_character
 
 from .materials import label_colors, mesh_colors
 from .settings import Settings, ViewerError
 
-#: the bundled character, beside the library (like ``linegeo.cli.BUNDLED``)
-BUNDLED = Path(linegeo.__file__).resolve().parents[1] / "data" / "character.obj"
+#: the bundled character (``linegeo.cli.BUNDLED``)
+BUNDLED = bundled_character()
 
 #: one record per un-indexed triangle corner, shared by the G-buffer pass
 #: (position, face normal, face id: ``linegeo.screen.triangle_buffer``'s

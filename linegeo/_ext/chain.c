@@ -3,6 +3,7 @@
  * into maximal chains, for chain.py (through _kernels.chain_segments).
  */
 #include "buffers.h"
+#include "platform.h"
 #include "chain.h"
 #include <stdlib.h>
 #include <string.h>
@@ -23,6 +24,7 @@
  */
 PyObject *lg_chain(PyObject *self, PyObject *args)
 {
+    LG_UNUSED(self);
     PyObject *op, *ok, *opts, *osegs, *opo, *oso, *ocl;
     Py_ssize_t n;
     long long first;

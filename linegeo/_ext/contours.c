@@ -5,6 +5,7 @@
  * contour_edges, the front faces and contour edges of a view (contours.py).
  */
 #include "buffers.h"
+#include "platform.h"
 #include "contours.h"
 #include "pinhole.h"
 #include <stdlib.h>
@@ -22,6 +23,7 @@
  */
 PyObject *lg_plane_offsets(PyObject *self, PyObject *args)
 {
+    LG_UNUSED(self);
     PyObject *o[4];
     if (!PyArg_ParseTuple(args, "OOOO", &o[0], &o[1], &o[2], &o[3])) return NULL;
     static const char *const names[4] = {"V", "F", "normals", "out"};
@@ -62,6 +64,7 @@ PyObject *lg_plane_offsets(PyObject *self, PyObject *args)
  */
 PyObject *lg_project(PyObject *self, PyObject *args)
 {
+    LG_UNUSED(self);
     PyObject *o[4];
     double W, H, fo;
     int persp;
@@ -135,6 +138,7 @@ static inline int ids_out_of_range64(const uint64_t *w, i64 n, i64 m)
 enum { PAIR_BLOCK = 2048 };  /* int32 pairs checked at a time (16 kB; int64: half as many) */
 PyObject *lg_contour_edges(PyObject *self, PyObject *args)
 {
+    LG_UNUSED(self);
     enum { NB = 7 };
     PyObject *o[NB];
     int persp, wide;
@@ -209,7 +213,7 @@ PyObject *lg_contour_edges(PyObject *self, PyObject *args)
                         if (PR) {
                             if ((bad = ids_out_of_range32((const uint32_t *)(PR + 2 * k0), 2 * (k1 - k0), m))) break;
                             for (i64 k8 = k0; k8 < k1; k8 += 8) {
-                                __builtin_prefetch((const void *)((uintptr_t)(PR + 2 * k8) + 8 * PAIR_BLOCK), 0, 2);
+                                LG_PREFETCH((const void *)((uintptr_t)(PR + 2 * k8) + 8 * PAIR_BLOCK));
                                 for (i64 k = k8, ke = k8 + 8 < k1 ? k8 + 8 : k1; k < ke; k++) {
                                     out[n] = k;
                                     n += FR[PR[2 * k]] != FR[PR[2 * k + 1]];
@@ -218,8 +222,8 @@ PyObject *lg_contour_edges(PyObject *self, PyObject *args)
                         } else {
                             if ((bad = ids_out_of_range64((const uint64_t *)(PW + 2 * k0), 2 * (k1 - k0), m))) break;
                             for (i64 k8 = k0; k8 < k1; k8 += 8) {
-                                __builtin_prefetch((const void *)((uintptr_t)(PW + 2 * k8) + 16 * blk), 0, 2);
-                                __builtin_prefetch((const void *)((uintptr_t)(PW + 2 * k8) + 16 * blk + 64), 0, 2);
+                                LG_PREFETCH((const void *)((uintptr_t)(PW + 2 * k8) + 16 * blk));
+                                LG_PREFETCH((const void *)((uintptr_t)(PW + 2 * k8) + 16 * blk + 64));
                                 for (i64 k = k8, ke = k8 + 8 < k1 ? k8 + 8 : k1; k < ke; k++) {
                                     out[n] = k;
                                     n += FR[PW[2 * k]] != FR[PW[2 * k + 1]];

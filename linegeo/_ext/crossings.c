@@ -5,6 +5,7 @@
  * self_crossings where the grid's own segments pass behind each other.
  */
 #include "buffers.h"
+#include "platform.h"
 #include "crossings.h"
 #include <stdlib.h>
 #include <string.h>
@@ -91,6 +92,7 @@ static void grid_free(PyObject *capsule)
 
 PyObject *lg_crossing_grid(PyObject *self, PyObject *args)
 {
+    LG_UNUSED(self);
     PyObject *ob, *ozb;
     double x0, y0, cell;
     Py_ssize_t gx, gy;
@@ -207,6 +209,7 @@ static int push_hit(hit_t **out, i64 *n, i64 *cap, i64 ia, double t)
 
 PyObject *lg_crossings(PyObject *self, PyObject *args)
 {
+    LG_UNUSED(self);
     PyObject *og, *oa, *oza, *onear;
     int perspective;
     if (!PyArg_ParseTuple(args, "OOOOi", &og, &oa, &oza, &onear, &perspective)) return NULL;
@@ -344,6 +347,7 @@ done:
  */
 PyObject *lg_self_crossings(PyObject *self, PyObject *args)
 {
+    LG_UNUSED(self);
     PyObject *og;
     int perspective;
     if (!PyArg_ParseTuple(args, "Oi", &og, &perspective)) return NULL;

@@ -8,6 +8,7 @@
  * line numbers) is settled when the blocks are joined.
  */
 #include "obj.h"
+#include "platform.h"
 #include <stdlib.h>
 #include <string.h>
 #include <stdio.h>
@@ -265,6 +266,7 @@ static void block_free(block_t *b)
 
 PyObject *lg_read_obj(PyObject *self, PyObject *args)
 {
+    LG_UNUSED(self);
     (void)self; /* (a METH_VARARGS function's module argument) */
     Py_buffer text;
     if (!PyArg_ParseTuple(args, "y*", &text)) return NULL;

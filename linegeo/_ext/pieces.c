@@ -9,6 +9,7 @@
  * and the rays together.  Here each chain is one independent walk.
  */
 #include "buffers.h"
+#include "platform.h"
 #include "pieces.h"
 #include "pinhole.h"
 #include <math.h>
@@ -124,6 +125,7 @@ static inline double finite_or(double v)
 
 PyObject *lg_pieces(PyObject *self, PyObject *args)
 {
+    LG_UNUSED(self);
     PyObject *o_off, *o_closed, *o_P, *o_Z, *o_cut, *o_ia, *o_t, *o_M;
     double zn, W, H, fo;
     int persp;
@@ -284,6 +286,7 @@ done:
 
 PyObject *lg_merge_pieces(PyObject *self, PyObject *args)
 {
+    LG_UNUSED(self);
     enum { NB = 12 };
     PyObject *o[NB];
     int keep_hidden;

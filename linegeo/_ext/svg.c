@@ -4,6 +4,7 @@
  * path elements' text (with put_fixed3, a fast "%.3f").
  */
 #include "buffers.h"
+#include "platform.h"
 #include "svg.h"
 #include <stdlib.h>
 #include <string.h>
@@ -44,6 +45,7 @@ static inline i64 grid_dim(double w, double cell)
 
 PyObject *lg_order_paths(PyObject *self, PyObject *args)
 {
+    LG_UNUSED(self);
     PyObject *o[4];
     double x0, y0;
     if (!PyArg_ParseTuple(args, "OOddOO", &o[0], &o[1], &x0, &y0, &o[2], &o[3])) return NULL;
@@ -179,6 +181,7 @@ static char *put_fixed3(char *dst, double x)
  */
 PyObject *lg_path_elements(PyObject *self, PyObject *args)
 {
+    LG_UNUSED(self);
     PyObject *o[5];
     const char *head;
     Py_ssize_t hlen;
@@ -217,8 +220,8 @@ PyObject *lg_path_elements(PyObject *self, PyObject *args)
     for (i64 i = 0; i < n; i++) {
         /* (a long head times many paths could wrap size_t) */
         size_t room;
-        if (__builtin_mul_overflow((size_t)(off[i + 1] - off[i]), per, &room) ||
-            __builtin_add_overflow(room, fixed, &room) || __builtin_add_overflow(start[i], room, &start[i + 1])) {
+        if (lg_mul_overflow_size((size_t)(off[i + 1] - off[i]), per, &room) ||
+            lg_add_overflow_size(room, fixed, &room) || lg_add_overflow_size(start[i], room, &start[i + 1])) {
             PyErr_NoMemory();
             goto fin;
         }

@@ -9,6 +9,7 @@
  * edge_topology and edge_cos too, on its welded copy).
  */
 #include "buffers.h"
+#include "platform.h"
 #include "topology.h"
 #include <stdlib.h>
 #include <string.h>
@@ -61,6 +62,7 @@ static void bucket_sort_large(i64 *perm, i64 *hik, i64 n)
  */
 PyObject *lg_edge_topology(PyObject *self, PyObject *args)
 {
+    LG_UNUSED(self);
     enum { NB = 8 };
     PyObject *o[NB];
     Py_ssize_t n;
@@ -270,6 +272,7 @@ done:
  */
 PyObject *lg_components(PyObject *self, PyObject *args)
 {
+    LG_UNUSED(self);
     PyObject *op, *om, *ol;
     Py_ssize_t n;
     if (!PyArg_ParseTuple(args, "OOnO", &op, &om, &n, &ol)) return NULL;
@@ -330,6 +333,7 @@ done:
  */
 PyObject *lg_face_geometry(PyObject *self, PyObject *args)
 {
+    LG_UNUSED(self);
     PyObject *ov, *of, *olab, *oc, *oa, *odg, *ovol;
     double tol;
     if (!PyArg_ParseTuple(args, "OOdOOOOO", &ov, &of, &tol, &olab, &oc, &oa, &odg, &ovol)) return NULL;
@@ -419,6 +423,7 @@ static inline double cos_of(i64 k, const i64 *EF, const i64 *CNT, const unsigned
  */
 PyObject *lg_edge_cos(PyObject *self, PyObject *args)
 {
+    LG_UNUSED(self);
     PyObject *on, *oef, *ocnt, *odeg, *oout;
     if (!PyArg_ParseTuple(args, "OOOOO", &on, &oef, &ocnt, &odeg, &oout)) return NULL;
     static const char *const names[5] = {"normals", "edge_faces", "counts", "degenerate", "out"};
@@ -455,6 +460,7 @@ PyObject *lg_edge_cos(PyObject *self, PyObject *args)
  * out: (6,) min x, y, z then max x, y, z over the finite vertices. */
 PyObject *lg_bounds(PyObject *self, PyObject *args)
 {
+    LG_UNUSED(self);
     PyObject *ov, *oo;
     if (!PyArg_ParseTuple(args, "OO", &ov, &oo)) return NULL;
     static const char *const names[2] = {"V", "out"};
@@ -500,6 +506,7 @@ PyObject *lg_bounds(PyObject *self, PyObject *args)
  */
 PyObject *lg_count_flags(PyObject *self, PyObject *args)
 {
+    LG_UNUSED(self);
     enum { NB = 6 };
     PyObject *o[NB];
     double cmax;
@@ -560,6 +567,7 @@ PyObject *lg_count_flags(PyObject *self, PyObject *args)
  */
 PyObject *lg_edge_rows(PyObject *self, PyObject *args)
 {
+    LG_UNUSED(self);
     enum { NB = 14 };
     PyObject *o[NB];
     double tol;
@@ -635,6 +643,7 @@ rel:
  * vertex twice (one pass; numpy's three strided compares cost 10 ms) */
 PyObject *lg_repeated_corners(PyObject *self, PyObject *args)
 {
+    LG_UNUSED(self);
     PyObject *of, *oo;
     if (!PyArg_ParseTuple(args, "OO", &of, &oo)) return NULL;
     static const char *const names[2] = {"F", "out"};

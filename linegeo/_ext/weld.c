@@ -3,6 +3,7 @@
  * hash of grid cells, for model.py (Model.weld) and hull.py.
  */
 #include "buffers.h"
+#include "platform.h"
 #include "weld.h"
 #include <stdlib.h>
 #include <string.h>
@@ -53,6 +54,7 @@ static inline void weld_key(const double *p, const double *lo, double inv_tol, i
 
 PyObject *lg_weld(PyObject *self, PyObject *args)
 {
+    LG_UNUSED(self);
     PyObject *ov, *olo, *oinv, *ofirst;
     double tol;
     if (!PyArg_ParseTuple(args, "OOdOO", &ov, &olo, &tol, &oinv, &ofirst)) return NULL;
