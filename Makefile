@@ -100,11 +100,12 @@ sanitize: $(STAMP)
 	set -e; rm -rf $(SANF) && mkdir -p $(SANF); \
 	git ls-files -co --exclude-standard -z | tar -cf - --null -T - | tar -xf - -C $(SANF); \
 	$(BIN)/python -m pip install --quiet -c $(LOCK) atheris; \
+	: "(atheris joins .venv for this pass only: nothing of the suite imports it)"; \
 	cd $(SANF); cp $(CLANG_RT)/libclang_rt.asan-x86_64.a asan.a; ar d asan.a asan_preinit.cpp.o; \
 	clang -shared -o asan_with_fuzzer.so -Wl,--whole-archive asan.a $(CLANG_RT)/libclang_rt.asan_cxx-x86_64.a \
 	    $(CLANG_RT)/libclang_rt.fuzzer_no_main-x86_64.a -Wl,--no-whole-archive -lpthread -ldl -lstdc++ -lm -lrt; \
 	CC=clang LDSHARED="clang -shared" LINEGEO_OPENMP=0 LINEGEO_SANITIZE=fuzzer \
-	    $(abspath $(BIN))/python setup.py -q build_ext --inplace 2>/dev/null; \
+	    $(abspath $(BIN))/python setup.py -q build_ext --inplace; \
 	LD_PRELOAD=$$PWD/asan_with_fuzzer.so $(SAN_OPTS) $(abspath $(BIN))/python tests/fuzz/obj_reader.py \
 	    -runs=$(FUZZ_RUNS) -max_len=65536 -print_final_stats=1 corpus
 

@@ -8,11 +8,10 @@
  *   lg_lib_error(buf, n)   why the last lg_lib_open failed, into buf
  *   LG_UNUSED(x)           a parameter a METH_* signature makes us take
  *
- * and, for core.c once its performance work allows the swap, the GCC/clang
- * builtins it calls, which MSVC's cl lacks (clang -pedantic finds no other
- * extension in core.c, pieces.c or obj.c: no VLAs, no statement
- * expressions; its SSE2 paths are left out where __SSE2__ is not defined,
- * as with MSVC):
+ * and the GCC/clang builtins the kernels call, which MSVC's cl lacks
+ * (contours.c prefetches, svg.c checks sizes for overflow; the SSE2 paths of
+ * weld.c and crossings.c are left out where __SSE2__ is not defined, as
+ * with MSVC):
  *
  *   LG_PREFETCH(p)               __builtin_prefetch(p, 0, 2): read, locality 2
  *   lg_mul_overflow_size(a, b, &r), lg_add_overflow_size(a, b, &r)
@@ -25,9 +24,10 @@
  * dependencies (embreex ships embree4.dll beside tbb12.dll in embreex.libs)
  * / GetProcAddress / FormatMessage.
  *
- * Only rays.c includes this (the OBJ reader in obj.c is handed its bytes by
+ * rays.c uses the dynamic loading; every kernel file takes LG_UNUSED and
+ * the builtins from here.  The OBJ reader in obj.c is handed its bytes by
  * Python: linegeo/reading.py maps the file with the mmap module, which is
- * portable, and reads it when it cannot be mapped).
+ * portable, and reads it when it cannot be mapped.
  */
 #ifndef LINEGEO_PLATFORM_H
 #define LINEGEO_PLATFORM_H

@@ -291,7 +291,7 @@ static void count_hit(const struct RTCFilterFunctionNArguments *a)
  * a point whose depth (P - eye) . forward is not above zmin is behind the
  * eye and gets limit.  Made here, per ray, the rays cost no (R, 3)
  * temporaries: on a rough mesh there are ten million of them
- * (rays.rays_to_eye makes the same rays in numpy).  Hits closer together
+ * (benchmarks/bench_rays.py's rays_to_eye makes the same rays in numpy).  Hits closer together
  * than step (scene units) along a ray are one surface (a ray through an
  * edge meets both of its faces); faces whose plane passes within touch of
  * the point are surfaces through it, not in front; faces at less than
