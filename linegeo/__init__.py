@@ -23,6 +23,7 @@ The whole public API::
     lines_img = linegeo.compare.rasterize(drawing)            # object-space lines as an image of kinds
     metrics = linegeo.compare.compare_detector(edges, lines_img)  # precision / recall / F1, per kind
     linegeo.batch.run(["meshes/"], "out/", views=6)           # many meshes x views: pool or Dask
+    linegeo.sources.SOURCES                                   # the line sources draw asks (docs/design.md)
 
 Records are plain numpy arrays: ``Model``, ``Edges``, ``Polylines``,
 ``Drawing``; line kinds are ``Kind`` codes.  Every bad input raises a
@@ -62,5 +63,5 @@ __all__ = [
     "draw", "Drawing", "DRAW_KINDS", "write_svg", "svg_to_png", "inverted_hull",
     "Edges", "Polylines", "Kind", "PRIORITY",
     "LinegeoError", "MeshError", "LabelError", "CameraError",
-    "screen", "compare", "batch",
+    "screen", "compare", "batch", "sources",
 ]

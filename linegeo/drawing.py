@@ -111,7 +111,7 @@ def check_kinds(lines) -> set:
         lines = [s for s in lines.split(",") if s.strip()]
     wanted = {kind_code(k) for k in lines}
     if not wanted:
-        raise LinegeoError("no line kinds selected: ask for at least one of silhouette, boundary, crease, material")
+        raise LinegeoError(f"no line kinds selected: ask for at least one of {', '.join(k.label for k in Kind)}")
     return wanted
 
 

@@ -35,7 +35,6 @@ TOUCH = 1e-7
 #: count as behind it, lines are cut where they pass it (``visibility``), and
 #: the G-buffer's near plane is no nearer (``screen``).  The one definition.
 NEAR_PLANE = 1e-3
-NEAR = NEAR_PLANE  # (its name before there was one)
 #: a ray gives up after this many hits (QI saturates here)
 MAX_HITS = 64
 #: hits on faces whose normal is this close to perpendicular to the ray

@@ -21,8 +21,6 @@ from .errors import LinegeoError
 from .model import Model
 from .rays import NEAR_PLANE  # (times the model scale) where the lines are cut too
 
-NEAR = NEAR_PLANE  # (its name here before there was one)
-
 SHADERS = Path(__file__).resolve().parent / "shaders"
 
 

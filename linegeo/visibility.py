@@ -22,8 +22,6 @@ from .lines import HiddenSummary, Kind, Pieces, Polylines, piece_rows
 from .model import Model
 from .rays import MAX_HITS, NEAR_PLANE, occluder_count
 
-NEAR = NEAR_PLANE  # (its name here before there was one)
-
 
 @dataclass(frozen=True, eq=False)
 class Occluders:

@@ -12,6 +12,7 @@ segments and sends them through one visibility path
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -136,14 +137,14 @@ class View:
         outside: where the shortcuts that rest on ``exits`` hold."""
         return self.exits is not None
 
-    @property
+    @cached_property
     def occluder_edges(self) -> np.ndarray:
         """Ids of the occluding mesh edges: the contours and boundaries,
         whatever is drawn."""
         b = self.model.topology.boundary_edges
         return np.union1d(self.contour, b) if len(b) else self.contour
 
-    @property
+    @cached_property
     def on_occluder(self) -> np.ndarray:
         """``(n,) bool``: the vertices of occluding edges.  Lines are cut
         there (contour ends, T-junctions and cusps sit on such vertices)."""
