@@ -305,7 +305,8 @@ def decide(view, segments):
     if len(lines) == 0:
         return
     at = lines.edge_index
-    whole = Batch(lines, segments.cut[lines.point_ids], np.take(segments.exclude, at, axis=0),
+    cut = np.zeros(len(lines.points), bool) if segments.cut is None else segments.cut[lines.point_ids]
+    whole = Batch(lines, cut, np.take(segments.exclude, at, axis=0),
                   None if segments.near is None else segments.near[at],
                   None if segments.known_hidden is None else segments.known_hidden[at])
     options = ClassifyOptions(view.max_qi, view.scene, view.keep_hidden)

@@ -49,16 +49,17 @@ class Segments:
         Hits within this distance of a ray's start do not count (a smooth
         contour runs just off the faces around it); None: zero, as on mesh
         edges.
-    cut : (N,) bool
+    cut : (N,) bool or None
         Points where an occluding line passes through: visibility may
-        change there, so lines are cut at them.
+        change there, so lines are cut at them.  None: no such point.
     known_hidden : (S,) bool or None
         Segments the source knows are hidden, for visible-or-hidden
         (``max_qi=1``): no crossings are looked for and no ray is cast on
         them.
     occluders : (M, 2, 3) float64 or None
         The segments whose image crossings cut this source's lines; None:
-        the view's occluding contours and boundaries (``View.occluders``).
+        the view's occluding contours and boundaries
+        (``visibility.view_occluders``).
     """
 
     points: np.ndarray
