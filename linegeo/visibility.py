@@ -18,6 +18,7 @@ import numpy as np
 
 from . import _kernels
 from .camera import Camera
+from .chain import chain
 from .lines import HiddenSummary, Kind, Pieces, Polylines, piece_rows
 from .model import Model
 from .rays import MAX_HITS, NEAR_PLANE, occluder_count
@@ -160,6 +161,15 @@ class Batch:
     near: np.ndarray | None = None
     known_hidden: np.ndarray | None = None
 
+    def rows(self, start: int, stop: int, segment_offsets) -> "Batch":
+        """Chains ``start`` to ``stop - 1`` with what their points and
+        segments carry (``segment_offsets``: ``lines.segment_offsets()``)."""
+        a, b = self.lines.offsets[start], self.lines.offsets[stop]
+        s0, s1 = segment_offsets[start], segment_offsets[stop]
+        return Batch(self.lines.rows(start, stop, segment_offsets), self.cut[a:b], self.exclude[s0:s1],
+                     None if self.near is None else self.near[s0:s1],
+                     None if self.known_hidden is None else self.known_hidden[s0:s1])
+
 
 @dataclass(frozen=True)
 class ClassifyOptions:
@@ -260,11 +270,7 @@ def batches(whole: Batch):
     while start < L:
         stop = int(np.searchsorted(so, so[start] + CHUNK, side="right"))
         stop = min(max(stop - 1, start + 1), L)
-        a, b = lines.offsets[start], lines.offsets[stop]
-        s0, s1 = so[start], so[stop]
-        yield Batch(lines.rows(start, stop, so), whole.cut[a:b], whole.exclude[s0:s1],
-                    None if whole.near is None else whole.near[s0:s1],
-                    None if whole.known_hidden is None else whole.known_hidden[s0:s1])
+        yield whole.rows(start, stop, so)
         start = stop
 
 
@@ -297,8 +303,6 @@ def decide(view, segments):
     cut only where they pass behind the silhouettes' visible pieces.  On a
     rough mesh a tenth of the contour length is visible.
     """
-    from .chain import chain
-
     silhouette = int(Kind.SILHOUETTE)
     two_passes = view.visible_or_hidden and segments.occluders is None and bool(np.any(segments.kinds == silhouette))
     lines = chain(segments.pairs, segments.points, segments.kinds, first=silhouette if two_passes else None)
@@ -319,10 +323,7 @@ def decide(view, segments):
                 batch.near
         return
     so = lines.segment_offsets()
-    first, rest = (Batch(lines.rows(a, b, so), whole.cut[lines.offsets[a]:lines.offsets[b]],
-                         whole.exclude[so[a]:so[b]], None if whole.near is None else whole.near[so[a]:so[b]],
-                         None if whole.known_hidden is None else whole.known_hidden[so[a]:so[b]])
-                   for a, b in ((0, n_sil), (n_sil, len(lines))))
+    first, rest = whole.rows(0, n_sil, so), whole.rows(n_sil, len(lines), so)
     live = np.arange(len(first.exclude)) if first.known_hidden is None else np.flatnonzero(~first.known_hidden)
     ia, t = self_crossed(view.camera, first.lines, live)
     visible, s0 = [], 0
