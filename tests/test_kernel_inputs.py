@@ -1466,3 +1466,15 @@ def test_regression_scene_face_id_out_of_range():
     F[4] = 10**9
     with pytest.raises(ValueError, match="out of range"):
         _rays.scene(V.reshape(-1), F, None, 0.5, 0.5, 0.5, 0.5, 0, 0)
+
+
+def test_regression_empty_buffer_at_an_odd_address():
+    """An empty array may start anywhere: numpy on Python 3.13 gives
+    ``np.frombuffer`` of an empty bytearray (the contour pass's ids of a view
+    with no contour) an unaligned start.  Nothing is read from it, so the
+    kernels take it (the alignment check refused it: two tests failed on a
+    fresh 3.13 set-up)."""
+    odd = np.ndarray(shape=(0,), dtype=np.int64, buffer=bytearray(9), offset=1)
+    assert odd.size == 0 and odd.ctypes.data % 8
+    labels, count = _kernels.components(odd.reshape(0, 2), 3)
+    assert count == 3 and labels.tolist() == [0, 1, 2]

@@ -15,9 +15,10 @@ typedef int64_t i64;
  * (byte-order prefix aside) is one of the characters in `formats`; `what`
  * names the type in the error.  Every failure is a TypeError naming the
  * argument (numpy says ValueError or BufferError for a strided or read-only
- * array, without the name).  The start must be aligned to the item: the
- * kernels read the items through typed pointers, and a misaligned one
- * (np.frombuffer at an odd offset) is undefined behaviour. */
+ * array, without the name).  The start of a non-empty buffer must be
+ * aligned to the item: the kernels read the items through typed pointers,
+ * and a misaligned one (np.frombuffer at an odd offset) is undefined
+ * behaviour. */
 static inline int get_buffer(PyObject *obj, Py_buffer *view, int writable, const char *name, Py_ssize_t itemsize,
                       const char *formats, const char *what)
 {
@@ -38,7 +39,9 @@ static inline int get_buffer(PyObject *obj, Py_buffer *view, int writable, const
         PyBuffer_Release(view);
         return -1;
     }
-    if ((uintptr_t)view->buf % (uintptr_t)itemsize) {
+    /* (an empty buffer is never read: numpy 2.5 gives zero-size arrays an
+     * unaligned start on some builds, Python 3.13's among them) */
+    if (view->len > 0 && (uintptr_t)view->buf % (uintptr_t)itemsize) {
         PyErr_Format(PyExc_TypeError, "%s must be an aligned %s buffer (its start is not a multiple of %zd bytes)",
                      name, what, itemsize);
         PyBuffer_Release(view);
