@@ -89,7 +89,6 @@ def _dedupe(pixels, offsets, closed, rank):
     Returns the paths as CSR point ids ``(pt, poff)``, whether each is
     closed, its source line, and the number of segments dropped.
     """
-    L = len(offsets) - 1
     seg, line = segment_rows(offsets, closed)
     a, b = seg[:, 0], seg[:, 1]
     nseg = segment_counts(offsets, closed)

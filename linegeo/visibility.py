@@ -316,7 +316,7 @@ def decide(view, segments):
     options = ClassifyOptions(view.max_qi, view.scene, view.keep_hidden)
     n_sil = int(np.count_nonzero(lines.kinds == silhouette)) if two_passes else 0
     if not 0 < n_sil < len(lines):
-        occluders = view_occluders(view) if segments.occluders is None else \
+        occluders = view.occluders if segments.occluders is None else \
             project_segments(view.camera, segments.occluders)
         for batch in batches(whole):
             yield classify(view.model, view.camera, batch, occluders, options), len(batch.lines), batch.exclude, \

@@ -17,6 +17,7 @@ import pytest
 from scipy.spatial import cKDTree
 
 import linegeo
+import meshes
 
 DATA = Path(__file__).resolve().parents[1] / "data"
 
@@ -88,14 +89,9 @@ def test_character_files_are_what_the_script_makes(tmp_path):
     for model in (made, linegeo.load(DATA / "character.obj")):
         assert model.report.orientable and (model.topology.edge_face_count == 2).all()  # closed, manifold
     assert made.face_areas.sum() == pytest.approx(bundled.face_areas.sum(), rel=1e-9)
-    assert _volume(made) == pytest.approx(_volume(bundled), rel=1e-9)
-    assert _volume(bundled) > 0  # outward winding
-
-
-def _volume(model):
-    """Signed volume by the divergence theorem (positive for outward faces)."""
-    a, b, c = (model.vertices[model.faces[:, i]] for i in range(3))
-    return np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6.0
+    volume = [meshes.signed_volume(m.vertices, m.faces) for m in (made, bundled)]
+    assert volume[0] == pytest.approx(volume[1], rel=1e-9)
+    assert volume[1] > 0  # outward winding
 
 
 def test_geometry_comparison_sees_a_change():

@@ -51,4 +51,4 @@ def test_the_command_prints_one_line_or_draws(tmp_path, n):
 def test_cases_replay_exactly():
     """A case is its number: a failure in a long run replays from it."""
     assert mutations.case(3, 41) == mutations.case(3, 41)
-    assert mutations.case(3, 41).data != mutations.case(3, 42).data or mutations.case(3, 41) != mutations.case(3, 42)
+    assert len({mutations.case(3, n).data for n in range(40)}) >= 30  # and the numbers give different files

@@ -19,7 +19,6 @@ import numpy as np
 from .. import _kernels
 from ..camera import Camera
 from ..contours import contour_ids
-from ..lines import Kind
 from ..model import Model
 from ..rays import SceneJob, build_scene, exit_faces
 
@@ -58,8 +57,7 @@ class Segments:
         them.
     occluders : (M, 2, 3) float64 or None
         The segments whose image crossings cut this source's lines; None:
-        the view's occluding contours and boundaries
-        (``visibility.view_occluders``).
+        the view's occluding contours and boundaries (``View.occluders``).
     """
 
     points: np.ndarray
@@ -144,6 +142,15 @@ class View:
         whatever is drawn."""
         b = self.model.topology.boundary_edges
         return np.union1d(self.contour, b) if len(b) else self.contour
+
+    @cached_property
+    def occluders(self):
+        """The occluding contours and boundaries in the image
+        (``visibility.view_occluders``), made once for every source that
+        uses them."""
+        from ..visibility import view_occluders  # (visibility decides the sources' lines: it comes after them)
+
+        return view_occluders(self)
 
     @cached_property
     def on_occluder(self) -> np.ndarray:

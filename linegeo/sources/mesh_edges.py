@@ -25,7 +25,7 @@ class MeshEdges(LineSource):
         return bool((view.kinds - {Kind.SILHOUETTE} if view.smooth else view.kinds) & self.kinds)
 
     def segments(self, view: View) -> Segments:
-        model, t = view.model, view.model.topology
+        model = view.model
         flags = edge_flags(model, view.crease_angle, view.kinds - {Kind.SILHOUETTE})
         if Kind.SILHOUETTE in view.kinds and not view.smooth:
             flags[view.contour] |= Kind.SILHOUETTE.flag
