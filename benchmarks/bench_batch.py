@@ -61,6 +61,7 @@ def prep_vs_view(paths, views, size):
     """In this process: load, first view (which also builds the Embree
     scene, cached on the model) and later views, per mesh."""
     import linegeo
+from linegeo.axes import up_frame
     from linegeo.batch import fibonacci_directions
     from linegeo.svg import svg_document
 
@@ -73,7 +74,7 @@ def prep_vs_view(paths, views, size):
         per_view = []
         for d in fibonacci_directions(views):
             t = time.perf_counter()
-            cam = linegeo.Camera.frame(model.vertices, direction=d, size=size)
+            cam = linegeo.Camera.frame(model, direction=up_frame(model.up) @ d, size=size)  # as the batch turns them
             drawing = linegeo.draw(model, cam)
             svg_document(drawing, metadata={"crease_angle": 30.0, "smooth": False})
             per_view.append(time.perf_counter() - t)

@@ -171,7 +171,7 @@ def linegeo_cmd(obj, out, a):
     base = [str(exe)] if exe.exists() else [sys.executable, "-m", "linegeo.cli"]
     return base + ["draw", obj, "-o", f"{out}.svg", f"--eye={a.eye}", f"--target={a.target}",
                    "--fov", str(a.fov), "--size", f"{a.width}x{a.height}",
-                   "--crease-angle", str(a.crease_angle), "--json", f"{out}.json"]
+                   "--crease-angle", str(a.crease_angle), "--json", f"{out}.json", "--up", "0,0,1"]  # as Blender's camera
 
 
 def blender_cmd(script, obj, out, a, extra=()):

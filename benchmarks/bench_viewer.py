@@ -39,7 +39,7 @@ def bench_mesh(name, scene, size, rounds, ctx):
 
     from viewer import Headless, Settings
 
-    cam = Camera.frame(scene.model.vertices, size=size)
+    cam = Camera.frame(scene.model, size=size)
     base = Settings(mode="toon", show_light=False, light_paused=True).validate()
     settings = {m: base.replace(outlines=o) for m, o in METHODS}
     times = {m: [] for m, _ in METHODS}

@@ -25,7 +25,10 @@ ROOT = HERE.parent
 DIGESTS = HERE / "outputs.json"
 sys.path.insert(0, str(HERE))
 
-NOISY = ["--eye=2.4,-1.8,1.5", "--target=0,0,0", "--fov", "40", "--size", "1024x768", "--crease-angle", "30"]
+#: the primitives and the noisy sphere are made z up (data/make_primitives.py, bench_draw.py) and written
+#: as OBJ, whose convention is +Y up: they are drawn with their own up axis
+NOISY = ["--eye=2.4,-1.8,1.5", "--target=0,0,0", "--fov", "40", "--size", "1024x768", "--crease-angle", "30",
+         "--up-axis", "z"]
 
 
 def scenes(cache: Path) -> dict:
@@ -37,8 +40,8 @@ def scenes(cache: Path) -> dict:
         "character_dashed": ["--hidden", "dashed"],
         "character_thin": ["--hidden", "thin"],
         "character_join": ["--join", "3"],
-        "holed_cube": [str(ROOT / "data" / "holed_cube.obj")],
-        "torus_smooth": [str(ROOT / "data" / "torus.obj"), "--smooth"],
+        "holed_cube": [str(ROOT / "data" / "holed_cube.obj"), "--up-axis", "z"],
+        "torus_smooth": [str(ROOT / "data" / "torus.obj"), "--smooth", "--up-axis", "z"],
         "noisy_sphere": [str(mesh_obj("noisy", 8, cache))] + NOISY,
     }
 

@@ -1,8 +1,7 @@
 """Build the bundled toon character: data/character.obj (+ .mtl) and
 data/character.glb, the same mesh and materials in both.
 
-A small bear in a shirt and a top hat, z up, facing -y (Blender's front),
-made of primitives united exactly with manifold3d, so the mesh is closed
+A small bear in a shirt and a top hat, made of primitives united exactly with manifold3d, so the mesh is closed
 and two-manifold and the creases where parts meet are exact.  Each part
 keeps its material through the booleans (manifold3d's original ids), which
 gives the material edges (M): skin (head, ears, arms, feet, muzzle),
@@ -10,7 +9,13 @@ clothes (the body's shirt), eyes, nose, hat and band.  The hat's brim and
 crown give creases (C).  Running the script again rewrites the same
 geometry: the same vertices, faces and materials, though another
 manifold3d release may list them in another order and differ in the last
-digits (tests/test_data.py compares the geometry, not the bytes).  Each
+digits (tests/test_data.py compares the geometry, not the bytes).
+
+It is modelled z up, facing -y (Blender's front), and written as both
+formats say: +Y up (glTF by its specification, OBJ as Blender and most
+exporters write it), so facing +z; Blender's own export turns it the same
+way, (x, y, z) -> (x, z, -y).  The GLB holds one node with one mesh, a
+primitive per material: one object, as the OBJ is.  Each
 file says which versions made it: the OBJ's and MTL's second line, the
 GLB's scene extras ("made_with").
 
@@ -84,7 +89,14 @@ def build():
     return V, F, labels
 
 
+def y_up(V):
+    """Blender's z-up coordinates as a +Y-up file holds them."""
+    return np.column_stack([V[:, 0], V[:, 2], -V[:, 1]])
+
+
 def write_obj(path: Path, V, F, labels):
+    """The OBJ (+Y up) and its MTL; ``V`` is z up."""
+    V = y_up(V)
     mtl = path.with_suffix(".mtl")
     with open(mtl, "w") as f:
         f.write(f"# linegeo bundled character's materials\n# {MADE_WITH}\n")
@@ -102,10 +114,13 @@ def write_obj(path: Path, V, F, labels):
 
 
 def write_glb(path: Path, V, F, labels):
-    """One glTF mesh per material (trimesh writes the materials by name)."""
+    """The GLB (+Y up): one node, "character", whose mesh has a primitive
+    per material (trimesh writes the materials by name, but a mesh per
+    node; the nodes are joined here).  ``V`` is z up."""
     import trimesh
     from trimesh.visual.material import PBRMaterial
 
+    V = y_up(V)
     scene = trimesh.Scene(metadata={"made_with": MADE_WITH})
     for name, (r, g, b) in COLOURS.items():
         sel = labels == name
@@ -116,7 +131,30 @@ def write_glb(path: Path, V, F, labels):
         part = trimesh.Trimesh(V[used], faces.reshape(-1, 3), process=False,
                                visual=trimesh.visual.TextureVisuals(material=mat))
         scene.add_geometry(part, node_name=name, geom_name=name)
-    path.write_bytes(scene.export(file_type="glb"))
+    path.write_bytes(one_node(scene.export(file_type="glb"), "character"))
+
+
+def one_node(glb: bytes, name: str) -> bytes:
+    """A GLB whose meshes, each on a node of its own with no transform,
+    become the primitives of one mesh on one node called ``name``."""
+    import json
+    import struct
+
+    magic, version, _ = struct.unpack_from("<4sII", glb)
+    n, kind = struct.unpack_from("<I4s", glb, 12)
+    assert magic == b"glTF" and kind == b"JSON"
+    doc = json.loads(glb[20:20 + n])
+    rest = glb[20 + n:]
+    assert all("matrix" not in node and "translation" not in node for node in doc["nodes"])
+    prims = [p for node in doc["nodes"] if "mesh" in node for p in doc["meshes"][node["mesh"]]["primitives"]]
+    doc["meshes"] = [{"name": name, "primitives": prims}]
+    doc["nodes"] = [{"name": name, "mesh": 0}]
+    doc["scenes"] = [{**doc["scenes"][doc.get("scene", 0)], "nodes": [0]}]
+    doc["scene"] = 0
+    text = json.dumps(doc, separators=(",", ":")).encode()
+    text += b" " * (-len(text) % 4)  # chunks are 4-byte aligned
+    body = struct.pack("<I4s", len(text), b"JSON") + text + rest
+    return struct.pack("<4sII", magic, version, 12 + len(body)) + body
 
 
 if __name__ == "__main__":

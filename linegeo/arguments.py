@@ -63,6 +63,23 @@ def count(value, least=0):
     return n
 
 
+def up_axis(value):
+    """``y``, ``-z``, ... or ``X,Y,Z`` -> a unit vector (``axes.up_vector``)."""
+    from .axes import AxisError, up_vector
+
+    try:
+        return up_vector(vector(value) if "," in value else value)
+    except (AxisError, argparse.ArgumentTypeError) as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def add_up_option(parser):
+    """--up-axis: the model's up, overriding the file format's."""
+    parser.add_argument("--up-axis", type=up_axis, metavar="AXIS",
+                        help="the mesh's up axis: x, y, z, -x, -y, -z or X,Y,Z (default: the format's: "
+                             "+Y for glTF and OBJ, +Z for PLY, STL and OFF)")
+
+
 def add_line_options(parser, hidden_help="hidden lines: leave out (default), or draw dashed or thin"):
     """The options that say which lines a drawing has and how they are
     written: --lines, --crease-angle, --smooth, --hidden, --join."""
@@ -100,7 +117,8 @@ def add_camera_options(parser, default_size=(800, 600), default_fov=None, pose=T
         parser.add_argument("--eye", type=vector, metavar="X,Y,Z", help="camera position (default: frame the mesh)")
         parser.add_argument("--target", type=vector, metavar="X,Y,Z",
                             help="point looked at (default: the mesh centre)")
-        parser.add_argument("--up", type=vector, metavar="X,Y,Z", help="up direction (default 0,0,1)")
+        parser.add_argument("--up", type=vector, metavar="X,Y,Z",
+                            help="the camera's up direction (default: the mesh's up axis)")
     parser.add_argument("--fov", type=number, default=default_fov, metavar="DEG",
                         help=f"vertical field of view (default {35.0 if default_fov is None else default_fov:g})")
     if pose:
@@ -116,13 +134,14 @@ def camera_options(args) -> dict:
     return {k: getattr(args, k) for k in CAMERA_OPTIONS if hasattr(args, k)}
 
 
-def glue_negative_vectors(argv, options=("--eye", "--target", "--up")):
+def glue_negative_vectors(argv, options=("--eye", "--target", "--up", "--up-axis")):
     """``--eye -2,3,1`` reads as an unknown option to argparse; glue such
     values to their option (``--eye=-2,3,1``) before parsing."""
     out, i = [], 0
     while i < len(argv):
         a = argv[i]
-        if a in options and i + 1 < len(argv) and argv[i + 1].startswith("-") and "," in argv[i + 1]:
+        if a in options and i + 1 < len(argv) and argv[i + 1].startswith("-") and (
+                "," in argv[i + 1] or argv[i + 1].lower() in ("-x", "-y", "-z")):
             out.append(f"{a}={argv[i + 1]}")
             i += 2
             continue

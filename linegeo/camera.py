@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _kernels
+from .axes import front, up_frame
 from .errors import CameraError
 
 
@@ -54,6 +55,46 @@ def _points(points) -> np.ndarray:
     return P
 
 
+#: ``Camera.frame``'s default direction, in Blender's frame (+Z up, front -Y):
+#: a three-quarter view from the front right, above
+THREE_QUARTER = (0.8, -1.6, 0.6)
+
+
+def _subject(points, up, need=True):
+    """The points a camera frames and its up: a ``Model`` gives its
+    vertices and, unless ``up`` is given, its up axis."""
+    if hasattr(points, "vertices") and hasattr(points, "up"):
+        up = points.up if up is None else up
+        points = points.vertices
+    up = _up((0.0, 0.0, 1.0) if up is None else up)
+    if points is None and not need:
+        return None, up
+    return _points(points), up
+
+
+def _up(value):
+    """An up given as three numbers or an axis name (``"y"``, ``"-z"``);
+    its length is kept (``look_at`` only needs its direction)."""
+    if isinstance(value, str):
+        from .axes import AxisError, up_vector as axis
+
+        try:
+            return axis(value)
+        except AxisError as exc:
+            raise CameraError(str(exc)) from None
+    return _vec3(value, "up")
+
+
+def clear_up(up, forward):
+    """``up``, or the back of its frame (``-axes.front``) where ``up`` lies
+    along ``forward``: the default up of a camera looking straight down (or
+    up) a model's up axis, as a top view's image up is the model's back."""
+    n = float(np.linalg.norm(forward))
+    if n > 0 and abs(float(up @ forward)) > (1 - 1e-9) * n * float(np.linalg.norm(up)):
+        return -front(up)
+    return up
+
+
 @dataclass(frozen=True, eq=False)
 class Camera:
     """A look-at camera.
@@ -81,7 +122,7 @@ class Camera:
     # -- construction -------------------------------------------------------
     @staticmethod
     def _frame(eye, target, up):
-        eye, target, up = _vec3(eye, "eye"), _vec3(target, "target"), _vec3(up, "up")
+        eye, target, up = _vec3(eye, "eye"), _vec3(target, "target"), _up(up)
         forward = target - eye
         with np.errstate(over="ignore"):
             dist = float(np.linalg.norm(forward))
@@ -167,17 +208,28 @@ class Camera:
         raise CameraError("the projection matrix is neither perspective nor orthographic")
 
     @classmethod
-    def frame(cls, points, direction=(0.8, -1.6, 0.6), up=(0, 0, 1), fov=35.0, size=(800, 600),
-              ortho=False, margin=1.08) -> "Camera":
+    def frame(cls, points, direction=None, up=None, fov=35.0, size=(800, 600), ortho=False,
+              margin=1.08) -> "Camera":
         """A camera that frames the bounding sphere of ``points``, looking at
-        its centre from ``direction`` (default: a three-quarter view from the
-        front right, above; the front is -y, as in Blender)."""
-        P = np.asarray(points, dtype=np.float64).reshape(-1, 3)
-        if len(P) == 0 or not np.all(np.isfinite(P)):
-            raise CameraError("cannot frame an empty or non-finite set of points")
+        its centre from ``direction``.
+
+        Parameters
+        ----------
+        points : (N, 3) array_like or Model
+            A model brings its up axis (``Model.up``) as the default ``up``.
+        direction : three numbers, optional
+            From the centre towards the eye, in world coordinates.  Default:
+            the three-quarter view from the front right, above, expressed
+            in the frame of ``up`` (``axes.up_frame``): ``(0.8, -1.6, 0.6)``
+            for +Z up, where the front is -Y (Blender's), and
+            ``(0.8, 0.6, 1.6)`` for +Y up, where it is +Z (glTF's).
+        up : axis name or three numbers, optional
+            Default: the model's up, else +Z.
+        """
+        P, up = _subject(points, up)
         centre = 0.5 * (P.min(axis=0) + P.max(axis=0))
         radius = float(np.linalg.norm(P - centre, axis=1).max()) or 1.0
-        d = _vec3(direction, "direction")
+        d = up_frame(up) @ np.array(THREE_QUARTER) if direction is None else _vec3(direction, "direction")
         if np.linalg.norm(d) == 0:
             raise CameraError("direction must not be the zero vector")
         d = d / np.linalg.norm(d)
@@ -201,13 +253,14 @@ class Camera:
 
         Parameters
         ----------
-        points : (N, 3) array_like, optional
-            The mesh's vertices.  Without ``eye`` the camera frames them as
-            ``Camera.frame`` does (its default direction); without
-            ``target`` it looks at the centre of their bounding box.
+        points : (N, 3) array_like or Model, optional
+            The mesh's vertices, or the model.  Without ``eye`` the camera
+            frames them as ``Camera.frame`` does (its default direction);
+            without ``target`` it looks at the centre of their bounding box.
             Needed only then.
-        eye, target, up : three numbers, optional
-            ``up`` defaults to (0, 0, 1).
+        eye, target : three numbers, optional
+        up : axis name or three numbers, optional
+            Defaults to the model's up (``Model.up``), else (0, 0, 1).
         fov : float, optional
             Vertical field of view in degrees (default 35).
         ortho : float, optional
@@ -230,7 +283,8 @@ class Camera:
         """
         if fov is not None and ortho is not None:
             raise CameraError("--fov and --ortho exclude each other")
-        up = (0, 0, 1) if up is None else up
+        given_up = up
+        points, up = _subject(points, up, need=False)
         lens = 35.0 if fov is None else fov
         if eye is None:
             if target is not None:
@@ -243,6 +297,8 @@ class Camera:
         if target is None:
             lo, hi, _ = _kernels.bounds(_points(points))
             target = 0.5 * (lo + hi)
+        if given_up is None:  # looking along the model's up: the image's up is its back, as in a top view
+            up = clear_up(up, _vec3(target, "target") - _vec3(eye, "eye"))
         if ortho is not None:
             return cls.ortho(eye, target, up, ortho, size)
         return cls.look_at(eye, target, up, lens, size)

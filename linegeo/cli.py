@@ -16,8 +16,8 @@ from pathlib import Path
 import numpy as np
 
 from ._threads import command_started
-from .arguments import (OneLineParser, add_camera_options, add_line_options, camera_options, glue_negative_vectors,
-                        non_negative, number, run_command)
+from .arguments import (OneLineParser, add_camera_options, add_line_options, add_up_option, camera_options,
+                        glue_negative_vectors, non_negative, number, run_command)
 from .bundled import bundled_character
 from .errors import LinegeoError
 from .files import savez, write_all, write_text
@@ -39,7 +39,7 @@ def cmd_edges(args) -> int:
     from .lines import Kind
 
     t0 = time.perf_counter()
-    model = load(_mesh_arg(args.mesh))
+    model = load(_mesh_arg(args.mesh), up=args.up_axis)
     t1 = time.perf_counter()
     edges = feature_edges(model, crease_angle=args.crease_angle)
     lines = chain(edges)
@@ -114,9 +114,9 @@ def cmd_draw(args) -> int:
     timings = {}
     t = time.perf_counter()
     progress.step("loading mesh")
-    model = load(_mesh_arg(args.mesh))
+    model = load(_mesh_arg(args.mesh), up=args.up_axis)
     timings["load"] = time.perf_counter() - t
-    camera = Camera.from_options(model.vertices, **camera_options(args))
+    camera = Camera.from_options(model, **camera_options(args))
     progress.step("lines and visibility")
     t = time.perf_counter()
     # Hidden lines left out: visible-or-hidden is all the SVG needs (the
@@ -173,7 +173,7 @@ def cmd_hull(args) -> int:
     if kind not in ("ply", "obj", "glb", "stl", "off"):
         raise CommandError(f"cannot write a hull as {out.suffix or 'a file without extension'}: "
                            "use .ply, .obj, .glb, .stl or .off")
-    model = load(_mesh_arg(args.mesh))
+    model = load(_mesh_arg(args.mesh), up=args.up_axis)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         hull = inverted_hull(model, args.thickness, crease_angle=args.crease_angle)
@@ -199,8 +199,8 @@ def cmd_compare(args) -> int:
     from .compare import compare_detector, markdown_table, overlay, rasterize, report_json
     from .screen import DETECTORS, create_context, gbuffer
 
-    model = load(_mesh_arg(args.mesh))
-    camera = Camera.from_options(model.vertices, **camera_options(args))
+    model = load(_mesh_arg(args.mesh), up=args.up_axis)
+    camera = Camera.from_options(model, **camera_options(args))
     drawing = draw(model, camera, crease_angle=args.crease_angle)
     lines = rasterize(drawing)
     ctx = create_context()
@@ -243,6 +243,7 @@ def build_parser(argv=None) -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", parser_class=OneLineParser)
     e = sub.add_parser("edges", help="feature edges (boundary, crease, material, non-manifold) of a mesh")
     e.add_argument("mesh", nargs="?", help="mesh file (default: the bundled character)")
+    add_up_option(e)
     e.add_argument("--crease-angle", type=number, default=30.0, metavar="DEG",
                    help="angle between face normals that makes a crease (default 30; 0 = flat)")
     e.add_argument("--json", metavar="FILE", help="write the summary as JSON")
@@ -251,6 +252,7 @@ def build_parser(argv=None) -> argparse.ArgumentParser:
 
     d = sub.add_parser("draw", help="an SVG line drawing of a mesh (default: the bundled character)")
     d.add_argument("mesh", nargs="?", help="mesh file (default: the bundled character)")
+    add_up_option(d)
     d.add_argument("-o", "--output", default="drawing.svg", help="SVG file to write (default drawing.svg)")
     d.add_argument("--png", metavar="FILE", help="also write a PNG of the drawing")
     add_camera_options(d)
@@ -260,6 +262,7 @@ def build_parser(argv=None) -> argparse.ArgumentParser:
 
     h = sub.add_parser("hull", help="the inverted hull (outline shell) of a mesh")
     h.add_argument("mesh", nargs="?", help="mesh file (default: the bundled character)")
+    add_up_option(h)
     h.add_argument("-o", "--output", default="hull.ply", help="hull file: .ply, .obj, .glb, .stl or .off")
     h.add_argument("--thickness", type=non_negative, required=True, metavar="T", help="offset in model units")
     h.add_argument("--crease-angle", type=number, default=30.0, metavar="DEG",
@@ -270,6 +273,7 @@ def build_parser(argv=None) -> argparse.ArgumentParser:
 
     c = sub.add_parser("compare", help="screen-space edge detectors measured against the object-space lines")
     c.add_argument("mesh", nargs="?", help="mesh file (default: the bundled character)")
+    add_up_option(c)
     c.add_argument("-o", "--output", default="report", help="folder for compare.png, metrics.json, metrics.md")
     add_camera_options(c, default_size=(640, 480))
     c.add_argument("--crease-angle", type=number, default=30.0, metavar="DEG")

@@ -11,7 +11,8 @@ import numpy as np
 
 from . import _kernels
 from .errors import MeshError
-from .reading import read_source
+from .axes import format_up, up_vector
+from .reading import _is_list_of_sources, read_source
 from .topology import Topology, build_topology
 
 
@@ -41,6 +42,9 @@ class Report:
     inconsistent_edges : int
     components : int
         Connected components (through manifold edges).
+    skipped : tuple of str
+        What the reader left out, one note each (scene nodes that hold no
+        triangles, nodes whose transform has zero scale).
     """
 
     input_vertices: int
@@ -52,10 +56,11 @@ class Report:
     orientable: bool
     inconsistent_edges: int
     components: int
+    skipped: tuple = ()
 
     def lines(self) -> list[str]:
         """Human-readable notes, one per thing that was changed or found."""
-        out = []
+        out = list(self.skipped)
         if self.welded_vertices:
             out.append(f"welded {self.welded_vertices} coincident vertices")
         if self.dropped_faces:
@@ -117,6 +122,16 @@ class Model:
     vertex_colors : (n, 4) uint8 or None
         Vertex colours of the source, where it has them.
     name : str
+    up : (3,) float64
+        The unit up vector of the model's coordinates: the file format's
+        (glTF and OBJ +Y, PLY, STL and OFF +Z; ``axes.FORMAT_UP``), +Z for
+        arrays and trimesh objects, or what ``load(up=...)`` says.  The
+        coordinates are the file's; the default cameras use ``up``.
+    objects : (m,) int64
+        Index into ``object_names`` for every face: a second partition,
+        independent of the labels (see ``load``).  Welding never joins
+        vertices of different objects.
+    object_names : tuple of str
     cache : ModelCache
         What later stages build once and keep while the model is viewed
         (the Embree scene, ...); not part of the model's value.  What
@@ -134,7 +149,14 @@ class Model:
     scale: float
     vertex_colors: np.ndarray | None = None
     name: str = "mesh"
+    up: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
+    objects: np.ndarray = None
+    object_names: tuple = ("mesh",)
     cache: "ModelCache" = field(default_factory=lambda: ModelCache(), repr=False)
+
+    def __post_init__(self):
+        if self.objects is None:  # one object (a model made by hand)
+            object.__setattr__(self, "objects", np.zeros(len(self.faces), np.int64))
 
     # Short names for the arrays every stage reads.
     @property
@@ -188,16 +210,20 @@ class Model:
             "faces": int(len(self.faces)),
             "edges": int(len(self.topology.edges)),
             "labels": list(self.label_names),
+            "objects": list(self.object_names),
+            "up": self.up.tolist(),
             "notes": self.report.lines(),
         }
 
 
-def weld_vertices(vertices: np.ndarray, tolerance: float | None = None, bounds=None):
+def weld_vertices(vertices: np.ndarray, tolerance: float | None = None, bounds=None, objects=None):
     """Merge vertices closer than about ``tolerance``.
 
     Coordinates are snapped to a grid of cell ``tolerance`` (default
     ``1e-9`` of the bounding-box diagonal) and equal cells merged: exactly
     coincident vertices (STL soups, split-normal OBJ exports) always weld.
+    With ``objects`` (an object per vertex), only vertices of the same
+    object merge.
 
     Returns
     -------
@@ -217,7 +243,18 @@ def weld_vertices(vertices: np.ndarray, tolerance: float | None = None, bounds=N
     if tolerance > 0 and float(np.max(hi - lo)) / tolerance > 2.0**52:
         raise MeshError(f"weld tolerance {tolerance!r} is too small for a mesh {float(np.max(hi - lo)):g} across "
                         "(more than 2^52 cells); use weld=0 for exact duplicates only")
-    return _kernels.weld(V, lo, tolerance)
+    inverse, first = _kernels.weld(V, lo, tolerance)
+    if objects is None:
+        return inverse, first
+    objects = np.asarray(objects, np.int64)
+    if np.array_equal(objects[first][inverse], objects):  # no cell holds two objects
+        return inverse, first
+    key = inverse * (int(objects.max()) + 1) + objects  # (cell, object)
+    _, at, cell = np.unique(key, return_index=True, return_inverse=True)
+    order = np.argsort(at, kind="stable")  # first-seen order, as the kernel gives
+    rank = np.empty_like(order)
+    rank[order] = np.arange(len(order))
+    return rank[cell.reshape(-1)], at[order]
 
 
 #: the largest coordinate magnitude a mesh may have.  The ray scene is
@@ -237,23 +274,34 @@ def check_extent(bounds):
                         "(beyond, squared distances overflow)")
 
 
-def load(source, labels=None, weld=True, name=None) -> Model:
-    """Load a triangle mesh and prepare it for line extraction.
+def load(source, labels=None, weld=True, name=None, up=None, objects=None) -> Model:
+    """Load a triangle mesh (or a scene of several) and prepare it for line
+    extraction.
 
     Parameters
     ----------
-    source : path, trimesh.Trimesh, trimesh.Scene or (vertices, faces)
+    source : path, trimesh.Trimesh, trimesh.Scene, (vertices, faces), or a list of these
         Any format trimesh reads (OBJ, PLY, STL, OFF, GLB/glTF, ...).
-        Faces of more than three corners are fan-triangulated.
+        Faces of more than three corners are fan-triangulated.  A list
+        gives one model with one object per entry.
     labels : array of int or str, optional
         A label per input face (per polygon before triangulation for a
         ``(vertices, faces)`` pair and for OBJ files; per triangle as trimesh
         reads other formats); overrides labels found in the file.
     weld : bool or float
-        Merge coincident vertices (default: within 1e-9 of the bounding-box
-        diagonal).  A number is the weld tolerance in model units (0: exact
-        duplicates only); False keeps every vertex.
+        Merge coincident vertices of one object (default: within 1e-9 of
+        the bounding-box diagonal).  A number is the weld tolerance in
+        model units (0: exact duplicates only); False keeps every vertex.
     name : str, optional
+    up : None, "x", "y", "z", "-x", "-y", "-z" or three numbers
+        The up axis of the coordinates (``Model.up``); None: the format's
+        (glTF and OBJ +Y; PLY, STL, OFF and arrays +Z; a list: its first
+        entry's).  The coordinates are never changed.
+    objects : array of int or str, optional
+        For a ``(vertices, faces)`` pair: an object per input face.  Files
+        name their own: glTF one object per node that holds a mesh (with
+        the node's world transform), OBJ one per ``o`` (or per ``g`` where
+        there is no ``o``), other formats one per file.
 
     Returns
     -------
@@ -261,14 +309,18 @@ def load(source, labels=None, weld=True, name=None) -> Model:
 
     Raises
     ------
-    MeshError, LabelError
+    MeshError, LabelError, AxisError
         Missing or unreadable file, empty mesh, non-finite coordinates,
-        faces that index missing vertices, faces that cannot be triangulated.
+        faces that index missing vertices, faces that cannot be
+        triangulated, a scene with no triangle mesh, an up that is not an
+        axis, labels or objects of the wrong length.
     """
-    raw = read_source(source, labels)
+    up = format_up(source[0] if _is_list_of_sources(source) else source) if up is None else up_vector(up)
+    raw = read_source(source, labels, objects)
     if name is None:
         name = Path(source).name if isinstance(source, (str, Path)) else "mesh"
     V, F, face_labels, label_names = raw.vertices, raw.faces, raw.labels, raw.label_names
+    face_objects = raw.objects
     colors = raw.vertex_colors
     n_in, m_in = len(V), len(F)
 
@@ -282,19 +334,25 @@ def load(source, labels=None, weld=True, name=None) -> Model:
             tol = float(weld)
         except (TypeError, ValueError):
             raise MeshError(f"weld must be True, False or a tolerance in model units, got {weld!r}") from None
+    if len(raw.object_names) > 1:
+        V, F, colors, vertex_map = _split_objects(V, F, colors, face_objects)
     if tol is not False:
-        inverse, first = weld_vertices(V, tol, bounds)
-        if len(first) < n_in:  # else nothing merged and ids are unchanged
-            vertex_map = inverse
+        vertex_objects = None
+        if len(raw.object_names) > 1:
+            vertex_objects = np.zeros(len(V), np.int64)
+            vertex_objects[F] = face_objects[:, None]
+        inverse, first = weld_vertices(V, tol, bounds, vertex_objects)
+        if len(first) < len(V):  # else nothing merged and ids are unchanged
+            vertex_map = inverse[vertex_map]
             V = V[first]
             colors = None if colors is None else colors[first]
-            F = vertex_map[F]
+            F = inverse[F]
     # Faces with a repeated corner have no area and no edges of their own.
     repeated = _kernels.repeated_corners(F)
     face_map = raw.polygon
     if repeated.any():
         keep = ~repeated
-        face_map, F, face_labels = face_map[keep], F[keep], face_labels[keep]
+        face_map, F, face_labels, face_objects = face_map[keep], F[keep], face_labels[keep], face_objects[keep]
     if len(F) == 0:
         raise MeshError("mesh has no non-degenerate faces")
 
@@ -310,12 +368,33 @@ def load(source, labels=None, weld=True, name=None) -> Model:
         orientable=fix.orientable,
         inconsistent_edges=fix.inconsistent,
         components=fix.components,
+        skipped=tuple(raw.notes),
     )
     model = Model(
         vertices=V, faces=topo.faces, labels=face_labels, label_names=tuple(label_names),
         vertex_map=vertex_map, face_map=face_map, topology=topo, report=report, scale=scale,
-        vertex_colors=colors, name=name,
+        vertex_colors=colors, name=name, up=up, objects=face_objects, object_names=tuple(raw.object_names),
     )
     if len(V) == n_in:  # no vertex merged: the box is the input's (cached as the property would)
         model.__dict__["bounds"] = bounds
     return model
+
+
+def _split_objects(V, F, colors, face_objects):
+    """Give every object vertices of its own: a vertex that faces of two
+    objects use (an OBJ's shared vertex list) is copied, so that no edge,
+    weld or winding joins objects.  Returns the new vertices, faces,
+    colours and the (first) copy of every input vertex."""
+    n = len(V)
+    key = face_objects[:, None] * n + F  # (object, vertex) of every corner
+    uniq, inverse = np.unique(key.reshape(-1), return_inverse=True)
+    if len(uniq) == n and np.bincount(uniq % n, minlength=n).max() == 1:  # no vertex shared, none unused
+        return V, F, colors, np.arange(n, dtype=np.int64)
+    src = uniq % n
+    vertex_map = np.full(n, -1, np.int64)
+    vertex_map[src[::-1]] = np.arange(len(src) - 1, -1, -1)  # the first copy of each
+    unused = np.flatnonzero(vertex_map < 0)
+    if len(unused):  # vertices no face uses stay, after the used ones
+        vertex_map[unused] = len(src) + np.arange(len(unused))
+        src = np.concatenate([src, unused])
+    return V[src], inverse.reshape(-1, 3).astype(np.int64), None if colors is None else colors[src], vertex_map

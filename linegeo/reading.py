@@ -10,7 +10,7 @@ from __future__ import annotations
 import mmap
 import sys
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -31,34 +31,114 @@ class RawMesh:
     vertex_colors: np.ndarray | None = None  # (n, 4) uint8, when the source has them
     polygon: np.ndarray | None = None  # (m,) int64: the input face of each triangle
     bounds: tuple | None = None  # (lo, hi) of the vertices, where the reader found them
+    objects: np.ndarray | None = None  # (m,) int64 into object_names; None: one object
+    object_names: list | None = None
+    notes: list = field(default_factory=list)  # what was skipped, one line each
 
 
-def read_source(source, labels=None) -> RawMesh:
-    """Vertices, triangles and face labels of ``source`` (see ``load``)."""
-    polygon = bounds = None
+def read_source(source, labels=None, objects=None) -> RawMesh:
+    """Vertices, triangles, face labels and objects of ``source`` (see
+    ``load``)."""
+    if _is_list_of_sources(source):
+        raw = _read_many(source)
+    else:
+        raw = _read_one(source)
+    if objects is not None:
+        if not (isinstance(source, tuple) and len(source) == 2 and not _is_list_of_sources(source)):
+            raise LabelError("objects= is for a (vertices, faces) pair; files and scenes name their own objects")
+        raw.objects, raw.object_names = _labels_from_array(objects, len(source[1]), raw.polygon, "objects")
+    if raw.object_names is None:
+        raw.object_names = [_source_name(source)]
+    if raw.objects is None:
+        raw.objects = np.zeros(len(raw.faces), np.int64)
+    if labels is not None:
+        n_input = len(source[1]) if _is_pair(source) else int(raw.polygon.max()) + 1
+        raw.labels, raw.label_names = _labels_from_array(labels, n_input, raw.polygon)
+    return raw
+
+
+def _source_name(source) -> str:
+    """An object's name for a whole source: the file's name without its
+    suffix, a trimesh mesh's own name, else "mesh"."""
     if isinstance(source, (str, Path)):
-        V, F, lab, names, colors, polygon, bounds = _read_path(Path(source))
+        return Path(source).stem
+    meta = getattr(source, "metadata", None) or {}
+    return str(meta.get("name") or "mesh")
+
+
+def _is_pair(source) -> bool:
+    return isinstance(source, (tuple, list)) and len(source) == 2 and not _is_list_of_sources(source)
+
+
+def _is_list_of_sources(source) -> bool:
+    """A list (or tuple) of files or trimesh objects, or a list of
+    ``(vertices, faces)`` pairs: ``load`` makes one object of each."""
+    if not isinstance(source, (tuple, list)) or not source:
+        return False
+    pairs = isinstance(source, list)  # (a tuple of two tuples is a pair of vertex and face lists)
+    return all(isinstance(s, (str, Path)) or _is_trimesh(s, "Trimesh") or _is_trimesh(s, "Scene")
+               or (pairs and isinstance(s, tuple) and len(s) == 2) for s in source)
+
+
+def _read_one(source) -> RawMesh:
+    polygon = bounds = None
+    objects = object_names = None
+    notes = []
+    if isinstance(source, (str, Path)):
+        V, F, lab, names, colors, polygon, bounds, objects, object_names, notes = _read_path(Path(source))
     elif _is_trimesh(source, "Scene"):
-        V, F, lab, names, colors = _from_scene(source)
+        V, F, lab, names, colors, objects, object_names, notes = _from_scene(source)
     elif _is_trimesh(source, "Trimesh"):
         V, F, lab, names, colors = _from_trimesh(source)
-    elif isinstance(source, (tuple, list)) and len(source) == 2:
+    elif _is_pair(source):
         V, F = _check_vertices(source[0]), source[1]
-        F, per_input = _triangulate(F, len(V))
-        lab, names = np.zeros(len(F), np.int64), ["default"]
-        if labels is not None:
-            n_input = len(source[1])
-            lab, names = _labels_from_array(labels, n_input, per_input)
-        return RawMesh(V, F, lab, names, None, per_input)
+        F, polygon = _triangulate(F, len(V))
+        lab, names, colors = np.zeros(len(F), np.int64), ["default"], None
     else:
         raise MeshError(
             f"cannot read a mesh from {type(source).__name__}; give a path, a trimesh.Trimesh, "
-            "a trimesh.Scene or a (vertices, faces) pair"
+            "a trimesh.Scene, a (vertices, faces) pair or a list of them"
         )
     polygon = np.arange(len(F)) if polygon is None else polygon
-    if labels is not None:
-        lab, names = _labels_from_array(labels, int(polygon.max()) + 1, polygon)
-    return RawMesh(V, F, lab, names, colors, polygon, bounds)
+    return RawMesh(V, F, lab, names, colors, polygon, bounds, objects, object_names, notes)
+
+
+def _read_many(sources) -> RawMesh:
+    """One mesh of several sources, one object each, named after the file
+    (or the mesh's name; a number is added where names repeat)."""
+    parts = [_read_one(s) for s in sources]
+    names = _unique([_source_name(s) for s in sources])
+    return _concatenate(parts, names)
+
+
+def _unique(names) -> list:
+    """Names made distinct by a suffix (``"a"``, ``"a.1"``) where they repeat."""
+    seen, out = {}, []
+    for n in names:  # one per object, not per face
+        k = seen.get(n, 0)
+        seen[n] = k + 1
+        out.append(n if k == 0 else f"{n}.{k}")
+    return out
+
+
+def _concatenate(parts, object_names) -> RawMesh:
+    """Several meshes as one, each one object, labels merged by name."""
+    codes, Vs, Fs, labs, polys, notes = {}, [], [], [], [], []
+    base = poly_base = 0
+    for raw in parts:  # one iteration per part
+        remap = np.array([codes.setdefault(n, len(codes)) for n in raw.label_names], np.int64)
+        Vs.append(raw.vertices)
+        Fs.append(raw.faces + base)
+        labs.append(remap[raw.labels])
+        polys.append(raw.polygon + poly_base)
+        notes += raw.notes
+        base += len(raw.vertices)
+        poly_base += int(raw.polygon.max()) + 1 if len(raw.polygon) else 0
+    objects = np.repeat(np.arange(len(parts), dtype=np.int64), [len(r.faces) for r in parts])
+    colors = [r.vertex_colors for r in parts]
+    colors = np.concatenate(colors) if all(c is not None for c in colors) else None
+    return RawMesh(np.concatenate(Vs), np.concatenate(Fs), np.concatenate(labs), list(codes), colors,
+                   np.concatenate(polys), None, objects, list(object_names), notes)
 
 
 def _is_trimesh(obj, cls: str) -> bool:
@@ -91,7 +171,8 @@ def _read_path(path: Path):
     import trimesh
 
     _quiet_trimesh_log()
-    polygon = None
+    polygon = objects = object_names = None
+    notes = []
     # trimesh reads lazily: a broken file may fail in load or only when its
     # scene is flattened or its face data is read, with any exception type
     # and numpy warnings on the way, which say nothing the error does not.
@@ -100,7 +181,7 @@ def _read_path(path: Path):
         try:
             loaded = trimesh.load(str(path), process=False)
             if isinstance(loaded, trimesh.Scene):
-                V, F, lab, names, colors = _from_scene(loaded)
+                V, F, lab, names, colors, objects, object_names, notes = _from_scene(loaded)
             elif isinstance(loaded, trimesh.Trimesh):
                 V, F, lab, names, colors = _from_trimesh(loaded)
                 ply = _ply_faces_labels(loaded)
@@ -116,7 +197,7 @@ def _read_path(path: Path):
             raise MeshError(f"cannot read {path}: {_one_line(exc)}") from None
     if len(F) == 0:
         raise MeshError(f"{path} holds no faces")
-    return V, F, lab, names, colors, polygon, None
+    return V, F, lab, names, colors, polygon, None, objects, object_names, notes
 
 
 def _quiet_trimesh_log():
@@ -166,14 +247,14 @@ def _read_obj(path: Path):
         polygon = np.arange(len(F))
     if isinstance(lab, int):  # one material for every face, or none: no label array to read
         names = [names[lab]] if lab >= 0 else ["default"]
-        return V, F, np.zeros(len(F), np.int64), names, None, polygon, (lo, hi)
+        return V, F, np.zeros(len(F), np.int64), names, None, polygon, (lo, hi), None, None, []
     if (lab < 0).any() or not names:
         names = list(names) + ["default"]
         lab = np.where(lab < 0, len(names) - 1, lab)
     used = np.flatnonzero(np.bincount(lab, minlength=len(names)))  # keep the materials faces use
     remap = np.zeros(len(names), np.int64)
     remap[used] = np.arange(len(used))
-    return V, F, remap[lab], [names[i] for i in used], None, polygon, (lo, hi)
+    return V, F, remap[lab], [names[i] for i in used], None, polygon, (lo, hi), None, None, []
 
 
 def _from_trimesh(mesh):
@@ -184,24 +265,54 @@ def _from_trimesh(mesh):
 
 
 def _from_scene(scene):
+    """The meshes of a scene in world coordinates, one object per node
+    that holds a mesh (glTF: a mesh of several primitives is one object, its
+    node's; a mesh instanced by several nodes is an object per node)."""
     import trimesh
 
-    parts = [g for g in scene.dump() if isinstance(g, trimesh.Trimesh) and len(g.faces)]
-    if not parts:
-        raise MeshError("the scene holds no triangle mesh")
-    names, codes, Vs, Fs, labs = [], {}, [], [], []
+    codes, Vs, Fs, labs, objs, names, notes, parts = {}, [], [], [], [], [], [], []
     base = 0
-    for g in parts:  # one iteration per geometry, not per face
-        label = _material_name(g) or g.metadata.get("name") or f"part{len(codes)}"
-        code = codes.setdefault(label, len(codes))
-        V = _check_vertices(g.vertices)
+    for node in scene.graph.nodes_geometry:  # one iteration per node, not per face
+        T, gname = scene.graph[node]
+        g = scene.geometry.get(gname)
+        owner = _object_node(scene, node, g)
+        if not isinstance(g, trimesh.Trimesh) or len(g.faces) == 0:
+            notes.append(f"skipped object {owner!r}: it holds no triangles ({type(g).__name__})")
+            continue
+        T = np.asarray(T, np.float64)
+        A = T[:3, :3]
+        det = float(np.linalg.det(A)) if np.all(np.isfinite(T)) else float("nan")
+        if not (abs(det) > 1e-12 * max(1.0, float(np.abs(A).max())) ** 3):
+            notes.append(f"skipped object {owner!r}: its node's transform has zero scale (or is not finite)")
+            continue
+        V = _check_vertices(g.vertices) @ A.T + T[:3, 3]
         F, _ = _triangulate(g.faces, len(V))
+        if det < 0:  # a mirroring transform turns the winding inside out
+            F = F[:, ::-1]
+        label = _material_name(g) or g.metadata.get("name") or f"part{len(codes)}"
+        if owner not in names:
+            names.append(owner)
         Vs.append(V)
         Fs.append(F + base)
-        labs.append(np.full(len(F), code, np.int64))
+        labs.append(np.full(len(F), codes.setdefault(label, len(codes)), np.int64))
+        objs.append(np.full(len(F), names.index(owner), np.int64))
+        parts.append(g)
         base += len(V)
-    names = list(codes)
-    return np.concatenate(Vs), np.concatenate(Fs), np.concatenate(labs), names, _stack_colors(parts, base)
+    if not Vs:
+        raise MeshError("the scene holds no triangle mesh" + (f" ({notes[0]})" if notes else ""))
+    return (np.concatenate(Vs), np.concatenate(Fs), np.concatenate(labs), list(codes),
+            _stack_colors(parts, base), np.concatenate(objs), names, notes)
+
+
+def _object_node(scene, node, geometry) -> str:
+    """The node an object is named after: trimesh gives each primitive of
+    a glTF mesh a child node of its own, under the glTF node."""
+    meta = getattr(geometry, "metadata", None) or {}
+    if meta.get("from_gltf_primitive"):
+        parent = scene.graph.transforms.parents.get(node)
+        if parent is not None and parent != scene.graph.base_frame:
+            return str(parent)
+    return str(node)
 
 
 def _material_name(mesh):
@@ -317,13 +428,14 @@ def _triangulate(faces, n_vertices):
     return np.ascontiguousarray(F), per_input
 
 
-def _labels_from_array(labels, n_input, per_input):
-    """Label codes per triangle from one label per input face."""
+def _labels_from_array(labels, n_input, per_input, what="labels"):
+    """Label codes per triangle from one label per input face (or object
+    codes from one object per input face)."""
     arr = np.asarray(labels)
     if arr.ndim != 1 or len(arr) != n_input:
-        raise LabelError(f"labels must have one entry per face: got {arr.shape}, expected ({n_input},)")
+        raise LabelError(f"{what} must have one entry per face: got {arr.shape}, expected ({n_input},)")
     if arr.dtype.kind in "fc" and not np.all(np.isfinite(arr)):
-        raise LabelError("labels contain NaN or infinite values")
+        raise LabelError(f"{what} contain NaN or infinite values")
     uniq, codes = np.unique(arr, return_inverse=True)
     names = [str(u) for u in uniq]
     return codes.astype(np.int64)[per_input], names

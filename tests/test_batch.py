@@ -23,6 +23,7 @@ import pytest
 import trimesh
 
 import linegeo
+from linegeo.axes import up_frame
 from linegeo import batch
 from linegeo.svg import svg_document
 
@@ -135,7 +136,8 @@ def test_pool_matches_linegeo_draw_in_process(dataset, pool_run):
         model = linegeo.load(path)
         folder = _folder(out, path)
         for k, d in enumerate(directions):
-            camera = linegeo.Camera.frame(model.vertices, direction=d, fov=35.0, size=(800, 600))
+            # the directions are Blender's frame, turned to the model's up (OBJ: +Y)
+            camera = linegeo.Camera.frame(model, direction=up_frame(model.up) @ d, fov=35.0, size=(800, 600))
             drawing = linegeo.draw(model, camera, crease_angle=30.0)
             text, _ = svg_document(drawing, hidden="omit", metadata=SETTINGS)
             assert (folder / f"view_{k}.svg").read_bytes() == text.encode("utf-8"), (path, k)
@@ -431,7 +433,7 @@ def test_bad_cameras_name_the_problem(tmp_path, cameras, words):
     ({"eye": [1, 2, 3], "ortho": -1}, dict(eye=[1, 2, 3], target=[0, 0, 0], ortho=-1)),
     ({"eye": [1, 1, 1], "target": [1, 1, 1]}, dict(eye=[1, 1, 1], target=[1, 1, 1])),
     ({"eye": [1, 2, 3], "up": [0, 0, 0]}, dict(eye=[1, 2, 3], target=[0, 0, 0], up=[0, 0, 0])),
-    ({"eye": [0, 0, 5], "target": [0, 0, 0]}, dict(eye=[0, 0, 5], target=[0, 0, 0])),
+    ({"eye": [0, 0, 5], "target": [0, 0, 0], "up": [0, 0, 1]}, dict(eye=[0, 0, 5], target=[0, 0, 0], up=[0, 0, 1])),
 ])
 def test_camera_values_are_judged_by_the_library(camera, options):
     """Before any mesh is loaded, with the library's message, naming the camera."""
@@ -443,9 +445,9 @@ def test_camera_values_are_judged_by_the_library(camera, options):
 
 
 def test_a_camera_aimed_at_each_centre_is_judged_only_by_what_is_known():
-    """Looking down from above with up (0, 0, 1) is along the view only for a
-    mesh centred under the eye: the file is accepted; a view that fails is
-    recorded for its mesh."""
+    """Where a camera aimed at each mesh's centre looks depends on the
+    mesh: the file is accepted, and a view that fails is recorded for its
+    mesh."""
     assert batch.read_cameras([{"eye": [0, 0, 10]}])[0]["target"] is None
 
 

@@ -390,7 +390,7 @@ def test_from_options_is_the_camera_of_linegeo_draw(case, offset_box, tmp_path, 
     assert main(["draw", str(offset_box), "-o", str(tmp_path / "d.svg"), "--json", str(out), *argv]) == 0
     capsys.readouterr()
     model = linegeo.load(offset_box)
-    cam = Camera.from_options(model.vertices, **kwargs)
+    cam = Camera.from_options(model, **kwargs)
     assert json.loads(out.read_text())["camera"] == json.loads(json.dumps(cam.describe()))
 
 

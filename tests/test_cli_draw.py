@@ -97,7 +97,7 @@ def test_default_run_is_the_documented_default_camera(default_run, character_mod
     max_qi=1)`` (hidden lines left out, so only visible-or-hidden counts)."""
     proc, out = default_run
     summary = json.loads((out / "character.json").read_text())
-    cam = linegeo.Camera.frame(character_model.vertices, size=(800, 600), fov=35)
+    cam = linegeo.Camera.frame(character_model, size=(800, 600), fov=35)
     assert np.allclose(summary["camera"]["eye"], cam.eye)
     assert np.allclose(summary["camera"]["forward"], cam.forward)
     want = linegeo.draw(character_model, cam, max_qi=1).summary()
@@ -208,7 +208,7 @@ def test_ortho(tmp_path, character_model, capfd):
     cam = json.loads((tmp_path / "o.json").read_text())["camera"]
     assert cam["fov"] is None and cam["ortho_height"] == 3.0
     # The framing direction is kept; the view is 3 units tall.
-    framed = linegeo.Camera.frame(character_model.vertices, size=(800, 600), fov=35)
+    framed = linegeo.Camera.frame(character_model, size=(800, 600), fov=35)
     assert np.allclose(cam["forward"], framed.forward)
     svg = read_svg((tmp_path / "o.svg").read_bytes(), (800, 600))
     assert 1 in svg.layers

@@ -679,7 +679,7 @@ def test_compare_numbers_are_the_library_s(compare_run, ctx):
     assert proc.returncode == 0, proc.stderr
     data = json.loads((out / "metrics.json").read_text())
     model = linegeo.load(BUNDLED)
-    camera = Camera.frame(model.vertices, size=SIZE)
+    camera = Camera.frame(model, size=SIZE)
     assert np.allclose(data["meta"]["camera"]["eye"], camera.eye)
     lines = rasterize(linegeo.draw(model, camera))
     gb = gbuffer(model, camera, ctx)

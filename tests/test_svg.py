@@ -308,7 +308,7 @@ def character_model():
 
 @pytest.fixture(scope="module")
 def character(character_model):
-    camera = linegeo.Camera.frame(character_model.vertices, size=(800, 600), fov=35)  # what `linegeo draw` uses
+    camera = linegeo.Camera.frame(character_model, size=(800, 600), fov=35)  # what `linegeo draw` uses
     return linegeo.draw(character_model, camera)
 
 
@@ -338,7 +338,7 @@ def soup_cube():
 def double_character(character_model):
     """The character's welded arrays (no labels) once, and twice over."""
     V, F = character_model.vertices, character_model.faces
-    camera = linegeo.Camera.frame(V, size=(800, 600), fov=35)
+    camera = linegeo.Camera.frame(character_model, size=(800, 600), fov=35)
     single = linegeo.draw(linegeo.load((V, F)), camera)
     double = linegeo.draw(linegeo.load(meshes.doubled(V, F), weld=False), camera)
     return single, double

@@ -327,7 +327,7 @@ def test_outline_runs_along_the_silhouette_circle(sphere, case):
 
 
 def test_screen_space_detectors_are_linegeo_screens(character, ctx):
-    cam = Camera.frame(character.scene.model.vertices, size=SIZE)
+    cam = Camera.frame(character.scene.model, size=SIZE)
     gb = gbuf(character.scene.model, cam, ctx)
     s = resolved(character, outlines={"screen"})
     cases = [((("depth", "normal", "label"), "sobel"), combined_edges(gb)[0]),
@@ -352,14 +352,14 @@ def test_object_space_lines_are_the_svg_of_linegeo_draw(tmp_path, character):
     m = match(ours, svg_px, 1.5)
     assert m.precision > 0.97 and m.recall > 0.95, m
     # and against the same drawing's exact pixels
-    cam = Camera.frame(character.scene.model.vertices, size=SIZE, fov=35.0)
+    cam = Camera.frame(character.scene.model, size=SIZE, fov=35.0)
     ref = rasterize(linegeo.draw(character.scene.model, cam)) > 0
     m = match(ours, ref, 1.5)
     assert m.precision > 0.97 and m.recall > 0.97, m
 
 
 def test_hidden_lines_dashed_and_coloured_by_kind(character):
-    cam = Camera.frame(character.scene.model.vertices, size=SIZE)
+    cam = Camera.frame(character.scene.model, size=SIZE)
     s = resolved(character, outlines={"lines"}, outline_color=(1.0, 0.0, 1.0))
     solid = character.frame(cam, s)
     dashed = character.frame(cam, dataclasses.replace(s, hidden="dashed"))
@@ -372,7 +372,7 @@ def test_hidden_lines_dashed_and_coloured_by_kind(character):
 
 
 def test_split_view_shows_every_method(character):
-    cam = Camera.frame(character.scene.model.vertices, size=SIZE)
+    cam = Camera.frame(character.scene.model, size=SIZE)
     s = resolved(character, outline_color=(1.0, 0.0, 1.0), split=True)
     img = character.frame(cam, s)
     h, w = SIZE[1] // 2, SIZE[0] // 2
@@ -459,7 +459,7 @@ def test_window_layer_drives_the_same_renderer(tmp_path, character):
     pytest.importorskip("moderngl_window")
     from viewer import app
 
-    cam = Camera.frame(character.scene.model.vertices, size=(160, 120))
+    cam = Camera.frame(character.scene.model, size=(160, 120))
     try:
         win = app.create(character.scene, resolved(character), cam, window_args=["--window", "headless",
                                                                                  "--backend", "egl"])
@@ -493,7 +493,7 @@ def test_window_layer_drives_the_same_renderer(tmp_path, character):
 
 
 def test_controller_cycle_and_orbit(character):
-    cam = Camera.frame(character.scene.model.vertices, size=SIZE)
+    cam = Camera.frame(character.scene.model, size=SIZE)
     c = Controller(character.scene, resolved(character), cam)
     seen = []
     for _ in range(5):

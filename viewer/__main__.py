@@ -15,8 +15,8 @@ import sys
 from pathlib import Path
 
 from linegeo import DRAW_KINDS, Camera
-from linegeo.arguments import (OneLineParser, add_camera_options, camera_options, count, glue_negative_vectors,
-                               run_command, size, vector)
+from linegeo.arguments import (OneLineParser, add_camera_options, add_up_option, camera_options, count,
+                               glue_negative_vectors, run_command, size, vector)
 from linegeo.files import write_all
 
 from .controls import key_help
@@ -24,7 +24,7 @@ from .settings import (DETECTORS, HIDDEN, HULL_UNITS, MODES, OPERATORS, SPECULAR
                        load_settings)
 
 PROG = "linegeo-view"
-VECTOR_OPTIONS = ("--eye", "--target", "--up", "--light")
+VECTOR_OPTIONS = ("--eye", "--target", "--up", "--up-axis", "--light")
 
 
 def _size(value):
@@ -66,6 +66,7 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--show-keys", action="store_true", help="draw the status and key list on the image")
 
     add_camera_options(p.add_argument_group("camera"), size_type=_size)
+    add_up_option(p)
 
     g = p.add_argument_group("shading")
     g.add_argument("--mode", choices=MODES, help="shading mode (default toon)")
@@ -150,7 +151,7 @@ def settings_from_args(args):
 def make_camera(args, model) -> Camera:
     """The view of the options, as ``linegeo draw`` makes it (so the
     viewer's lines are that command's SVG)."""
-    return Camera.from_options(model.vertices, **camera_options(args))
+    return Camera.from_options(model, **camera_options(args))
 
 
 def check_labels(scene, settings) -> None:
@@ -223,7 +224,7 @@ def run_window(args, scene, settings, camera) -> int:
     except ImportError as exc:
         raise ViewerError(f"the window needs moderngl-window ({exc}); or use --headless --out FILE") from None
     try:
-        window = app.create(scene, settings, camera, args.target, args.up or (0.0, 0.0, 1.0))
+        window = app.create(scene, settings, camera, args.target, args.up)
     except Exception as exc:  # the toolkits raise their own types when there is no display
         msg = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
         raise ViewerError(f"cannot open a window ({type(exc).__name__}: {msg}); without a display use "
@@ -238,7 +239,7 @@ def _run(args) -> int:
     from .scene import Scene
 
     settings = settings_from_args(args)
-    scene = Scene.from_path(args.mesh, settings)
+    scene = Scene.from_path(args.mesh, settings, up=args.up_axis)
     check_labels(scene, settings)
     camera = make_camera(args, scene.model)
     try:

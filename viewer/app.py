@@ -32,7 +32,7 @@ def _window_config_class():
         start_settings = None
         start_camera = None
         start_target = None
-        start_up = (0.0, 0.0, 1.0)
+        start_up = None  # the model's up axis
 
         def __init__(self, **kwargs):
             super().__init__(**kwargs)
@@ -104,7 +104,7 @@ def _window_config_class():
     return ViewerWindow
 
 
-def create(scene, settings, camera, target=None, up=(0.0, 0.0, 1.0), window_args=()):
+def create(scene, settings, camera, target=None, up=None, window_args=()):
     """The window config instance (the window is open; the loop is not
     running).  ``window_args`` go to moderngl-window's own parser, e.g.
     ``["--window", "headless", "--backend", "egl"]``."""
@@ -119,7 +119,7 @@ def create(scene, settings, camera, target=None, up=(0.0, 0.0, 1.0), window_args
     return mglw.create_window_config_instance(cls, args=args)
 
 
-def run(scene, settings, camera, target=None, up=(0.0, 0.0, 1.0), window_args=()) -> None:
+def run(scene, settings, camera, target=None, up=None, window_args=()) -> None:
     """Open the window and run until it is closed."""
     import moderngl_window as mglw
 

@@ -137,14 +137,14 @@ class Controller:
         The orbit centre (default: the scene's centre).
     """
 
-    def __init__(self, scene, settings: Settings, camera: Camera, target=None, up=(0.0, 0.0, 1.0),
+    def __init__(self, scene, settings: Settings, camera: Camera, target=None, up=None,
                  screenshot_dir="."):
         self.scene = scene
         self.settings = scene.resolve_light(settings)
         self.start = camera
         self.target = scene.centre if target is None else np.asarray(target, np.float64)
-        self.up = up
-        self.orbit = Orbit.from_camera(camera, self.target, up)
+        self.up = scene.model.up if up is None else up
+        self.orbit = Orbit.from_camera(camera, self.target, self.up)
         self.show_keys = True
         self.message = ""
         self.screenshot_dir = Path(screenshot_dir)

@@ -14,6 +14,7 @@ import numpy as np
 
 import linegeo
 from linegeo import Camera, Model
+from linegeo.axes import up_frame
 from linegeo.bundled import bundled_character
 
 from .materials import label_colors, mesh_colors
@@ -142,10 +143,11 @@ class Scene:
         return cls(model, colors, centre, radius, source or model.name, dict(file_colors or {}))
 
     @classmethod
-    def from_path(cls, path=None, settings: Settings | None = None) -> "Scene":
-        """Load a mesh file (default: the bundled character) and its colours."""
+    def from_path(cls, path=None, settings: Settings | None = None, up=None) -> "Scene":
+        """Load a mesh file (default: the bundled character) and its
+        colours; ``up`` overrides the file format's up axis."""
         path = Path(path) if path else BUNDLED
-        model = linegeo.load(path)
+        model = linegeo.load(path, up=up)
         return cls.from_model(model, settings, mesh_colors(path), str(path))
 
     def label_index(self, names) -> np.ndarray:
@@ -198,7 +200,7 @@ class Scene:
         orbit's angle, radius and height (so the light moves on from it)."""
         if settings.light_position is None:
             return settings
-        d = np.asarray(settings.light_position, np.float64) - self.centre
+        d = up_frame(self.model.up).T @ (np.asarray(settings.light_position, np.float64) - self.centre)
         return settings.replace(light_position=None, light_angle=math.degrees(math.atan2(d[1], d[0])),
                                 light_radius=float(math.hypot(d[0], d[1])) / self.radius,
                                 light_height=float(d[2]) / self.radius)
@@ -209,7 +211,7 @@ class Scene:
             return np.asarray(settings.light_position, np.float64)
         a = math.radians(settings.light_angle)
         r, h = settings.light_radius * self.radius, settings.light_height * self.radius
-        return self.centre + np.array([r * math.cos(a), r * math.sin(a), h])
+        return self.centre + up_frame(self.model.up) @ np.array([r * math.cos(a), r * math.sin(a), h])
 
     def hull_width(self, settings: Settings) -> float:
         if settings.hull_width is not None:

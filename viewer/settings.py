@@ -104,9 +104,11 @@ class Settings:
     Light (a point light orbiting the model's centre about the up axis)
     -------------------------------------------------------------------
     light_angle : float
-        Orbit angle in degrees (0 = +x, 90 = +y).
+        Orbit angle in degrees about the model's up axis, in its up frame
+        (``linegeo.axes.up_frame``; for +Z up, 0 = +x and 90 = +y; for +Y
+        up, 0 = +x and 90 = -z).
     light_radius, light_height : float
-        Orbit radius and height above the centre, in bounding radii.
+        Orbit radius and height above the centre (along up), in bounding radii.
     light_position : (3,) or None
         An explicit start position (world units); turned into angle, radius
         and height when the scene is set up.

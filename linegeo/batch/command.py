@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..arguments import OneLineParser, add_camera_options, add_line_options, count, run_command
+from ..arguments import OneLineParser, add_camera_options, add_line_options, add_up_option, count, run_command
 from .errors import BatchError
 from .runner import run
 from .signals import sigterm_interrupts
@@ -23,6 +23,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
                    help="N cameras spread evenly around each mesh, each framing it (default 3)")
     v.add_argument("--cameras", metavar="FILE",
                    help='cameras.json: a list of {"eye", "target", "up", "fov" or "ortho", "size"}')
+    add_up_option(parser)
     add_line_options(parser)
     add_camera_options(parser, default_fov=35.0, pose=False)  # the views place the cameras
     parser.add_argument("--formats", default="svg,json", metavar="LIST",
@@ -45,7 +46,7 @@ def cmd_batch(args) -> int:
         result = run(args.inputs, args.outdir, views=args.views or 3, cameras=args.cameras, lines=args.lines,
                      crease_angle=args.crease_angle, smooth=args.smooth, hidden=args.hidden, size=args.size,
                      fov=args.fov, formats=args.formats, workers=args.workers, scheduler=args.scheduler,
-                     progress=False if args.quiet else None, join=args.join)
+                     progress=False if args.quiet else None, join=args.join, up=args.up_axis)
     for e in result["entries"]:
         if e["status"] != "ok":
             print(f"linegeo: batch: failed: {e['path']}: {e['error']}", file=sys.stderr)

@@ -66,7 +66,7 @@ def _cores() -> int:
         return os.cpu_count() or 1
 
 
-def _settings(lines, crease_angle, smooth, hidden, size, fov, formats, join):
+def _settings(lines, crease_angle, smooth, hidden, size, fov, formats, join, up=None):
     """The run's drawing settings and formats, checked (by the library's
     own checks where it has them) and normalised."""
     from ..drawing import check_kinds as check_lines  # draw()'s own check: known kinds, at least one
@@ -98,13 +98,17 @@ def _settings(lines, crease_angle, smooth, hidden, size, fov, formats, join):
             raise BatchError(f"join must be a distance in pixels >= 0, got {join!r}")
     size = check_size(size)  # whole pixels: the library would round
     lens = Camera.from_options(eye=(0, 0, 0), target=(0, 1, 0), fov=fov, size=size)  # the library's fov check
+    if up is not None:
+        from ..axes import up_vector
+
+        up = up_vector(up).tolist()  # (JSON: the settings travel to the workers and into the manifest)
     return {"lines": lines, "crease_angle": float(crease_angle), "smooth": bool(smooth), "hidden": hidden,
-            "size": size, "fov": lens.fov, "formats": formats, "join": join}
+            "size": size, "fov": lens.fov, "formats": formats, "join": join, "up": up}
 
 
 def run(inputs, outdir, views=3, cameras=None, lines=DRAW_KINDS,
         crease_angle=30.0, smooth=False, hidden="omit", size=(800, 600), fov=35.0, formats=("svg", "json"),
-        workers=None, scheduler=None, progress=None, join=None) -> dict:
+        workers=None, scheduler=None, progress=None, join=None, up=None) -> dict:
     """Draw every mesh of ``inputs`` from several views into ``outdir``.
 
     Parameters
@@ -123,6 +127,9 @@ def run(inputs, outdir, views=3, cameras=None, lines=DRAW_KINDS,
         Explicit cameras, the same for every mesh (see ``read_cameras``).
     lines, crease_angle, smooth, hidden, join
         As for ``linegeo.draw`` and ``svg_document`` (and ``linegeo draw``).
+    up : axis name or three numbers, optional
+        Every mesh's up axis (default: each file format's; ``load``).  The
+        views' "above" and "front" are the up axis's.
     size : (int, int)
         Image size in pixels (unless a camera gives its own).
     fov : float
@@ -159,7 +166,7 @@ def run(inputs, outdir, views=3, cameras=None, lines=DRAW_KINDS,
         raise: its entry is failed.
     """
     t0 = time.perf_counter()
-    settings = _settings(lines, crease_angle, smooth, hidden, size, fov, formats, join)
+    settings = _settings(lines, crease_angle, smooth, hidden, size, fov, formats, join, up)
     if cameras is not None:
         specs = read_cameras(cameras)
     else:

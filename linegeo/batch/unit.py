@@ -205,7 +205,7 @@ def draw_mesh(unit: Unit) -> Entry:
     if not all(done):
         t = time.perf_counter()
         try:
-            model = load(unit.path)
+            model = load(unit.path, up=unit.settings.get("up"))
         except Exception as exc:
             model = None
             errors.append(error_message(exc))

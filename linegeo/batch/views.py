@@ -11,7 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..camera import Camera
+from ..axes import up_frame
+from ..camera import Camera, clear_up
 from ..errors import CameraError
 from .errors import BatchError
 
@@ -20,8 +21,9 @@ CAMERA_KEYS = ("eye", "target", "up", "fov", "ortho", "size")
 
 def fibonacci_directions(n: int) -> np.ndarray:
     """``n`` unit view directions spread evenly over the sphere (a Fibonacci
-    lattice); none is a pole, so the up vector (0, 0, 1) is never parallel
-    to a view."""
+    lattice), from above (+Z) down, in Blender's frame (``view_camera``
+    turns them into a model's up frame); none is a pole, so the up vector
+    is never parallel to a view."""
     i = np.arange(n) + 0.5
     z = 1.0 - 2.0 * i / n
     r = np.sqrt(1.0 - z * z)
@@ -60,11 +62,11 @@ def _check_camera(cam: dict, name: str):
     before any mesh is loaded.  One aimed at each mesh's centre, unknown
     yet, is tried from the origin towards the axis least along its up,
     which is never parallel to it."""
-    eye, target = cam["eye"], cam["target"]
+    eye, target, up = cam["eye"], cam["target"], cam["up"] or (0.0, 0.0, 1.0)
     if target is None:
-        eye, target = [0.0, 0.0, 0.0], np.eye(3)[np.argmin(np.abs(cam["up"]))]
+        eye, target = [0.0, 0.0, 0.0], np.eye(3)[np.argmin(np.abs(up))]
     try:
-        Camera.from_options(eye=eye, target=target, up=cam["up"], fov=cam["fov"], ortho=cam["ortho"],
+        Camera.from_options(eye=eye, target=target, up=up, fov=cam["fov"], ortho=cam["ortho"],
                             size=cam["size"] or (1, 1))
     except CameraError as exc:
         raise BatchError(f"{name}: {exc}") from None
@@ -79,7 +81,8 @@ def read_cameras(source) -> list[dict]:
          "fov": 35, "size": [800, 600]}
 
     ``eye`` is required; ``target`` defaults to the centre of each mesh's
-    bounding box, ``up`` to (0, 0, 1), ``fov`` and ``size`` to the run's.
+    bounding box, ``up`` to each mesh's up axis (``Model.up``), ``fov`` and
+    ``size`` to the run's.
     ``"ortho": HEIGHT`` instead of ``fov`` makes an orthographic camera whose
     view is HEIGHT world units tall.
 
@@ -126,7 +129,7 @@ def read_cameras(source) -> list[dict]:
         cam = {
             "eye": _triple(c["eye"], f"{name} eye"),
             "target": None if c.get("target") is None else _triple(c["target"], f"{name} target"),
-            "up": [0.0, 0.0, 1.0] if c.get("up") is None else _triple(c["up"], f"{name} up"),
+            "up": None if c.get("up") is None else _triple(c["up"], f"{name} up"),
             "fov": None if c.get("fov") is None else check_number(c["fov"], f"{name} fov"),
             "ortho": None if c.get("ortho") is None else check_number(c["ortho"], f"{name} ortho"),
             "size": None if c.get("size") is None else check_size(c["size"], f"{name} size"),
@@ -144,11 +147,18 @@ def view_camera(spec, model, settings):
     """The camera of one view, and the ``look_at`` values that rebuild it."""
     size = list(spec.get("size") or settings["size"])
     centre = (0.5 * (model.bounds[0] + model.bounds[1])).tolist()  # as Camera.frame and ``linegeo draw`` take it
-    if "direction" in spec:
-        cam = Camera.frame(model.vertices, direction=spec["direction"], fov=settings["fov"], size=size)
-        return cam, {"eye": cam.eye.tolist(), "target": centre, "up": [0.0, 0.0, 1.0],
+    up = model.up.tolist()
+    if "direction" in spec:  # "above" and "front" are the model's
+        direction = up_frame(model.up) @ np.asarray(spec["direction"], np.float64)
+        cam = Camera.frame(model, direction=direction, fov=settings["fov"], size=size)
+        return cam, {"eye": cam.eye.tolist(), "target": centre, "up": up,
                      "fov": settings["fov"], "ortho": None, "size": size}
-    look = {"eye": list(spec["eye"]), "target": list(centre if spec["target"] is None else spec["target"]), "up": list(spec["up"]),
+    target = centre if spec["target"] is None else spec["target"]
+    if spec["up"] is not None:
+        up = spec["up"]
+    else:  # the model's, as ``Camera.from_options`` takes it
+        up = clear_up(model.up, np.subtract(target, spec["eye"])).tolist()
+    look = {"eye": list(spec["eye"]), "target": list(target), "up": list(up),
             "fov": None if spec["ortho"] is not None else (spec["fov"] or settings["fov"]),
             "ortho": spec["ortho"], "size": size}
     return Camera.from_options(**look), look

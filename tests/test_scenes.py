@@ -1,0 +1,210 @@
+"""Real scenes: the file's up axis, objects and instances.
+
+glTF scenes are written with trimesh (node transforms with translation,
+rotation and non-uniform scale; one mesh instanced by two nodes) and read
+back; the answers are the transforms' own (vertices moved exactly as the
+node's matrix says) and the formats' conventions (glTF +Y up).
+"""
+
+import numpy as np
+import pytest
+import trimesh
+import trimesh.transformations as tf
+
+import linegeo
+from linegeo.axes import AxisError, front, up_frame, up_vector
+from linegeo.bundled import bundled_character
+from linegeo.cli import main
+
+BOX = trimesh.creation.box((1.0, 1.0, 1.0))
+#: translation, rotation and non-uniform scale
+STRETCH = tf.translation_matrix([2.0, 0.5, 0.0]) @ tf.rotation_matrix(0.5, [0, 1, 0]) @ np.diag([1.0, 2.0, 0.5, 1.0])
+
+
+def instanced_scene():
+    """One box mesh on two nodes, and a sphere on a third."""
+    s = trimesh.Scene()
+    s.add_geometry(BOX, node_name="left", geom_name="box", transform=tf.translation_matrix([-2.0, 0.0, 0.0]))
+    s.graph.update(frame_to="right", frame_from=s.graph.base_frame, matrix=STRETCH, geometry="box")
+    s.add_geometry(trimesh.creation.icosphere(2, 0.6), node_name="ball", geom_name="sphere",
+                   transform=tf.translation_matrix([0.0, 1.5, 0.0]))
+    return s
+
+
+@pytest.fixture(scope="module")
+def glb(tmp_path_factory):
+    path = tmp_path_factory.mktemp("scene") / "scene.glb"
+    path.write_bytes(instanced_scene().export(file_type="glb"))
+    return path
+
+
+# -- the up axis --------------------------------------------------------------
+
+@pytest.mark.parametrize("suffix, up", [("obj", "y"), ("glb", "y"), ("gltf", "y"), ("ply", "z"), ("stl", "z"),
+                                        ("off", "z")])
+def test_up_comes_from_the_format(tmp_path, suffix, up):
+    path = tmp_path / f"box.{suffix}"
+    BOX.export(path)
+    model = linegeo.load(path)
+    np.testing.assert_array_equal(model.up, up_vector(up))
+    np.testing.assert_allclose(np.sort(model.vertices, axis=0), np.sort(BOX.vertices, axis=0), atol=1e-6)
+
+
+def test_arrays_are_z_up_unless_told():
+    assert linegeo.load((BOX.vertices, BOX.faces)).up.tolist() == [0, 0, 1]
+    assert linegeo.load(BOX).up.tolist() == [0, 0, 1]
+    assert linegeo.load(BOX, up="-x").up.tolist() == [-1, 0, 0]
+    np.testing.assert_allclose(linegeo.load(BOX, up=(0, 3, 4)).up, [0, 0.6, 0.8])
+    model = linegeo.load(bundled_character(), up="z")
+    assert model.up.tolist() == [0, 0, 1]
+
+
+@pytest.mark.parametrize("bad, words", [("w", "one of x, y, z"), ((0, 0, 0), "zero vector"),
+                                        ((1, np.nan, 0), "finite"), ((1, 2), "three")])
+def test_bad_up_axes(bad, words):
+    with pytest.raises(AxisError, match=words):
+        linegeo.load(BOX, up=bad)
+
+
+def test_up_frame_takes_blender_s_frame_to_the_axis():
+    for axis in ("x", "y", "z", "-x", "-y", "-z"):
+        R = up_frame(axis)
+        np.testing.assert_array_equal(R @ [0, 0, 1], up_vector(axis))
+        np.testing.assert_allclose(R @ R.T, np.eye(3), atol=1e-15)
+        assert np.linalg.det(R) == pytest.approx(1.0)
+    assert front("z").tolist() == [0, -1, 0] and front("y").tolist() == [0, 0, 1]  # Blender's, glTF's
+    u = np.array([1.0, 2.0, 2.0]) / 3
+    np.testing.assert_allclose(up_frame(u) @ [0, 0, 1], u, atol=1e-15)
+
+
+def _upright_from_the_front(model, camera):
+    """The model's up points up the image, and the eye is on its front."""
+    centre = 0.5 * (model.bounds[0] + model.bounds[1])
+    px, _ = camera.project(np.stack([centre, centre + 0.1 * model.scale * model.up]))
+    assert px[1, 1] < px[0, 1] - 10 and abs(px[1, 0] - px[0, 0]) < 1e-6 * camera.width
+    assert (camera.eye - centre) @ front(model.up) > 0.5 * np.linalg.norm(camera.eye - centre)
+
+
+@pytest.mark.parametrize("suffix", ["obj", "glb"])
+def test_default_camera_shows_the_character_upright_from_the_front(suffix):
+    model = linegeo.load(bundled_character().with_suffix(f".{suffix}"))
+    assert model.up.tolist() == [0, 1, 0]
+    _upright_from_the_front(model, linegeo.Camera.frame(model))
+    _upright_from_the_front(model, linegeo.Camera.from_options(model))
+
+
+def test_the_default_view_is_the_same_view_in_any_up_frame():
+    """The same character, z up or y up: the default cameras see the same
+    image (the y-up file is the z-up one turned, (x, y, z) -> (x, z, -y))."""
+    y_up = linegeo.load(bundled_character())
+    V = y_up.vertices @ up_frame("y")  # back to z up
+    z_up = linegeo.load((V, y_up.faces), labels=np.asarray(y_up.label_names)[y_up.labels])
+    a = linegeo.Camera.frame(y_up)
+    b = linegeo.Camera.frame(z_up)
+    np.testing.assert_allclose(a.project(y_up.vertices)[0], b.project(V)[0], atol=1e-9)
+    da, db = linegeo.draw(y_up, a).summary(), linegeo.draw(z_up, b).summary()
+    assert da.keys() == db.keys()
+    for kind in da:
+        assert da[kind]["pieces"] == db[kind]["pieces"], kind
+        assert da[kind]["visible_px"] == pytest.approx(db[kind]["visible_px"], rel=1e-9), kind
+
+
+def test_glb_scene_is_upright_from_the_front(glb):
+    model = linegeo.load(glb)
+    _upright_from_the_front(model, linegeo.Camera.frame(model))
+
+
+def test_an_eye_straight_above_takes_the_back_as_image_up():
+    """A default up that lies along the view is replaced, as a top view's:
+    the model's back is up the image (an explicit --up along it stays an error)."""
+    model = linegeo.load(bundled_character())
+    cam = linegeo.Camera.from_options(model, eye=(0, 10, 0), target=(0, 0, 0))
+    np.testing.assert_allclose(cam.rotation[1], -front(model.up), atol=1e-12)
+    with pytest.raises(linegeo.CameraError, match="parallel"):
+        linegeo.Camera.from_options(model, eye=(0, 10, 0), target=(0, 0, 0), up=(0, 1, 0))
+
+
+def test_up_axis_on_the_command_line(tmp_path, capsys):
+    import json
+
+    out = tmp_path / "s.json"
+    for axis in ("y", "z", "-x", "0,0.6,0.8"):
+        assert main(["draw", "--up-axis", axis, "-o", str(tmp_path / "d.svg"), "--json", str(out)]) == 0
+        up = json.loads(out.read_text())["model"]["up"]
+        np.testing.assert_allclose(up, up_vector(axis if "," not in axis else (0, 0.6, 0.8)))
+    assert main(["edges", "--up-axis", "-z"]) == 0
+    capsys.readouterr()
+    for bad in ("w", "0,0,0"):
+        with pytest.raises(SystemExit) as exc:
+            main(["draw", "--up-axis", bad, "-o", str(tmp_path / "bad.svg")])
+        assert exc.value.code == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "--up-axis" in err
+    assert not (tmp_path / "bad.svg").exists()
+
+
+# -- objects and instances ------------------------------------------------------
+
+def test_glb_objects_are_nodes_with_their_transforms(glb):
+    model = linegeo.load(glb)
+    assert sorted(model.object_names) == ["ball", "left", "right"]
+    assert model.label_names  # materials are the other partition
+    for name, T in (("left", tf.translation_matrix([-2.0, 0.0, 0.0])), ("right", STRETCH)):
+        sel = model.objects == model.object_names.index(name)
+        assert sel.sum() == len(BOX.faces)
+        got = model.vertices[np.unique(model.faces[sel])]
+        want = trimesh.transform_points(BOX.vertices, T)
+        np.testing.assert_allclose(np.sort(got, axis=0), np.sort(want, axis=0), atol=1e-6)
+    assert model.report.components == 3
+
+
+def test_welding_never_joins_objects():
+    """Two triangles sharing an edge, as two objects: four boundary edges
+    each, no shared edge; as one object, the edge is shared."""
+    V = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0.0]])
+    F = [[0, 1, 2], [1, 3, 2]]
+    two = linegeo.load((V, F), objects=["a", "b"])
+    one = linegeo.load((V, F))
+    assert two.object_names == ("a", "b") and two.objects.tolist() == [0, 1]
+    assert len(two.vertices) == 6 and len(two.edges) == 6 and len(one.edges) == 5
+    # coincident copies (a GLB's per-node buffers) weld within an object only
+    W, G = np.concatenate([V, V]), np.concatenate([F, np.add(F, 4)])
+    assert len(linegeo.load((W, G), objects=[0, 0, 1, 1]).edges) == 10
+    assert len(linegeo.load((W, G)).edges) == 5
+    assert np.all(np.isin(two.vertex_map, np.arange(6)))
+
+
+def test_a_list_of_sources_is_one_object_each(tmp_path):
+    a, b = tmp_path / "a.ply", tmp_path / "b.stl"
+    BOX.export(a)
+    trimesh.creation.icosphere(1).export(b)
+    model = linegeo.load([a, b, (BOX.vertices + 3, BOX.faces)])
+    assert model.object_names == ("a", "b", "mesh")
+    assert np.bincount(model.objects).tolist() == [12, 80, 12]
+    assert model.up.tolist() == [0, 0, 1]  # the first entry's format
+
+
+def test_zero_scale_and_pointless_nodes_are_skipped_with_a_note(tmp_path):
+    s = instanced_scene()
+    s.graph.update(frame_to="flat", frame_from=s.graph.base_frame, matrix=np.diag([1.0, 0.0, 1.0, 1.0]),
+                   geometry="box")
+    s.add_geometry(trimesh.PointCloud(np.random.default_rng(0).random((5, 3))), node_name="dots")
+    path = tmp_path / "s.glb"
+    path.write_bytes(s.export(file_type="glb"))
+    model = linegeo.load(path)
+    assert sorted(model.object_names) == ["ball", "left", "right"]
+    notes = model.report.lines()
+    assert any("'flat'" in n and "zero scale" in n for n in notes) and any("'dots'" in n for n in notes)
+    only = trimesh.Scene()
+    only.add_geometry(trimesh.PointCloud(np.zeros((3, 3)) + [0, 1, 2]), node_name="dots")
+    bad = tmp_path / "dots.glb"
+    bad.write_bytes(only.export(file_type="glb"))
+    with pytest.raises(linegeo.MeshError, match="no triangle mesh"):
+        linegeo.load(bad)
+
+
+def test_objects_argument_is_checked():
+    with pytest.raises(linegeo.LabelError, match="objects must have one entry per face"):
+        linegeo.load((BOX.vertices, BOX.faces), objects=[0, 1])
+    with pytest.raises(linegeo.LabelError, match="pair"):
+        linegeo.load(BOX, objects=np.zeros(12))
