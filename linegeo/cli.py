@@ -30,6 +30,22 @@ class CommandError(LinegeoError):
     """A bad command-line value."""
 
 
+def _names(value):
+    """``a,b`` -> ["a", "b"] (object names)."""
+    names = [n.strip() for n in value.split(",") if n.strip()]
+    if not names:
+        raise argparse.ArgumentTypeError(f"expected object names like body,hat, got {value!r}")
+    return names
+
+
+def _role(value):
+    """``NAME=ROLE`` -> (name, role); the role is checked by ``draw``."""
+    name, eq, role = value.rpartition("=")
+    if not eq or not name.strip() or not role.strip():
+        raise argparse.ArgumentTypeError(f"expected NAME=ROLE like floor=occlude, got {value!r}")
+    return name.strip(), role.strip()
+
+
 def _mesh_arg(value):
     return Path(value) if value else BUNDLED
 
@@ -124,7 +140,8 @@ def cmd_draw(args) -> int:
     # they keep their full QI in data-qi.
     omit = args.hidden == "omit"
     drawing = draw(model, camera, lines=args.lines, crease_angle=args.crease_angle, smooth=args.smooth,
-                   max_qi=1 if omit else None, hidden=not omit)
+                   max_qi=1 if omit else None, hidden=not omit, roles=dict(args.role or ()),
+                   objects=args.objects)
     timings.update({f"draw_{k}": v for k, v in drawing.timings.items()})
     timings["draw"] = time.perf_counter() - t
     progress.step("svg")
@@ -257,6 +274,11 @@ def build_parser(argv=None) -> argparse.ArgumentParser:
     d.add_argument("--png", metavar="FILE", help="also write a PNG of the drawing")
     add_camera_options(d)
     add_line_options(d, "hidden lines: leave out (default), or draw dashed or thin in layers of their own")
+    d.add_argument("--objects", type=_names, metavar="NAME,...",
+                   help="draw only these objects' lines (the others still hide what is behind them)")
+    d.add_argument("--role", type=_role, action="append", metavar="NAME=ROLE",
+                   help="an object's role: lines (default), occlude (hides, no lines), exclude (neither), "
+                        "intersect (only its intersection lines); repeatable")
     d.add_argument("--json", metavar="FILE", help="write a summary (sizes, lengths, timings) as JSON")
     d.set_defaults(func=cmd_draw)
 

@@ -18,6 +18,7 @@ from .errors import LinegeoError
 from .features import check_crease_angle
 from .lines import HiddenSummary, Kind, PieceArrays, kind_code, piece_rows
 from .model import Model
+from .roles import drawn_objects, excluded_objects, object_roles
 from .sources import SOURCES, View
 from .sources.base import VALLEY  # noqa: F401  (where the tests look for it)
 from .visibility import decide
@@ -49,6 +50,10 @@ class Drawing(PieceArrays):
         their summary figures per piece (``kinds``, ``chain``, ``segments``,
         ``length_px``), so that ``summary()`` still counts them; None
         otherwise.
+    objects : (L,) int64
+        The object of each piece (``Model.objects`` of the face it lies
+        on; an intersection line's first face), into ``object_names``.
+    object_names : tuple of str
     """
 
     exclude: np.ndarray = None
@@ -57,6 +62,12 @@ class Drawing(PieceArrays):
     model_name: str = "mesh"
     timings: dict = field(default_factory=dict)
     omitted: HiddenSummary | None = None
+    objects: np.ndarray = None
+    object_names: tuple = ("mesh",)
+
+    def __post_init__(self):
+        if self.objects is None:
+            object.__setattr__(self, "objects", np.zeros(len(self), np.int64))
 
     @property
     def near(self) -> np.ndarray:
@@ -72,7 +83,7 @@ class Drawing(PieceArrays):
         return Drawing(np.take(self.points, rows, axis=0), np.take(self.pixels, rows, axis=0), self.depth[rows],
                        offsets, self.kinds[mask], self.qi[mask], self.closed[mask], self.chain[mask],
                        np.take(self.exclude, rows, axis=0), self.min_dist[rows], self.camera, self.model_name,
-                       dict(self.timings))
+                       dict(self.timings), None, self.objects[mask], self.object_names)
 
     def summary(self) -> dict:
         """Per kind: pieces, chains, segments, visible and hidden length in
@@ -101,7 +112,8 @@ class Drawing(PieceArrays):
     def arrays(self) -> dict:
         """The arrays, named, for ``np.savez``."""
         return {"points": self.points, "pixels": self.pixels, "depth": self.depth, "offsets": self.offsets,
-                "kinds": self.kinds, "qi": self.qi, "closed": self.closed, "chain": self.chain}
+                "kinds": self.kinds, "qi": self.qi, "closed": self.closed, "chain": self.chain,
+                "objects": self.objects, "object_names": np.asarray(self.object_names, dtype=str)}
 
 
 def check_kinds(lines) -> set:
@@ -115,7 +127,7 @@ def check_kinds(lines) -> set:
     return wanted
 
 
-def _columns(pieces, chains: int, exclude, near, left_out: list) -> dict:
+def _columns(pieces, chains: int, exclude, near, left_out: list, face_objects) -> dict:
     """A batch's ``Pieces`` (of ``chains`` chains) as the arrays of a
     ``Drawing``, taken as soon as the batch is decided; where its hidden
     pieces were left out (``classify(..., keep_hidden=False)``), their
@@ -129,10 +141,11 @@ def _columns(pieces, chains: int, exclude, near, left_out: list) -> dict:
     ex[:, : exclude.shape[1]] = np.take(exclude, seg, axis=0)
     c["exclude"] = ex
     c["near"] = np.zeros(len(seg), np.float32) if near is None else near[seg].astype(np.float32)
+    c["objects"] = face_objects[np.maximum(ex[pieces.offsets[:-1], 0], 0)] if len(seg) else np.zeros(0, np.int64)
     return c
 
 
-def _concat(cols, left_out, hidden, camera, name, timings) -> Drawing:
+def _concat(cols, left_out, hidden, camera, model, timings) -> Drawing:
     """One ``Drawing`` from the ``_columns`` of each batch.
 
     The batches are emptied into the result one array at a time, each
@@ -158,13 +171,14 @@ def _concat(cols, left_out, hidden, camera, name, timings) -> Drawing:
     offsets = np.concatenate([[0], join("offsets", np.zeros(0, np.int64))]).astype(np.int64)
     kinds, qi = join("kinds", np.zeros(0, np.int8)), join("qi", np.zeros(0, np.int64))
     closed, chains = join("closed", np.zeros(0, bool)), join("chain", np.zeros(0, np.int64))
+    objects = join("objects", np.zeros(0, np.int64))
     omitted = None if hidden else HiddenSummary.concat(left_out)
-    return Drawing(points, pixels, depth, offsets, kinds, qi, closed, chains, exclude, near, camera, name, timings,
-                   omitted)
+    return Drawing(points, pixels, depth, offsets, kinds, qi, closed, chains, exclude, near, camera, model.name,
+                   timings, omitted, objects, model.object_names)
 
 
 def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 30.0,
-         smooth: bool = False, max_qi=None, hidden: bool = True) -> Drawing:
+         smooth: bool = False, max_qi=None, hidden: bool = True, roles=None, objects=None) -> Drawing:
     """The line drawing of ``model`` seen by ``camera``.
 
     Parameters
@@ -189,6 +203,14 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
         batch of lines is decided, for a drawing of what is seen: on a noisy
         mesh most pieces are hidden, and this holds a fraction of the
         memory.  ``Drawing.summary()`` still counts them.
+    roles : dict, optional
+        Object name -> ``"lines"`` (the default: draws its lines and hides
+        what is behind it), ``"occlude"`` (hides, draws no lines),
+        ``"exclude"`` (neither: not in the ray scene) or ``"intersect"``
+        (only its intersection lines, and hides); see ``linegeo.roles``.
+    objects : iterable of str, optional
+        Draw only these objects' lines; the others still hide what they
+        would hide (their role is ``occlude`` unless ``roles`` says).
 
     Returns
     -------
@@ -210,16 +232,36 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
     angle = check_crease_angle(crease_angle)
     if max_qi is not None and (isinstance(max_qi, bool) or not isinstance(max_qi, (int, np.integer)) or max_qi < 1):
         raise LinegeoError(f"max_qi must be a whole number >= 1 or None, got {max_qi!r}")
+    role = object_roles(model, roles, objects)
+    model = model.without_objects(excluded_objects(role))
     timings = {}
     t0 = time.perf_counter()
     view = View.of(model, camera, wanted, angle, bool(smooth), max_qi, bool(hidden))
     found = [source.segments(view) for source in SOURCES if source.wanted(view)]
+    if not drawn_objects(role, False).all():
+        found = [_drawn(s, model.objects, role) for s in found]
     timings["lines"] = time.perf_counter() - t0
     t1 = time.perf_counter()
     cols, left_out = [], []
     for segments in found:
         if segments is not None and len(segments):
             for pieces, chains, exclude, near in decide(view, segments):
-                cols.append(_columns(pieces, chains, exclude, near, left_out))
+                cols.append(_columns(pieces, chains, exclude, near, left_out, model.objects))
     timings["visibility"] = time.perf_counter() - t1
-    return _concat(cols, left_out, view.keep_hidden, camera, model.name, timings)
+    return _concat(cols, left_out, view.keep_hidden, camera, model, timings)
+
+
+def _drawn(segments, face_objects, role):
+    """The segments of objects whose role draws them: an intersection
+    line where either of its two objects is drawn, another line where the
+    object of the face it lies on is."""
+    if segments is None or not len(segments):
+        return segments
+    ex = segments.exclude
+    first = drawn_objects(role, False)[face_objects[np.maximum(ex[:, 0], 0)]]
+    crossing = segments.kinds == Kind.INTERSECTION
+    if crossing.any():
+        both = drawn_objects(role, True)
+        first = np.where(crossing, both[face_objects[np.maximum(ex[:, 0], 0)]]
+                         | both[face_objects[np.maximum(ex[:, 1], 0)]], first)
+    return segments.select(first)

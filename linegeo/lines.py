@@ -25,6 +25,7 @@ class Kind(IntEnum):
     CREASE = 3
     MATERIAL = 4
     NONMANIFOLD = 5
+    INTERSECTION = 6  # where surfaces of two objects (or one object and itself) cross
 
     @property
     def flag(self) -> int:

@@ -90,11 +90,14 @@ class ModelCache:
     hull_positions : object or None
         ``inverted_hull``'s grouping of vertex copies by position; False
         where every vertex is its own position.
+    without : dict
+        ``Model.without_objects``'s models, by the objects left out.
     """
 
     embree: object = None
     contours_viewed: bool = False
     hull_positions: object = None
+    without: dict = field(default_factory=dict)
 
 
 @dataclass(frozen=True, eq=False)
@@ -196,6 +199,26 @@ class Model:
                 acc[:, j] += np.bincount(F[:, i], weights=c[:, j], minlength=len(V))
         norm = np.linalg.norm(acc, axis=1, keepdims=True)
         return np.divide(acc, norm, out=np.zeros_like(acc), where=norm > 0)
+
+    def without_objects(self, ids) -> "Model":
+        """The model less the faces of objects ``ids`` (the same vertices,
+        labels and object ids; made once and kept): what an ``exclude``
+        role draws, where those objects are not in the ray scene at all."""
+        key = tuple(sorted({int(i) for i in ids}))
+        if not key:
+            return self
+        if key not in self.cache.without:
+            import dataclasses
+
+            keep = ~np.isin(self.objects, key)
+            if not keep.any():
+                raise MeshError("every object is excluded: nothing is left to draw")
+            sub = load((self.vertices, self.faces[keep]), weld=False, name=self.name, up=self.up)
+            self.cache.without[key] = dataclasses.replace(
+                sub, labels=self.labels[keep], label_names=self.label_names, objects=self.objects[keep],
+                object_names=self.object_names, face_map=self.face_map[keep], vertex_colors=self.vertex_colors,
+                vertex_map=self.vertex_map)
+        return self.cache.without[key]
 
     def to_trimesh(self):
         """The mesh as a ``trimesh.Trimesh`` (no processing)."""

@@ -5,8 +5,12 @@ size in millimetres, so its coordinates are the camera's pixels (and
 Blender's).  Lines go in Inkscape layers numbered by kind, which AxiDraw and
 vpype select by number:
 
-    1 silhouette   2 boundary   3 crease   4 material   5 nonmanifold
-    11..15         the same kinds, hidden (when ``hidden`` is not "omit")
+    1 silhouette   2 boundary   3 crease   4 material   5 nonmanifold   6 intersection
+    11..16         the same kinds, hidden (when ``hidden`` is not "omit")
+
+Each path says its kind (``data-kind``) and QI (``data-qi``); in a drawing
+of several objects each also says its object (``data-object``), and a
+layer's paths are grouped by object (``<g data-object="...">``).
 
 No segment is drawn twice, closed loops are closed paths (``Z``), and
 optionally chains that meet end to end are joined and the paths ordered to
@@ -34,6 +38,7 @@ DEFAULT_STYLE = {
     "crease": {"stroke": "#1f3a93", "width": 1.2},
     "material": {"stroke": "#b03a2e", "width": 1.2},
     "nonmanifold": {"stroke": "#7d3c98", "width": 1.2},
+    "intersection": {"stroke": "#000000", "width": 1.6},
     "hidden": {"dash": "4 3", "width_scale": 0.5, "opacity": 0.6},
 }
 
@@ -220,32 +225,11 @@ def svg_document(drawing: Drawing, style=None, hidden="omit", mm_per_px=0.25, jo
     by_layer = np.argsort(layer, kind="stable")
     body = []
     pen = np.zeros(2)
+    many = len(d.object_names) > 1
+    obj = d.objects[src]
     for key in np.unique(layer).tolist():
-        sel = by_layer[layer[by_layer] == key]
+        in_layer = by_layer[layer[by_layer] == key]
         vis, kind = key < 16, Kind(key % 16)
-        lpt, loff = _take_paths(pt, poff, sel)
-        cs, qs = closed[sel], qi[sel]
-        if join is not None:  # only paths of the same QI join, so data-qi stays true
-            lists, cl, ql = [], [], []
-            for q in np.unique(qs).tolist():
-                g = np.flatnonzero(qs == q)
-                gpt, goff = _take_paths(lpt, loff, g)
-                gp, gc, nj = _join(np.split(gpt, goff[1:-1]), cs[g].tolist(), d.pixels, float(join))
-                lists += gp
-                cl += gc
-                ql += [q] * len(gp)
-                report.joined += nj
-            lens = np.fromiter((len(p) for p in lists), np.int64, len(lists))
-            lpt = np.concatenate(lists) if lists else np.zeros(0, np.int64)
-            loff = np.concatenate([[0], np.cumsum(lens)])
-            cs, qs = np.array(cl, bool), np.array(ql, np.int64)
-        if order and len(cs):
-            idx, rev, before, after = _order(lpt, loff, cs, d.pixels, pen)
-            report.penup_before += before
-            report.penup_after += after
-            lpt, loff = _take_paths(lpt, loff, idx, rev)
-            cs, qs = cs[idx], qs[idx]
-            pen = d.pixels[lpt[loff[-2]]] if cs[-1] else d.pixels[lpt[-1]]
         s = st.get(kind.label, OTHER_KIND_STYLE)
         width = float(s["width"])
         number = int(kind) + (0 if vis else 10)
@@ -260,12 +244,47 @@ def svg_document(drawing: Drawing, style=None, hidden="omit", mm_per_px=0.25, jo
                         f'stroke-opacity="{h["opacity"]:g}"'
         body.append(f'  <g inkscape:groupmode="layer" inkscape:label="{label}" id="layer{number}" '
                     f'fill="none" {attrs} stroke-linecap="round" stroke-linejoin="round">')
-        if len(loff) > 1:
-            body.append(_kernels.path_elements(d.pixels, lpt, loff, cs, qs,
-                                               f'    <path data-kind="{kind.label}" data-qi="'))
+        # One group per object in a drawing of several: paths join and are
+        # ordered within their object, so each group is its object's lines.
+        groups = [(None, in_layer)] if not many else [(o, in_layer[obj[in_layer] == o])
+                                                      for o in np.unique(obj[in_layer]).tolist()]
+        npaths = 0
+        for o, sel in groups:
+            lpt, loff = _take_paths(pt, poff, sel)
+            cs, qs = closed[sel], qi[sel]
+            if join is not None:  # only paths of the same QI join, so data-qi stays true
+                lists, cl, ql = [], [], []
+                for q in np.unique(qs).tolist():
+                    g = np.flatnonzero(qs == q)
+                    gpt, goff = _take_paths(lpt, loff, g)
+                    gp, gc, nj = _join(np.split(gpt, goff[1:-1]), cs[g].tolist(), d.pixels, float(join))
+                    lists += gp
+                    cl += gc
+                    ql += [q] * len(gp)
+                    report.joined += nj
+                lens = np.fromiter((len(p) for p in lists), np.int64, len(lists))
+                lpt = np.concatenate(lists) if lists else np.zeros(0, np.int64)
+                loff = np.concatenate([[0], np.cumsum(lens)])
+                cs, qs = np.array(cl, bool), np.array(ql, np.int64)
+            if order and len(cs):
+                idx, rev, before, after = _order(lpt, loff, cs, d.pixels, pen)
+                report.penup_before += before
+                report.penup_after += after
+                lpt, loff = _take_paths(lpt, loff, idx, rev)
+                cs, qs = cs[idx], qs[idx]
+                pen = d.pixels[lpt[loff[-2]]] if cs[-1] else d.pixels[lpt[-1]]
+            head = f'    <path data-kind="{kind.label}" data-qi="'
+            if o is not None:
+                name = html.escape(str(d.object_names[o]), quote=True)
+                body.append(f'   <g data-object="{name}">')
+                head = f'    <path data-kind="{kind.label}" data-object="{name}" data-qi="'
+            if len(loff) > 1:
+                body.append(_kernels.path_elements(d.pixels, lpt, loff, cs, qs, head))
+            if o is not None:
+                body.append("   </g>")
+            npaths += len(loff) - 1
+            report.segments += int(np.diff(loff).sum()) - (len(loff) - 1) + int(cs.sum())
         body.append("  </g>")
-        npaths = len(loff) - 1
-        report.segments += int(np.diff(loff).sum()) - npaths + int(cs.sum())
         report.layers[label] = npaths
         report.paths += npaths
 

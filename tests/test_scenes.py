@@ -208,3 +208,97 @@ def test_objects_argument_is_checked():
         linegeo.load((BOX.vertices, BOX.faces), objects=[0, 1])
     with pytest.raises(linegeo.LabelError, match="pair"):
         linegeo.load(BOX, objects=np.zeros(12))
+
+
+# -- per-object roles -----------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def ball_before_box():
+    """A ball between the eye and a box (two objects, apart): the ball hides
+    part of the box's lines."""
+    box = (BOX.vertices * 2.0, BOX.faces)
+    ball = trimesh.creation.icosphere(3, 1.2)
+    return linegeo.load([box, (ball.vertices + [0.0, -2.5, 0.0], ball.faces)], up="z")
+
+
+def _kind_lengths(drawing, obj):
+    sel = drawing.objects == obj
+    lengths = drawing.lengths()
+    return float(lengths[sel & drawing.visible].sum()), float(lengths[sel & ~drawing.visible].sum())
+
+
+def _camera():
+    return linegeo.Camera.look_at((0.0, -9.0, 0.6), (0.0, 0.0, 0.0), size=(400, 300))
+
+
+def test_roles(ball_before_box):
+    model, cam = ball_before_box, _camera()
+    assert model.object_names == ("mesh", "mesh.1")
+    full = linegeo.draw(model, cam)
+    box_alone = linegeo.draw(linegeo.load((BOX.vertices * 2.0, BOX.faces)), cam)
+    seen, hidden = _kind_lengths(full, 0)
+    assert hidden > 10 and _kind_lengths(full, 1)[0] > 100  # the ball hides some of the box, and is drawn
+    occluded = linegeo.draw(model, cam, roles={"mesh.1": "occlude"})
+    assert set(occluded.objects.tolist()) == {0}
+    assert _kind_lengths(occluded, 0) == pytest.approx((seen, hidden), rel=1e-9)
+    only = linegeo.draw(model, cam, objects=["mesh"])
+    assert _kind_lengths(only, 0) == pytest.approx((seen, hidden), rel=1e-9)
+    excluded = linegeo.draw(model, cam, roles={"mesh.1": "exclude"})
+    assert _kind_lengths(excluded, 0) == pytest.approx(_kind_lengths(box_alone, 0), rel=1e-9)
+    assert _kind_lengths(excluded, 0)[1] < hidden
+    nothing = linegeo.draw(model, cam, roles={"mesh": "intersect", "mesh.1": "intersect"})
+    assert len(nothing) == 0  # (apart: no intersection lines)
+
+
+@pytest.mark.parametrize("kwargs, words", [
+    (dict(roles={"lid": "occlude"}), "unknown object 'lid'; the model's objects are mesh, mesh.1"),
+    (dict(roles={"mesh": "hide"}), "unknown role 'hide' for object 'mesh'; expected one of lines, occlude"),
+    (dict(objects=["lid"]), "unknown object 'lid'"),
+    (dict(roles={"mesh": "exclude", "mesh.1": "exclude"}), "every object is excluded"),
+])
+def test_bad_roles(ball_before_box, kwargs, words):
+    with pytest.raises(linegeo.LinegeoError, match=words):
+        linegeo.draw(ball_before_box, _camera(), **kwargs)
+
+
+def test_svg_paths_carry_their_object(ball_before_box, tmp_path):
+    from linegeo.svg import svg_document
+
+    d = linegeo.draw(ball_before_box, _camera())
+    text, report = svg_document(d, hidden="dashed")
+    assert text.count('<g data-object="mesh">') >= 2 and text.count('<g data-object="mesh.1">') >= 1
+    import re
+
+    paths = re.findall(r'<path data-kind="(\w+)" data-object="([\w.]+)" data-qi="(\d+)"', text)
+    assert len(paths) == report.paths
+    single, _ = svg_document(linegeo.draw(linegeo.load(BOX), _camera()))
+    assert "data-object" not in single
+
+
+def test_roles_on_the_command_line(tmp_path, capsys):
+    a, b = tmp_path / "a.ply", tmp_path / "b.ply"
+    BOX.export(a)
+    trimesh.creation.icosphere(2, 0.3).export(b)
+    scene = tmp_path / "ab.glb"
+    s = trimesh.Scene()
+    s.add_geometry(BOX, node_name="box", geom_name="box")
+    s.add_geometry(trimesh.creation.icosphere(2, 0.3), node_name="ball", geom_name="ball",
+                   transform=tf.translation_matrix([0, 0, 1.0]))
+    scene.write_bytes(s.export(file_type="glb"))
+    out = tmp_path / "d.svg"
+    assert main(["draw", str(scene), "--role", "ball=occlude", "-o", str(out)]) == 0
+    assert 'data-object="ball"' not in out.read_text() and 'data-object="box"' in out.read_text()
+    assert main(["draw", str(scene), "--objects", "ball", "-o", str(out)]) == 0
+    assert 'data-object="box"' not in out.read_text()
+    capsys.readouterr()
+    for argv, words in ((["--role", "lid=occlude"], "unknown object 'lid'"), (["--role", "ball"], "NAME=ROLE"),
+                        (["--objects", "lid"], "unknown object"), (["--role", "ball=hide"], "unknown role")):
+        bad = tmp_path / "bad.svg"
+        code = None
+        try:
+            code = main(["draw", str(scene), *argv, "-o", str(bad)])
+        except SystemExit as exc:
+            code = exc.code
+        err = capsys.readouterr().err
+        assert code == 2 and err.count("\n") == 1 and words in err, (argv, err)
+        assert not bad.exists()

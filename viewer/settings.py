@@ -33,7 +33,7 @@ HULL_UNITS = ("px", "world")
 HIDDEN = ("omit", "dashed")
 DETECTORS = ("depth", "normal", "label")
 OPERATORS = ("sobel", "roberts")
-LINE_KINDS = ("silhouette", "boundary", "crease", "material", "nonmanifold")
+LINE_KINDS = ("silhouette", "boundary", "crease", "material", "nonmanifold", "intersection")
 
 #: most bands the shader holds (uniform arrays are fixed size)
 MAX_BANDS = 16

@@ -72,6 +72,13 @@ class Segments:
     def __len__(self) -> int:
         return len(self.pairs)
 
+    def select(self, mask) -> "Segments":
+        """The segments where ``mask`` holds (the points stay)."""
+        mask = np.asarray(mask, bool)
+        pick = (lambda a: None if a is None else a[mask])
+        return Segments(self.points, self.pairs[mask], self.kinds[mask], self.exclude[mask], pick(self.near),
+                        self.cut, pick(self.known_hidden), self.occluders)
+
 
 @dataclass(eq=False)
 class View:
