@@ -21,6 +21,7 @@ from .model import Model
 from .roles import drawn_objects, excluded_objects, object_roles
 from .sources import SOURCES, View
 from .sources.base import VALLEY  # noqa: F401  (where the tests look for it)
+from .rays import occluder_count
 from .visibility import decide
 
 DRAW_KINDS = ("silhouette", "boundary", "crease", "material")
@@ -50,6 +51,10 @@ class Drawing(PieceArrays):
         their summary figures per piece (``kinds``, ``chain``, ``segments``,
         ``length_px``), so that ``summary()`` still counts them; None
         otherwise.
+    outline : (L,) bool
+        Visible silhouette pieces with nothing of the model behind them:
+        the outline of the whole figure (Freestyle's external contour),
+        which illustrators draw heavier.
     objects : (L,) int64
         The object of each piece (``Model.objects`` of the face it lies
         on; an intersection line's first face), into ``object_names``.
@@ -64,10 +69,13 @@ class Drawing(PieceArrays):
     omitted: HiddenSummary | None = None
     objects: np.ndarray = None
     object_names: tuple = ("mesh",)
+    outline: np.ndarray = None
 
     def __post_init__(self):
         if self.objects is None:
             object.__setattr__(self, "objects", np.zeros(len(self), np.int64))
+        if self.outline is None:
+            object.__setattr__(self, "outline", np.zeros(len(self), bool))
 
     @property
     def near(self) -> np.ndarray:
@@ -83,7 +91,7 @@ class Drawing(PieceArrays):
         return Drawing(np.take(self.points, rows, axis=0), np.take(self.pixels, rows, axis=0), self.depth[rows],
                        offsets, self.kinds[mask], self.qi[mask], self.closed[mask], self.chain[mask],
                        np.take(self.exclude, rows, axis=0), self.min_dist[rows], self.camera, self.model_name,
-                       dict(self.timings), None, self.objects[mask], self.object_names)
+                       dict(self.timings), None, self.objects[mask], self.object_names, self.outline[mask])
 
     def summary(self) -> dict:
         """Per kind: pieces, chains, segments, visible and hidden length in
@@ -113,7 +121,8 @@ class Drawing(PieceArrays):
         """The arrays, named, for ``np.savez``."""
         return {"points": self.points, "pixels": self.pixels, "depth": self.depth, "offsets": self.offsets,
                 "kinds": self.kinds, "qi": self.qi, "closed": self.closed, "chain": self.chain,
-                "objects": self.objects, "object_names": np.asarray(self.object_names, dtype=str)}
+                "objects": self.objects, "object_names": np.asarray(self.object_names, dtype=str),
+                "outline": self.outline}
 
 
 def check_kinds(lines) -> set:
@@ -248,7 +257,42 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
             for pieces, chains, exclude, near in decide(view, segments):
                 cols.append(_columns(pieces, chains, exclude, near, left_out, model.objects))
     timings["visibility"] = time.perf_counter() - t1
-    return _concat(cols, left_out, view.keep_hidden, camera, model, timings)
+    drawing = _concat(cols, left_out, view.keep_hidden, camera, model, timings)
+    t2 = time.perf_counter()
+    object.__setattr__(drawing, "outline", outline(view, drawing))
+    timings["outline"] = time.perf_counter() - t2
+    return drawing
+
+
+def outline(view: View, drawing: Drawing) -> np.ndarray:
+    """The visible silhouette pieces with nothing of the model behind them.
+
+    One ray per piece, from beyond the model towards the eye through the
+    middle of the piece's middle segment, not counting the faces the piece
+    lies on: a piece on the figure's outline has only the background
+    behind it.  Any solid behind is entered through a face turned away
+    from the eye, so the view's scene of exit faces (visible-or-hidden)
+    answers as well as the whole model's.
+    """
+    sil = np.flatnonzero((drawing.kinds == Kind.SILHOUETTE) & drawing.visible)
+    out = np.zeros(len(drawing), bool)
+    if not len(sil):
+        return out
+    start, n = drawing.offsets[sil], np.diff(drawing.offsets)[sil]
+    a = start + np.maximum(n - 2, 0) // 2
+    b = np.minimum(a + 1, start + n - 1)
+    closing = drawing.closed[sil] & (n == 1)
+    b = np.where(closing, a, b)
+    mid = 0.5 * (drawing.points[a] + drawing.points[b])
+    cam, model = drawing.camera, view.model
+    d = mid - cam.eye if cam.perspective else np.broadcast_to(cam.forward, mid.shape)
+    d = d / np.linalg.norm(d, axis=1, keepdims=True)
+    centre = 0.5 * (model.bounds[0] + model.bounds[1])
+    reach = np.linalg.norm(mid - centre, axis=1) + model.scale
+    far = mid + d * reach[:, None]
+    behind = occluder_count(model, cam, far, drawing.exclude[a], None, 1, view.scene)
+    out[sil] = behind == 0
+    return out
 
 
 def _drawn(segments, face_objects, role):

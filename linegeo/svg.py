@@ -10,7 +10,10 @@ vpype select by number:
 
 Each path says its kind (``data-kind``) and QI (``data-qi``); in a drawing
 of several objects each also says its object (``data-object``), and a
-layer's paths are grouped by object (``<g data-object="...">``).
+layer's paths are grouped by object (``<g data-object="...">``).  The
+silhouette pieces on the outline of the whole figure
+(``Drawing.outline``) are ``data-outline="true"``, in a group of their own
+at the head of their layer (or object group).
 
 No segment is drawn twice, closed loops are closed paths (``Z``), and
 optionally chains that meet end to end are joined and the paths ordered to
@@ -227,6 +230,7 @@ def svg_document(drawing: Drawing, style=None, hidden="omit", mm_per_px=0.25, jo
     pen = np.zeros(2)
     many = len(d.object_names) > 1
     obj = d.objects[src]
+    rim = d.outline[src]
     for key in np.unique(layer).tolist():
         in_layer = by_layer[layer[by_layer] == key]
         vis, kind = key < 16, Kind(key % 16)
@@ -248,8 +252,11 @@ def svg_document(drawing: Drawing, style=None, hidden="omit", mm_per_px=0.25, jo
         # ordered within their object, so each group is its object's lines.
         groups = [(None, in_layer)] if not many else [(o, in_layer[obj[in_layer] == o])
                                                       for o in np.unique(obj[in_layer]).tolist()]
+        # the figure's outline first, in a group of its own (a heavier pen)
+        groups = [(o, part, flag) for o, sel in groups for flag in (True, False)
+                  for part in [sel[rim[sel] == flag]] if len(part)]
         npaths = 0
-        for o, sel in groups:
+        for o, sel, on_rim in groups:
             lpt, loff = _take_paths(pt, poff, sel)
             cs, qs = closed[sel], qi[sel]
             if join is not None:  # only paths of the same QI join, so data-qi stays true
@@ -273,14 +280,17 @@ def svg_document(drawing: Drawing, style=None, hidden="omit", mm_per_px=0.25, jo
                 lpt, loff = _take_paths(lpt, loff, idx, rev)
                 cs, qs = cs[idx], qs[idx]
                 pen = d.pixels[lpt[loff[-2]]] if cs[-1] else d.pixels[lpt[-1]]
-            head = f'    <path data-kind="{kind.label}" data-qi="'
+            group = []
             if o is not None:
-                name = html.escape(str(d.object_names[o]), quote=True)
-                body.append(f'   <g data-object="{name}">')
-                head = f'    <path data-kind="{kind.label}" data-object="{name}" data-qi="'
+                group.append(f'data-object="{html.escape(str(d.object_names[o]), quote=True)}"')
+            if on_rim:
+                group.append('data-outline="true"')
+            if group:
+                body.append(f'   <g {" ".join(group)}>')
             if len(loff) > 1:
+                head = " ".join([f'    <path data-kind="{kind.label}"', *group, 'data-qi="'])
                 body.append(_kernels.path_elements(d.pixels, lpt, loff, cs, qs, head))
-            if o is not None:
+            if group:
                 body.append("   </g>")
             npaths += len(loff) - 1
             report.segments += int(np.diff(loff).sum()) - (len(loff) - 1) + int(cs.sum())

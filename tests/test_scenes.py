@@ -266,10 +266,10 @@ def test_svg_paths_carry_their_object(ball_before_box, tmp_path):
 
     d = linegeo.draw(ball_before_box, _camera())
     text, report = svg_document(d, hidden="dashed")
-    assert text.count('<g data-object="mesh">') >= 2 and text.count('<g data-object="mesh.1">') >= 1
+    assert text.count('<g data-object="mesh"') >= 2 and text.count('<g data-object="mesh.1"') >= 1
     import re
 
-    paths = re.findall(r'<path data-kind="(\w+)" data-object="([\w.]+)" data-qi="(\d+)"', text)
+    paths = re.findall(r'<path data-kind="(\w+)" data-object="([\w.]+)"( data-outline="true")? data-qi="(\d+)"', text)
     assert len(paths) == report.paths
     single, _ = svg_document(linegeo.draw(linegeo.load(BOX), _camera()))
     assert "data-object" not in single
@@ -302,3 +302,28 @@ def test_roles_on_the_command_line(tmp_path, capsys):
         err = capsys.readouterr().err
         assert code == 2 and err.count("\n") == 1 and words in err, (argv, err)
         assert not bad.exists()
+
+
+# -- the outline -----------------------------------------------------------------
+
+@pytest.mark.parametrize("x, rim", [(0.0, False), (3.0, True)])
+def test_outline_is_the_silhouette_against_the_background(x, rim):
+    """A small ball in front of a box: over the box's image its silhouette
+    is not outline; beside it, against the background, it is.  The box's
+    seen silhouette is outline where nothing is behind it, wherever the ball is."""
+    ball = trimesh.creation.icosphere(3, 0.5)
+    model = linegeo.load([(BOX.vertices * 2.0, BOX.faces), (ball.vertices + [x, -2.5, 0.0], ball.faces)], up="z")
+    cam = _camera()
+    d = linegeo.draw(model, cam)
+    sil = (d.kinds == linegeo.Kind.SILHOUETTE) & d.visible
+    on_ball = sil & (d.objects == 1)
+    assert on_ball.any() and (d.outline[on_ball] == rim).all()
+    assert d.outline[sil & (d.objects == 0)].all()
+    assert not d.outline[~sil].any()
+
+
+def test_outline_of_a_lone_sphere_is_all_its_silhouette():
+    ball = trimesh.creation.icosphere(3)
+    d = linegeo.draw(linegeo.load(ball), _camera())
+    sil = (d.kinds == linegeo.Kind.SILHOUETTE) & d.visible
+    assert sil.any() and d.outline[sil].all()

@@ -163,7 +163,7 @@ def read_svg(text, size, mm_per_px=0.25) -> Svg:
         assert gid and gid not in ids
         ids.add(gid)
         layer = SvgLayer(number, label, kind, hidden, dict(g.attrib))
-        for child in g:
+        for child in _layer_paths(g):
             assert child.tag == f"{{{SVG_NS}}}path", child.tag
             assert child.get("data-kind") == kind
             qi = child.get("data-qi")
@@ -176,6 +176,21 @@ def read_svg(text, size, mm_per_px=0.25) -> Svg:
     # Every path is in a layer.
     assert len(list(root.iter(f"{{{SVG_NS}}}path"))) == sum(len(v.paths) for v in layers.values())
     return Svg(width, height, vb, layers)
+
+
+def _layer_paths(layer):
+    """The paths of a layer: its children, or those of its groups (an
+    object's lines, the outline), each path saying what its group says."""
+    for child in layer:
+        if child.tag != f"{{{SVG_NS}}}g":
+            yield child
+            continue
+        said = {k: v for k, v in child.attrib.items() if k.startswith("data-")}
+        assert said and set(said) <= {"data-object", "data-outline"}, child.attrib
+        for path in child:
+            assert path.tag == f"{{{SVG_NS}}}path", path.tag  # one level of groups
+            assert {k: path.get(k) for k in said} == said
+            yield path
 
 
 def check_report(svg: Svg, report):
