@@ -232,15 +232,25 @@ def self_crossings(grid, perspective):
 
 def read_obj(data: bytes):
     """Geometry of OBJ text: ``(V (n, 3), F (m, 3) triangles, labels,
-    polygon, material names, error or None, bounds)``.  ``labels`` is an
-    index into the names per triangle, -1 before any ``usemtl``, or one int
-    when all triangles share it; ``polygon`` the face line each triangle
-    comes from, or None when every face is a triangle; ``bounds`` is
-    ``(lo, hi, number of non-finite vertices)`` as ``bounds`` gives."""
-    V, F, L, P, names, error, box, bad = _core.read_obj(data)
-    return (np.frombuffer(V, np.float64).reshape(-1, 3), np.frombuffer(F, np.int64).reshape(-1, 3),
-            L if isinstance(L, int) else np.frombuffer(L, np.int64), None if P is None else np.frombuffer(P, np.int64),
-            names, error, (np.array(box[:3]), np.array(box[3:]), bad))
+    polygon, material names, objects, object names, error or None,
+    bounds)``.  ``labels`` is an index into the material names per
+    triangle, -1 before any ``usemtl``, or one int when all triangles share
+    it; ``polygon`` the face line each triangle comes from, or None when
+    every face is a triangle; ``objects`` likewise an index into the object
+    names per triangle, or one int: objects are named by ``o`` lines, or by
+    ``g`` lines where the file has no ``o`` line (-1 before the first, and
+    for every triangle where there is neither), a name being the rest of its
+    line, trimmed, or "" where there is none (two lines of the same name are
+    one object); ``bounds`` is ``(lo, hi, number of non-finite vertices)``
+    as ``bounds`` gives."""
+    V, F, L, P, names, error, box, bad, O, object_names = _core.read_obj(data)
+
+    def ids(x):
+        return x if isinstance(x, int) else np.frombuffer(x, np.int64)
+
+    return (np.frombuffer(V, np.float64).reshape(-1, 3), np.frombuffer(F, np.int64).reshape(-1, 3), ids(L),
+            None if P is None else np.frombuffer(P, np.int64), names, ids(O), object_names, error,
+            (np.array(box[:3]), np.array(box[3:]), bad))
 
 
 def path_elements(pixels, ids, offsets, closed, qi, head):

@@ -153,7 +153,7 @@ def _read_obj(path: Path):
     except OSError as exc:
         raise MeshError(f"cannot read {path}: {exc.strerror or exc}") from None
     try:
-        V, F, lab, polygon, names, error, (lo, hi, bad) = _kernels.read_obj(data)
+        V, F, lab, polygon, names, _objects, _object_names, error, (lo, hi, bad) = _kernels.read_obj(data)
     finally:
         if isinstance(data, mmap.mmap):
             data.close()

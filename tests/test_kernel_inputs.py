@@ -859,8 +859,8 @@ def build_read_obj(data):
     text, V, F = obj_text(data)
 
     def check(res):
-        Vb, Fb, labels, polygon, names, error, box, bad = res
-        assert error is None
+        Vb, Fb, labels, polygon, names, error, box, bad, objects, object_names = res
+        assert error is None and objects == -1 and object_names == []
         np.testing.assert_array_equal(np.frombuffer(Vb, np.float64).reshape(-1, 3), V)
         np.testing.assert_array_equal(np.frombuffer(Fb, np.int64).reshape(-1, 3), F)
 

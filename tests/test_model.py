@@ -413,7 +413,7 @@ def _read_obj_by_lines(text):
 _OBJ_BLOCKS_CHECK = """
 import sys, numpy as np
 from linegeo import _kernels
-V, F, L, P, names, err, (lo, hi, bad) = _kernels.read_obj(open(sys.argv[1], "rb").read())
+V, F, L, P, names, O, onames, err, (lo, hi, bad) = _kernels.read_obj(open(sys.argv[1], "rb").read())
 np.savez(sys.argv[2], V=V, F=F, L=L, P=np.zeros(0) if P is None else P, names=np.array(names), err=str(err),
          lo=lo, hi=hi, bad=bad)
 """
@@ -469,7 +469,7 @@ def test_obj_reader_one_material_and_only_triangles(tmp_path, material):
         np.savetxt(f, V, fmt="v %.6f %.6f %.6f")
         np.savetxt(f, F + 1, fmt="f %d %d %d")
     assert path.stat().st_size > 2 * 2**22  # several blocks
-    got, Fr, lab, poly, names, err, (lo, hi, bad) = _kernels.read_obj(path.read_bytes())
+    got, Fr, lab, poly, names, objects, onames, err, (lo, hi, bad) = _kernels.read_obj(path.read_bytes())
     assert err is None and poly is None and lab == (0 if material else -1) and bad == 0
     np.testing.assert_array_equal(got, V)
     np.testing.assert_array_equal(Fr, F)
@@ -510,7 +510,7 @@ libc = ctypes.CDLL(None, use_errno=True)
 addr = ctypes.addressof(ctypes.c_char.from_buffer(buf))
 assert libc.mprotect(ctypes.c_void_p(addr + page), page, 0) == 0
 buf[page - len(text):page] = text
-V, F, L, P, names, err, _ = _kernels.read_obj(memoryview(buf)[page - len(text):page])
+V, F, L, P, names, O, onames, err, _ = _kernels.read_obj(memoryview(buf)[page - len(text):page])
 print(len(V), len(F), err)
 """
 

@@ -37,6 +37,15 @@
 
 #define LG_UNUSED(x) ((void)(x))
 
+/* A function kept out of line (a rare branch out of a hot loop's code). */
+#if defined(__GNUC__) || defined(__clang__)
+#define LG_NOINLINE __attribute__((noinline))
+#elif defined(_MSC_VER)
+#define LG_NOINLINE __declspec(noinline)
+#else
+#define LG_NOINLINE
+#endif
+
 /* (-DLG_NO_BUILTINS takes the portable branch with gcc or clang, to test it) */
 #if (defined(__GNUC__) || defined(__clang__)) && !defined(LG_NO_BUILTINS)
 #define LG_PREFETCH(p) __builtin_prefetch((p), 0, 2)

@@ -36,7 +36,7 @@ from fuzz import mutations  # noqa: E402
 
 def check(data: bytes):
     """Read ``data``; assert the result is one whole, consistent answer."""
-    V, F, lab, polygon, names, error, (lo, hi, bad) = _kernels.read_obj(data)
+    V, F, lab, polygon, names, objects, object_names, error, (lo, hi, bad) = _kernels.read_obj(data)
     if error is not None:
         assert isinstance(error, str) and error, error
         return
@@ -48,6 +48,11 @@ def check(data: bytes):
         assert -1 <= lab < max(len(names), 1)
     else:
         assert len(lab) == len(F) and (lab >= -1).all() and (lab < len(names)).all()
+    if isinstance(objects, (int, np.integer)):
+        assert -1 <= objects < max(len(object_names), 1)
+    else:
+        assert len(objects) == len(F) and (objects >= -1).all() and (objects < len(object_names)).all()
+    assert all(isinstance(n, str) for n in names + object_names)
     if polygon is not None:
         assert len(polygon) == len(F) and (np.diff(polygon) >= 0).all()
     finite = np.isfinite(V).all(axis=1)
