@@ -2,8 +2,8 @@
 are: bytes flipped, files cut short anywhere, numbers that are not numbers
 (``nan``, ``1e999``, ``1e-400``, ``-0``, ``1//``), indices out of range on
 either side, line ends of every kind, NUL bytes, megabyte lines, polygons
-of 1, 2 and 300 corners, hostile material names, broken binary headers and
-glTF JSON with lying counts, offsets and URIs.
+of 1, 2 and 300 corners, hostile material and object names, broken binary
+headers and glTF JSON with lying counts, offsets and URIs.
 
 ``case(seed, i)`` is case ``i`` of a run: the same seed file, mutations and
 options every time, so a failure found in a long run is replayed from its
@@ -153,10 +153,12 @@ def line_ends(data, suffix, rng):
 
 def long_line(data, suffix, rng):
     """A line of about a megabyte: a comment, a vertex with a megabyte
-    number, a face of half a million corners, or digits without end."""
+    number, a face of half a million corners, digits without end, or a
+    material or object of a megabyte name (or a group of none)."""
     size = 1 << 20
     what = [b"# " + b"x" * size, b"v 1" + b"1" * size + b" 0 0", b"f" + b" 1" * (size // 2),
-            b"1" * size, b"v " + b"0 " * (size // 2), b"usemtl " + b"m" * size][int(rng.integers(6))]
+            b"1" * size, b"v " + b"0 " * (size // 2), b"usemtl " + b"m" * size, b"o " + b"m" * size,
+            b"g" + b" " * size][int(rng.integers(8))]
     lines = _lines(data)
     lines.insert(int(rng.integers(len(lines) + 1)), what)
     return b"\n".join(lines)
@@ -189,6 +191,28 @@ def materials(data, suffix, rng):
     name = NAMES[int(rng.integers(len(NAMES)))].encode("utf-8", "surrogatepass")
     line = (b"mtllib " if rng.integers(2) else b"usemtl ") + name
     lines.insert(int(rng.integers(len(lines) + 1)), line)
+    return b"\n".join(lines)
+
+
+def objects(data, suffix, rng):
+    """o and g lines (OBJ) with hostile names, bare, or words that start
+    with the letters; or an object or group line before every face."""
+    if suffix != ".obj":
+        return replace_numbers(data, suffix, rng)
+    lines = _lines(data)
+    kind = [b"o", b"g"][int(rng.integers(2))]
+    if rng.integers(4) == 0:
+        out = []
+        for j, l in enumerate(lines):
+            if l.startswith(b"f "):
+                out.append(kind + b" part%d" % (j % 7))
+            out.append(l)
+        return b"\n".join(out)
+    name = NAMES[int(rng.integers(len(NAMES)))].encode("utf-8", "surrogatepass")
+    line = [kind + b" " + name, kind, kind + b"\r", kind + b"\t", b"octave " + name, b"group",
+            kind + name][int(rng.integers(7))]
+    for _ in range(int(rng.integers(1, 4))):
+        lines.insert(int(rng.integers(len(lines) + 1)), line)
     return b"\n".join(lines)
 
 
@@ -311,7 +335,7 @@ def gltf_json(data, suffix, rng):
 
 
 TEXT_OPS = [flip_bytes, truncate, insert_bytes, splice, replace_numbers, hostile_index, line_ends, long_line,
-            polygon_sizes, materials, shuffle_lines, geometry, geometry]
+            polygon_sizes, materials, objects, shuffle_lines, geometry, geometry]
 BINARY_OPS = [flip_bytes, truncate, insert_bytes, splice, hostile_word, replace_numbers]
 GLTF_OPS = [gltf_json, gltf_json, gltf_json, flip_bytes, truncate, hostile_word, insert_bytes]
 

@@ -2,7 +2,8 @@
 linegeo reads (OBJ by its own C reader; PLY, STL, OFF, GLB and glTF by
 trimesh), written with the features real exporters use, so mutations reach
 every branch of the readers: texture and normal indices, quads and
-n-gons, negative (relative) indices, materials, groups, comments, binary
+n-gons, negative (relative) indices, materials, objects and groups
+(o and g lines, or g lines alone), comments, binary
 and text variants, vertex colours and face labels."""
 
 from __future__ import annotations
@@ -39,6 +40,28 @@ def _obj_rich() -> bytes:
         else:
             out.append(f"f  {q[0]}\t{q[1]}   {q[2]} {q[3]}  ")
     out += ["l 1 2", "p 3"]
+    return ("\n".join(out) + "\n").encode()
+
+
+def _obj_objects(kind) -> bytes:
+    """A torus cut into objects (``kind`` "o") or groups ("g", no o line):
+    faces before the first, a repeated name, a name with spaces, a bare
+    tag, a material, lines that start with the letters but are not tags,
+    and a quad."""
+    V, F = meshes.torus(n_major=12, n_minor=6)
+    F = np.asarray(F) + 1
+    out = ["# objects", "mtllib parts.mtl"] + [f"v {x:.6f} {y:.6f} {z:.6f}" for x, y, z in V] + ["vt 0 0"]
+    tags = [None, "ring", "side panel", "", "ring", "\tinner\t", None]
+    for j, part in enumerate(np.array_split(np.arange(len(F)), len(tags))):
+        if tags[j] is not None:
+            out.append(f"{kind} {tags[j]}" if tags[j] else kind)
+        if j == 2:
+            out += ["usemtl steel", "octave 1", "group 2", "s 1"]
+        if kind == "o" and j == 4:
+            out.append("g ignored group")
+        rows = F[part]
+        out += [f"f {a}/1 {b}/1 {c}/1" if j % 2 else f"f {a} {b} {c}" for a, b, c in rows]
+    out.append("f 1 2 %d %d" % (len(V), len(V) - 1))  # a quad, in the object last named
     return ("\n".join(out) + "\n").encode()
 
 
@@ -101,6 +124,8 @@ def seeds() -> tuple:
         ("rich", ".obj", _obj_rich()),
         ("icosphere", ".obj", _obj_plain(ico_V, ico_F, "o sphere\nusemtl skin\n")),
         ("open_cylinder", ".obj", _obj_plain(cyl_V, cyl_F).replace(b"\n", b"\r\n")),
+        ("objects", ".obj", _obj_objects("o")),
+        ("groups", ".obj", _obj_objects("g").replace(b"\n", b"\r\n")),
         ("torus", ".ply", _ply_labelled(tor_V, tor_F, binary=False)),
         ("torus_binary", ".ply", _ply_labelled(tor_V, tor_F, binary=True)),
         ("icosphere", ".stl", ico.export(file_type="stl_ascii").encode()),
