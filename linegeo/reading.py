@@ -234,7 +234,7 @@ def _read_obj(path: Path):
     except OSError as exc:
         raise MeshError(f"cannot read {path}: {exc.strerror or exc}") from None
     try:
-        V, F, lab, polygon, names, _objects, _object_names, error, (lo, hi, bad) = _kernels.read_obj(data)
+        V, F, lab, polygon, names, objects, object_names, error, (lo, hi, bad) = _kernels.read_obj(data)
     finally:
         if isinstance(data, mmap.mmap):
             data.close()
@@ -245,16 +245,25 @@ def _read_obj(path: Path):
     V = _check_vertices(V, bad)
     if polygon is None:  # every face a triangle
         polygon = np.arange(len(F))
-    if isinstance(lab, int):  # one material for every face, or none: no label array to read
-        names = [names[lab]] if lab >= 0 else ["default"]
-        return V, F, np.zeros(len(F), np.int64), names, None, polygon, (lo, hi), None, None, []
-    if (lab < 0).any() or not names:
-        names = list(names) + ["default"]
-        lab = np.where(lab < 0, len(names) - 1, lab)
-    used = np.flatnonzero(np.bincount(lab, minlength=len(names)))  # keep the materials faces use
+    lab, names = _codes(lab, names, "default", len(F))
+    # objects: the o (or g) names; faces before the first, or in a file of none, are the file's
+    objects, object_names = _codes(objects, [n or path.stem for n in object_names], path.stem, len(F))
+    return V, F, lab, names, None, polygon, (lo, hi), objects, _unique(object_names), []
+
+
+def _codes(ids, names, default, n):
+    """Codes and names of what a reader found per triangle (one int when
+    all share it; -1: none, given the name ``default``), keeping only the
+    names faces use."""
+    if isinstance(ids, int):  # one for every face, or none: no array to read
+        return np.zeros(n, np.int64), [names[ids] if ids >= 0 else default]
+    if (ids < 0).any() or not names:
+        names = list(names) + [default]
+        ids = np.where(ids < 0, len(names) - 1, ids)
+    used = np.flatnonzero(np.bincount(ids, minlength=len(names)))
     remap = np.zeros(len(names), np.int64)
     remap[used] = np.arange(len(used))
-    return V, F, remap[lab], [names[i] for i in used], None, polygon, (lo, hi), None, None, []
+    return remap[ids], [names[i] for i in used]
 
 
 def _from_trimesh(mesh):

@@ -158,6 +158,32 @@ def test_glb_objects_are_nodes_with_their_transforms(glb):
     assert model.report.components == 3
 
 
+def test_the_same_scene_as_obj_with_o_groups_gives_the_same_objects(glb, tmp_path):
+    model = linegeo.load(glb)
+    lines = [f"v {x!r} {y!r} {z!r}" for x, y, z in model.vertices.tolist()]
+    for i, name in enumerate(model.object_names):  # one per object
+        lines.append(f"o {name}")
+        lines += [f"f {a} {b} {c}" for a, b, c in (model.faces[model.objects == i] + 1).tolist()]
+    path = tmp_path / "scene.obj"
+    path.write_text("\n".join(lines) + "\n")
+    again = linegeo.load(path)
+    assert again.object_names == model.object_names and again.up.tolist() == [0, 1, 0]
+    np.testing.assert_array_equal(again.objects, model.objects)
+    np.testing.assert_array_equal(again.vertices[again.faces], model.vertices[model.faces])
+
+
+def test_obj_objects_share_no_vertex(tmp_path):
+    """Two o objects whose faces use the same vertex lines get vertices of
+    their own: no edge joins them."""
+    path = tmp_path / "shared.obj"
+    path.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\no a\nf 1 2 3\no b\nf 2 4 3\n")
+    model = linegeo.load(path)
+    assert model.object_names == ("a", "b") and len(model.vertices) == 6 and len(model.edges) == 6
+    plain = tmp_path / "plain.obj"
+    plain.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\n")
+    assert linegeo.load(plain).object_names == ("plain",) and len(linegeo.load(plain).edges) == 5
+
+
 def test_welding_never_joins_objects():
     """Two triangles sharing an edge, as two objects: four boundary edges
     each, no shared edge; as one object, the edge is shared."""
