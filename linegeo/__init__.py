@@ -2,19 +2,22 @@
 
 The whole public API::
 
-    model = linegeo.load(source, labels=None, weld=True)      # Model: topology, once
+    model = linegeo.load(source, labels=None, weld=True, up=None, objects=None)  # Model: topology, once
+    model.up, model.objects, model.object_names               # the file's up axis; objects (glTF nodes, OBJ o)
     edges = linegeo.feature_edges(model, crease_angle=30.0)   # Edges: B, C, M, non-manifold
     lines = linegeo.chain(edges)                              # Polylines (CSR)
 
     camera = linegeo.Camera.look_at(eye, target, up=(0, 0, 1), fov=45.0, size=(800, 600))
     camera = linegeo.Camera.ortho(eye, target, up, height=2.0, size=(800, 600))
-    camera = linegeo.Camera.from_options(model.vertices, eye=None, target=None, up=None,
+    camera = linegeo.Camera.frame(model, direction=None, fov=35.0)  # three-quarter view, upright in model.up
+    camera = linegeo.Camera.from_options(model, eye=None, target=None, up=None,
                                          fov=None, ortho=None, size=(800, 600))  # the commands' camera
     sil = linegeo.silhouette_edges(model, camera)             # Edges: mesh contours (+ boundaries)
     sc = linegeo.smooth_contours(model, camera)               # ContourSegments (Hertzmann-Zorin)
     drawing = linegeo.draw(model, camera, lines=("silhouette", "boundary", "crease", "material"),
                            crease_angle=30.0, smooth=False,
-                           max_qi=None, hidden=True)          # Drawing: pieces with kind and QI
+                           max_qi=None, hidden=True,
+                           roles=None, objects=None)          # Drawing: pieces with kind, QI, object, outline
     linegeo.write_svg(drawing, "drawing.svg", hidden="omit")  # plotter-ready SVG (svg_to_png for PNG)
     hull = linegeo.inverted_hull(model, thickness=0.02)       # trimesh.Trimesh outline shell
 
@@ -31,6 +34,7 @@ Records are plain numpy arrays: ``Model``, ``Edges``, ``Polylines``,
 """
 
 from . import _threads  # noqa: F401  (first: how the thread pools it loads behave)
+from . import axes, roles  # noqa: F401  (up axes; per-object roles)
 from .camera import Camera
 from .chain import chain
 from .contours import ContourSegments, silhouette_edges, smooth_contours
@@ -63,5 +67,5 @@ __all__ = [
     "draw", "Drawing", "DRAW_KINDS", "write_svg", "svg_to_png", "inverted_hull",
     "Edges", "Polylines", "Kind", "PRIORITY",
     "LinegeoError", "MeshError", "LabelError", "CameraError",
-    "screen", "compare", "batch", "sources",
+    "screen", "compare", "batch", "sources", "axes", "roles",
 ]

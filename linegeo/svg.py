@@ -325,7 +325,7 @@ def write_svg(drawing: Drawing, path, style=None, hidden="omit", mm_per_px=0.25,
         over ``DEFAULT_STYLE``.
     hidden : {"omit", "dashed", "thin"}
         Leave hidden lines out (default), or draw them dashed or thin in
-        layers of their own (11 to 15).
+        layers of their own (11 to 16).
     mm_per_px : float
         Page scale: the page is ``W * mm_per_px`` by ``H * mm_per_px`` mm.
     join : float, optional
