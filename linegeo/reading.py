@@ -279,7 +279,7 @@ def _from_scene(scene):
     node's; a mesh instanced by several nodes is an object per node)."""
     import trimesh
 
-    codes, Vs, Fs, labs, objs, names, notes, parts = {}, [], [], [], [], [], [], []
+    codes, owners, Vs, Fs, labs, objs, notes, parts = {}, {}, [], [], [], [], [], []
     base = 0
     for node in scene.graph.nodes_geometry:  # one iteration per node, not per face
         T, gname = scene.graph[node]
@@ -299,18 +299,16 @@ def _from_scene(scene):
         if det < 0:  # a mirroring transform turns the winding inside out
             F = F[:, ::-1]
         label = _material_name(g) or g.metadata.get("name") or f"part{len(codes)}"
-        if owner not in names:
-            names.append(owner)
         Vs.append(V)
         Fs.append(F + base)
         labs.append(np.full(len(F), codes.setdefault(label, len(codes)), np.int64))
-        objs.append(np.full(len(F), names.index(owner), np.int64))
+        objs.append(np.full(len(F), owners.setdefault(owner, len(owners)), np.int64))
         parts.append(g)
         base += len(V)
     if not Vs:
         raise MeshError("the scene holds no triangle mesh" + (f" ({notes[0]})" if notes else ""))
     return (np.concatenate(Vs), np.concatenate(Fs), np.concatenate(labs), list(codes),
-            _stack_colors(parts, base), np.concatenate(objs), names, notes)
+            _stack_colors(parts, base), np.concatenate(objs), list(owners), notes)
 
 
 def _object_node(scene, node, geometry) -> str:
