@@ -2,7 +2,8 @@
 # C extensions, which setuptools cannot take from there:
 #   linegeo._core  (linegeo/_ext/module.c, the method table, and one file per
 #                  concern: topology.c, weld.c, chain.c, contours.c, crossings.c,
-#                  pieces.c (line cutting), svg.c, obj.c (the OBJ reader))
+#                  pieces.c (line cutting), svg.c, obj.c (the OBJ reader),
+#                  intersect.c (intersection lines, pierce points))
 #   linegeo._rays  (linegeo/_ext/rays.c): surface counting with Embree 4
 #
 # Build switches, from the environment:
@@ -163,9 +164,9 @@ setup(
     ext_modules=[
         Extension("linegeo._core",
                   sources=["linegeo/_ext/" + f for f in ("module.c", "topology.c", "weld.c", "chain.c", "contours.c",
-                                                         "crossings.c", "pieces.c", "svg.c", "obj.c")],
+                                                         "crossings.c", "pieces.c", "svg.c", "obj.c", "intersect.c")],
                   depends=["linegeo/_ext/" + f for f in ("buffers.h", "topology.h", "weld.h", "chain.h", "contours.h",
-                                                         "crossings.h", "pieces.h", "svg.h", "obj.h", "pinhole.h",
+                                                         "crossings.h", "pieces.h", "svg.h", "obj.h", "intersect.h", "pinhole.h",
                                                          "platform.h")],
                   libraries=libraries()),
         Extension("linegeo._rays", sources=["linegeo/_ext/rays.c"],

@@ -6,7 +6,8 @@ edge_cos, bounds, count_flags, edge_rows, repeated_corners), ``weld.c``,
 ``chain.c`` (chain_segments), ``contours.c`` (project, plane_offsets,
 contour_edges), ``crossings.c`` (crossing_grid, crossings,
 self_crossings), ``pieces.c`` (pieces, merge_pieces), ``svg.c``
-(order_paths, path_elements) and ``obj.c`` (read_obj).
+(order_paths, path_elements), ``obj.c`` (read_obj) and ``intersect.c``
+(face_tree, triangle_intersections, segment_pierces).
 
 Each wrapper allocates the outputs at their upper bound, calls the kernel and
 returns trimmed arrays.  Nothing else in linegeo imports ``linegeo._core``.
@@ -334,3 +335,171 @@ def repeated_corners(faces):
     out = np.empty(len(F), np.bool_)
     _core.repeated_corners(F.reshape(-1), out)
     return out
+
+
+def _f64(a):
+    return np.ascontiguousarray(a, dtype=np.float64)
+
+
+class FaceTree:
+    """The search structure over a mesh's faces (``face_tree``), opaque.
+
+    A packed bounding-volume hierarchy (``_ext/intersect.c``) with its own
+    copy of the vertices and faces, so it stays valid whatever happens to
+    the arrays it was made from.  Build it once per model and pass it to
+    ``segment_pierces`` (once per model for static lines, once per view for
+    silhouettes) and, where it exists anyway, to ``triangle_intersections``.
+
+    Attributes
+    ----------
+    n_vertices, n_faces : int
+        The mesh it was built from.
+    n_items : int
+        The faces it holds (all but the degenerate ones).
+    n_levels : int
+        Levels of the hierarchy, the faces included (0 when empty).
+    """
+
+    __slots__ = ("handle", "n_vertices", "n_faces", "n_items", "n_levels")
+
+    def __init__(self, handle):
+        self.handle = handle
+        self.n_vertices, self.n_faces, self.n_items, self.n_levels = _core.face_tree_info(handle)
+
+    def __repr__(self):
+        return f"FaceTree({self.n_items} of {self.n_faces} faces, {self.n_levels} levels)"
+
+
+def face_tree(vertices, faces, degenerate=None) -> FaceTree:
+    """The search structure over the faces of a mesh.
+
+    Parameters
+    ----------
+    vertices : (n, 3) float
+    faces : (m, 3) int
+    degenerate : (m,) bool, optional
+        Faces to leave out (zero-area faces: ``Topology.degenerate``).
+        Faces with a repeated vertex or a coordinate beyond 1e30 in
+        magnitude are always left out.
+
+    Returns
+    -------
+    FaceTree
+    """
+    V = _f64(vertices).reshape(-1, 3)
+    F = _i64(faces).reshape(-1, 3)
+    deg = None if degenerate is None else np.ascontiguousarray(degenerate, np.bool_).reshape(-1)
+    return FaceTree(_core.face_tree(V.reshape(-1), F.reshape(-1), deg))
+
+
+def _tree_handle(tree, V, F):
+    if tree is None:
+        return None
+    if not isinstance(tree, FaceTree):
+        raise TypeError(f"tree must be a FaceTree (face_tree), not {type(tree).__name__}")
+    if (tree.n_vertices, tree.n_faces) != (len(V), len(F)):
+        raise ValueError(f"the tree was built from {tree.n_vertices} vertices and {tree.n_faces} faces, "
+                         f"not {len(V)} and {len(F)}")
+    return tree.handle
+
+
+def triangle_intersections(vertices, faces, objects=None, self_intersections: bool = False, degenerate=None,
+                           tree=None, stats: bool = False):
+    """The segments where faces of different objects cross, exactly.
+
+    A pair of faces is considered when they belong to different objects
+    and, with ``self_intersections``, also when they belong to one object
+    but share no vertex.  Orientation tests are exact (filtered, then
+    expansion arithmetic), with ties broken by symbolic perturbation: a
+    vertex on the plane of the other face counts as on its positive side,
+    so coplanar faces never cross and outward-wound solids that touch give
+    no segment.  Segments of zero length are dropped (their end keys merged,
+    so a curve through a vertex stays one chain).
+
+    Parameters
+    ----------
+    vertices : (n, 3) float
+    faces : (m, 3) int
+    objects : (m,) int, optional
+        Object id (0 .. 2**31 - 2) of every face; None: all object 0.
+    self_intersections : bool
+    degenerate : (m,) bool, optional
+        Faces to skip (zero-area faces).
+    tree : FaceTree, optional
+        A tree of this mesh (``face_tree``) to search instead of building
+        one over the faces near other objects; its copy of the mesh is used.
+    stats : bool
+        Also return ``(zero_length, unresolved)``: the zero-length segments
+        whose keys were merged, and the face pairs left out because the
+        perturbation could not settle them (0 but for inputs with several
+        coincidences at one point).
+
+    Returns
+    -------
+    points : (k, 2, 3) float64
+        The two ends of each segment.
+    faces : (k, 2) int64
+        The two faces whose crossing it is, ``faces[:, 0] < faces[:, 1]``;
+        rows in lexicographic order.
+    keys : (k, 2, 3) int64
+        ``(a, b, f)`` per end, ``a < b``: the end is where edge ``(a, b)``
+        crosses the plane of face ``f``.  Segments that continue each
+        other share an end key, with bit-identical points.
+    """
+    V = _f64(vertices).reshape(-1, 3)
+    F = _i64(faces).reshape(-1, 3)
+    obj = None if objects is None else _i64(objects).reshape(-1)
+    deg = None if degenerate is None else np.ascontiguousarray(degenerate, np.bool_).reshape(-1)
+    handle = _tree_handle(tree, V, F)
+    P, Fo, K, st = _core.triangle_intersections(V.reshape(-1), F.reshape(-1), obj, bool(self_intersections), deg,
+                                                handle)
+    out = (np.frombuffer(P, np.float64).reshape(-1, 2, 3), np.frombuffer(Fo, np.int64).reshape(-1, 2),
+           np.frombuffer(K, np.int64).reshape(-1, 2, 3))
+    return (*out, st) if stats else out
+
+
+def segment_pierces(vertices, faces, a, b, own=None, tree=None):
+    """Where line segments pass through faces, exactly.
+
+    Segment ``i`` pierces a face when ``a[i]`` and ``b[i]`` lie strictly on
+    two sides of its plane and the segment's line passes through the
+    triangle; a line through an edge or a vertex is settled by moving the
+    segment by an infinitesimal, so a segment through a shared edge or
+    vertex pierces exactly one face there.  The faces in ``own[i]`` (those
+    the segment lies on) and every face sharing a vertex with them are not
+    tested: the ends of a line drawn on a face are rounded points on its
+    edges, a hair off the neighbours' planes.
+
+    Parameters
+    ----------
+    vertices : (n, 3) float
+    faces : (m, 3) int
+    a, b : (k, 3) float
+        The segments' ends.
+    own : (k, 2) int, optional
+        Up to two faces each segment lies on, -1 for none (default: none).
+    tree : FaceTree, optional
+        ``face_tree(vertices, faces)``, made once and reused; built here
+        when not given.
+
+    Returns
+    -------
+    seg : (p,) int64
+    t : (p,) float64
+        In (0, 1): the pierce point is ``a + t (b - a)``.
+    face : (p,) int64
+        Sorted by ``(seg, t)`` (then face).
+    """
+    A = _f64(a).reshape(-1, 3)
+    B = _f64(b).reshape(-1, 3)
+    if A.shape != B.shape:
+        raise ValueError(f"a and b must have the same shape, not {A.shape} and {B.shape}")
+    O = np.full((len(A), 2), -1, np.int64) if own is None else _i64(own).reshape(-1, 2)
+    if len(O) != len(A):
+        raise ValueError(f"own must have a row per segment ({len(A)}), not {len(O)}")
+    if tree is None:
+        tree = face_tree(vertices, faces)
+    else:
+        _tree_handle(tree, _f64(vertices).reshape(-1, 3), _i64(faces).reshape(-1, 3))
+    S, T, Fc = _core.segment_pierces(tree.handle, A.reshape(-1), B.reshape(-1), O.reshape(-1))
+    return np.frombuffer(S, np.int64), np.frombuffer(T, np.float64), np.frombuffer(Fc, np.int64)

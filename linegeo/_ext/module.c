@@ -11,6 +11,8 @@
  *                (camera.py, topology.py, contours.py)
  *   crossings.c  crossing_grid, crossings, self_crossings (visibility.py)
  *   pieces.c     pieces, merge_pieces: the line cutting (visibility.py)
+ *   intersect.c  face_tree, face_tree_info, triangle_intersections,
+ *                segment_pierces: intersection lines and pierce points
  *   svg.c        order_paths, path_elements (svg.py)
  *   obj.c        read_obj (reading.py)
  *
@@ -34,6 +36,7 @@
 #include "svg.h"
 #include "pieces.h"
 #include "obj.h"
+#include "intersect.h"
 
 static PyMethodDef methods[] = {
     {"edge_topology", lg_edge_topology, METH_VARARGS, "Group half-edges into unique edges (counting sort)."},
@@ -57,6 +60,11 @@ static PyMethodDef methods[] = {
     {"edge_cos", lg_edge_cos, METH_VARARGS, "Cosine between the two face normals of each edge."},
     {"components", lg_components, METH_VARARGS, "Union-find connected components."},
     {"chain", lg_chain, METH_VARARGS, "Walk segments into maximal chains."},
+    {"face_tree", lg_face_tree, METH_VARARGS, "Packed BVH of a mesh's faces, for the two queries below."},
+    {"face_tree_info", lg_face_tree_info, METH_VARARGS, "Vertices, faces, items and levels of a face tree."},
+    {"triangle_intersections", lg_triangle_intersections, METH_VARARGS,
+     "Segments where faces of different objects (or of one) cross, exactly, with end keys."},
+    {"segment_pierces", lg_segment_pierces, METH_VARARGS, "Where segments pass through faces, exactly."},
     {NULL, NULL, 0, NULL},
 };
 
