@@ -408,8 +408,9 @@ def triangle_intersections(vertices, faces, objects=None, self_intersections: bo
     """The segments where faces of different objects cross, exactly.
 
     A pair of faces is considered when they belong to different objects
-    and, with ``self_intersections``, also when they belong to one object
-    but share no vertex.  Orientation tests are exact (filtered, then
+    and, with ``self_intersections``, also when they belong to one object;
+    never when they share a vertex (they meet there: neighbours in one
+    surface, or objects welded together).  Orientation tests are exact (filtered, then
     expansion arithmetic), with ties broken by symbolic perturbation: a
     vertex on the plane of the other face counts as on its positive side,
     so coplanar faces never cross and outward-wound solids that touch give

@@ -228,7 +228,7 @@ def spoil(data, args, i, kind):
         return data.draw(any_str)
     if kind == "y":
         return data.draw(any_bytes)
-    if kind in "gs":  # a capsule: none, another kind, or no capsule at all
+    if kind in "gst":  # a capsule: none, another kind, or no capsule at all
         return data.draw(st.sampled_from([None, 0, "grid", object()] + list(CAPSULES.values())))
     raise AssertionError(kind)
 
@@ -240,6 +240,7 @@ def capsules():
     """One capsule of each kind, for passing where the other is expected."""
     if not CAPSULES:
         CAPSULES["grid"] = _core.crossing_grid(np.zeros(4), np.zeros(2), 0.0, 0.0, 1.0, 1, 1)
+        CAPSULES["tree"] = _core.face_tree(np.array([0.0, 0, 0, 1, 0, 0, 0, 1, 0]), np.array([0, 1, 2], np.int64), None)
         if HAVE_EMBREE:
             CAPSULES["scene"] = _rays.scene(np.zeros(9), np.array([0, 1, 2], np.int64), None, 0.0, 0.0, 0.0, 1.0,
                                             0, 0)
@@ -262,7 +263,7 @@ def entry(name):
 class Case:
     """A valid call: fn(*args); kinds: a type letter per argument (d q i b:
     float64, int64, int32, one-byte buffers, upper case when written; n int,
-    f float, p flag, S str, y bytes, g grid, s scene); check(result) checks
+    f float, p flag, S str, y bytes, g grid, s scene, t face tree); check(result) checks
     the answer of the call as made."""
 
     def __init__(self, fn, args, kinds, check=None):
@@ -974,6 +975,270 @@ def build_occluders(data):
     return Case(_rays.occluders, args, "sdqnddpffffnfffQ", check)
 
 
+def o3d(a, b, c, d):
+    """orient3d in Python integers (exact): det[a - d; b - d; c - d]."""
+    u, v, w = [[x[k] - d[k] for k in range(3)] for x in (a, b, c)]
+    return (u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0])
+            + u[2] * (v[0] * w[1] - v[1] * w[0]))
+
+
+def sub(p, q):
+    return [p[k] - q[k] for k in range(3)]
+
+
+def cross(u, v):
+    return [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
+
+
+def sgn(x):
+    return (x > 0) - (x < 0)
+
+
+def grad(p, which):
+    """The gradient of o3d(p[0], p[1], p[2], p[3]) in its point which."""
+    o = {0: (1, 3, 2), 1: (2, 3, 0), 2: (0, 3, 1), 3: (2, 0, 1)}[which]
+    return cross(sub(p[o[0]], p[o[1]]), sub(p[o[2]], p[o[1]]))
+
+
+def exact_points(V):
+    """The coordinates (halves) as exact integers, doubled."""
+    return [tuple(int(x) for x in row) for row in np.rint(2 * V).astype(np.int64)]
+
+
+def ref_pair(P, tv, uv):
+    """The segment of faces tv, uv by the definition in intersect.c (exact integers): None, "odd", or
+    (zero-length, per end its edge and whose plane it crosses: "U" or "T")."""
+    def side(q, x):
+        return -o3d(P[q[0]], P[q[1]], P[q[2]], P[x])
+    tval = [side(uv, v) for v in tv]
+    ts = [1 if v >= 0 else -1 for v in tval]
+    if len(set(ts)) == 1:
+        return None
+    uval = [side(tv, v) for v in uv]
+    us = [1 if v >= 0 else -1 for v in uval]
+    if len(set(us)) == 1:
+        return None
+    lt = 2 if ts[0] == ts[1] else 1 if ts[0] == ts[2] else 0
+    lu = 2 if us[0] == us[1] else 1 if us[0] == us[2] else 0
+    a1, a2, b1, b2 = (lt + 1) % 3, (lt + 2) % 3, (lu + 1) % 3, (lu + 2) % 3
+
+    def normal(q):
+        return cross(sub(P[q[1]], P[q[0]]), sub(P[q[2]], P[q[0]]))
+
+    def D(i, j, k, l):
+        if tv[i] > tv[j]:
+            i, j = j, i
+        if uv[k] > uv[l]:
+            k, l = l, k
+        ids = [tv[i], tv[j], uv[k], uv[l]]
+        pts = [P[x] for x in ids]
+        s = sgn(o3d(*pts))
+        if s:
+            return s, False
+        lift = [tval[i] == 0, tval[j] == 0, 2 * (uval[k] == 0), 2 * (uval[l] == 0)]
+        total = 0
+        for w, code in enumerate(lift):
+            if code:
+                n = normal(uv if code == 1 else tv)
+                total += sum(a * b for a, b in zip(n, grad(pts, w)))
+        if total:
+            return sgn(total), True
+        if len(set(ids)) < 4:
+            return 1, True
+        for w in sorted(range(4), key=lambda q: ids[q]):
+            for c in grad(pts, w):
+                if c:
+                    return sgn(c), True
+        return 1, True
+
+    def om(x, y):
+        return 1 if x < y else -1
+    wE1, wE2, wET = om(tv[lt], tv[a1]), om(tv[a2], tv[lt]), om(tv[a1], tv[a2])
+    wF1, wF2, wFU = om(uv[lu], uv[b1]), om(uv[b2], uv[lu]), om(uv[b1], uv[b2])
+    (d11, z11), (d12, z12), (d21, z21), (d22, z22) = D(lt, a1, lu, b1), D(lt, a1, lu, b2), D(lt, a2, lu, b1), \
+        D(lt, a2, lu, b2)
+    m = [d11 * wF1 == d12 * wF2 == D(lt, a1, b1, b2)[0] * wFU, d21 * wF1 == d22 * wF2 == D(lt, a2, b1, b2)[0] * wFU,
+         d11 * wE1 == d21 * wE2 == D(a1, a2, lu, b1)[0] * wET, d12 * wE1 == d22 * wE2 == D(a1, a2, lu, b2)[0] * wET]
+    if sum(m) == 0:
+        return None
+    if sum(m) != 2:
+        return "odd"
+    e0, e1 = [i for i in range(4) if m[i]]
+    zero = tval[lt] == 0 if (e0, e1) == (0, 1) else uval[lu] == 0 if (e0, e1) == (2, 3) else \
+        [[z11, z12], [z21, z22]][e0][e1 - 2]
+    ends = []
+    for e in (e0, e1):
+        x, y = (lt, a1 if e == 0 else a2) if e < 2 else (lu, b1 if e == 2 else b2)
+        ids = tv if e < 2 else uv
+        if ids[x] > ids[y]:
+            x, y = y, x
+        ends.append(((ids[x], ids[y]), "U" if e < 2 else "T"))
+    return zero, ends
+
+
+def ref_intersections(V, F, objects, selfx, deg):
+    """triangle_intersections by its definition, pair by pair: {(f0, f1): {key0, key1}}, the zero-length
+    count and the unresolved count (keys of zero-length segments merged, by their least)."""
+    P = exact_points(V)
+    m = len(F)
+    obj = np.zeros(m, np.int64) if objects is None else objects
+    ok = [len(set(F[f].tolist())) == 3 and not (deg is not None and deg[f]) for f in range(m)]
+    segs, zeros, odd = [], [], 0
+    for T in range(m):
+        for U in range(T + 1, m):
+            if not (ok[T] and ok[U]):
+                continue
+            if (obj[T] == obj[U] and not selfx) or set(F[T].tolist()) & set(F[U].tolist()):
+                continue
+            r = ref_pair(P, F[T].tolist(), F[U].tolist())
+            if r is None:
+                continue
+            if r == "odd":
+                odd += 1
+                continue
+            zero, ends = r
+            (zeros if zero else segs).append(((T, U), [(a, b, U if f == "U" else T) for (a, b), f in ends]))
+    parent = {}
+
+    def find(k):
+        while parent.get(k, k) != k:
+            k = parent[k]
+        return k
+    for _, (k0, k1) in zeros:
+        r0, r1 = find(k0), find(k1)
+        if r0 != r1:
+            parent[max(r0, r1)] = min(r0, r1)
+            parent.setdefault(min(r0, r1), min(r0, r1))
+    return {tf: frozenset(find(k) for k in ks) for tf, ks in segs}, len(zeros), odd
+
+
+def check_intersections(V, F, objects, selfx, deg, res):
+    P, Fo, K, (zero, odd) = res
+    P = np.frombuffer(P, np.float64).reshape(-1, 2, 3)
+    Fo = np.frombuffer(Fo, np.int64).reshape(-1, 2)
+    K = np.frombuffer(K, np.int64).reshape(-1, 2, 3)
+    want, wzero, wodd = ref_intersections(V, F, objects, selfx, deg)
+    got = {(int(a), int(b)): frozenset(tuple(int(x) for x in k) for k in ks) for (a, b), ks in zip(Fo, K)}
+    assert len(got) == len(Fo)
+    assert got == want
+    assert (zero, odd) == (wzero, wodd)
+    assert (np.lexsort(Fo.T[::-1]) == np.arange(len(Fo))).all()
+    # each end where its edge crosses its face's plane, bit-identical for equal keys
+    for seg in range(len(Fo)):
+        for e in range(2):
+            a, b, f = K[seg, e]
+            q = V[F[f]]
+            n = np.cross(q[1] - q[0], q[2] - q[0])
+            p = P[seg, e]
+            assert abs((p - q[0]) @ n) <= 1e-9 * (1 + np.abs(n).sum())
+            d = V[b] - V[a]
+            assert np.linalg.norm(np.cross(p - V[a], d)) <= 1e-9 * (1 + d @ d)
+    flat = {}
+    for k, p in zip(K.reshape(-1, 3).tolist(), P.reshape(-1, 3)):
+        flat.setdefault(tuple(k), p)
+        np.testing.assert_array_equal(flat[tuple(k)], p)
+
+
+@entry("face_tree")
+def build_face_tree(data):
+    V, F = small_mesh(data)
+    deg = np.array(data.draw(st.lists(st.booleans(), min_size=len(F), max_size=len(F))), np.bool_) \
+        if data.draw(st.booleans()) else None
+
+    def check(tree):
+        n, m, items, levels = _core.face_tree_info(tree)
+        valid = sum(len(set(f)) == 3 and not (deg is not None and deg[i]) for i, f in enumerate(F.tolist()))
+        assert (n, m, items) == (len(V), len(F), valid) and (levels > 0) == (valid > 0)
+
+    return Case(_core.face_tree, [V.reshape(-1), F.reshape(-1), deg], "dqb", check)
+
+
+@entry("face_tree_info")
+def build_face_tree_info(data):
+    V, F = small_mesh(data)
+    tree = _core.face_tree(V.reshape(-1), F.reshape(-1), None)
+
+    def check(info):
+        assert info[:2] == (len(V), len(F))
+
+    return Case(_core.face_tree_info, [tree], "t", check)
+
+
+def two_meshes(data):
+    """Two small meshes on the grid of halves, one after the other (faces of different meshes share no
+    vertex, so most pairs are tested), and the mesh of each face."""
+    (V1, F1), (V2, F2) = small_mesh(data, max_v=6, max_f=5), small_mesh(data, max_v=6, max_f=5)
+    return np.vstack([V1, V2]), np.vstack([F1, F2 + len(V1)]).astype(np.int64), np.repeat([0, 1], [len(F1), len(F2)])
+
+
+@entry("triangle_intersections")
+def build_triangle_intersections(data):
+    V, F, which = two_meshes(data)
+    m = len(F)
+    objects = data.draw(st.sampled_from(["mesh", "random", "none"]))
+    objects = which if objects == "mesh" else ints(data, m, 0, 2) if objects == "random" else None
+    selfx = data.draw(st.booleans())
+    deg = np.array(data.draw(st.lists(st.booleans(), min_size=m, max_size=m)), np.bool_) \
+        if data.draw(st.booleans()) else None
+    tree = _core.face_tree(V.reshape(-1), F.reshape(-1), None) if data.draw(st.booleans()) else None
+
+    def check(res):
+        check_intersections(V, F, objects, selfx, deg, res)
+
+    return Case(_core.triangle_intersections, [V.reshape(-1), F.reshape(-1), objects, selfx, deg, tree],
+                "dqqpbt", check)
+
+
+def ref_pierces(V, F, A, B, own, deg):
+    """segment_pierces by its definition, segment by segment (exact integers): sorted (seg, face) and t."""
+    P = exact_points(V)
+    Ai, Bi = exact_points(A), exact_points(B)
+    hits = []
+    for s in range(len(A)):
+        ex = [f for f in own[s].tolist() if f >= 0]
+        near = {v for f in ex for v in F[f].tolist()}
+        a, b = Ai[s], Bi[s]
+        for f, q in enumerate(F.tolist()):
+            if len(set(q)) < 3 or (deg is not None and deg[f]) or f in ex or near & set(q):
+                continue
+            sa, sb = -o3d(P[q[0]], P[q[1]], P[q[2]], a), -o3d(P[q[0]], P[q[1]], P[q[2]], b)
+            if sa == 0 or sb == 0 or (sa > 0) == (sb > 0):
+                continue
+            signs = set()
+            for k in range(3):
+                c, d = P[q[k]], P[q[(k + 1) % 3]]
+                x = sgn(o3d(a, b, c, d))
+                if not x:
+                    x = next((sgn(v) for v in cross(sub(b, a), sub(c, d)) if v), 1)
+                signs.add(x)
+            if len(signs) == 1:
+                hits.append((s, sa / (sa - sb), f))
+    return sorted(hits)
+
+
+@entry("segment_pierces")
+def build_segment_pierces(data):
+    V, F = small_mesh(data)
+    m = len(F)
+    deg = np.array(data.draw(st.lists(st.booleans(), min_size=m, max_size=m)), np.bool_) \
+        if data.draw(st.booleans()) else None
+    tree = _core.face_tree(V.reshape(-1), F.reshape(-1), deg)
+    k = data.draw(st.integers(0, 6))
+    A, B = points(data, k), points(data, k)
+    own = ints(data, 2 * k, -1, m - 1) if m else np.full(2 * k, -1, np.int64)
+
+    def check(res):
+        seg, t, face = (np.frombuffer(x, dt) for x, dt in zip(res, (np.int64, np.float64, np.int64)))
+        want = sorted((s, f, x) for s, x, f in ref_pierces(V, F, A, B, own.reshape(-1, 2), deg))
+        assert [(s, f) for s, f, _ in want] == sorted(zip(seg.tolist(), face.tolist()))
+        assert (np.lexsort((face, t, seg)) == np.arange(len(seg))).all()
+        order = np.lexsort((face, seg))
+        np.testing.assert_allclose(t[order], [x for _, _, x in want], rtol=1e-12)
+        assert ((t > 0) & (t < 1)).all()
+
+    return Case(_core.segment_pierces, [tree, A.reshape(-1), B.reshape(-1), own], "tddq", check)
+
+
 # ---------------------------------------------------------------------------
 # every entry point, with spoilt arguments
 
@@ -1240,6 +1505,13 @@ WRAPPERS = {
     "edge_rows": lambda d: _kernels.edge_rows(any_array(d), d.draw(st.booleans()), topology_like(d),
                                               any_array(d), d.draw(any_float)),
     "repeated_corners": lambda d: _kernels.repeated_corners(any_array(d)),
+    "face_tree": lambda d: _kernels.face_tree(any_array(d), any_array(d), any_array(d)),
+    "FaceTree": lambda d: _kernels.FaceTree(d.draw(st.sampled_from([None, 0, "x"] + list(capsules().values())))),
+    "triangle_intersections": lambda d: _kernels.triangle_intersections(
+        any_array(d), any_array(d), any_array(d), d.draw(st.booleans()), any_array(d),
+        d.draw(st.sampled_from([None, "tree", 3])), d.draw(st.booleans())),
+    "segment_pierces": lambda d: _kernels.segment_pierces(any_array(d), any_array(d), any_array(d), any_array(d),
+                                                          any_array(d)),
 }
 
 

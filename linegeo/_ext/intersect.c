@@ -1016,7 +1016,9 @@ static void leaf_pair(const join_t *J, i64 fa, i64 fb, out_t *o)
     if (J->deg && (J->deg[fa] || J->deg[fb])) return;
     const i64 *va = t->F + 3 * fa, *vb = t->F + 3 * fb;
     if (!ids_ok(va, t->n) || !ids_ok(vb, t->n)) return;  /* (a capsule's F changed since its build) */
-    if (object_of(J, fa) == object_of(J, fb) && (!J->self || share_vertex(va, vb))) return;
+    /* faces that share a vertex meet there: never a crossing (and the lift
+     * of one vertex off two planes at once has no consistent answer) */
+    if ((object_of(J, fa) == object_of(J, fb) && !J->self) || share_vertex(va, vb)) return;
     if (fa > fb) { i64 s = fa; fa = fb; fb = s; }
     tri_pair(t->V, t->F, fa, fb, o);
 }
@@ -1220,8 +1222,8 @@ static int join(join_t *J, out_t *outs, int nt)
  *       (zero-length segments merged, pairs left unresolved))
  *
  * Pairs of faces of different objects (objects None: all object 0), and
- * with self also pairs of one object that share no vertex, flagged
- * degenerate faces aside.  A tree (face_tree) must be of a mesh of n
+ * with self also pairs of one object, but never two faces that share a
+ * vertex, nor flagged degenerate faces.  A tree (face_tree) must be of a mesh of n
  * vertices and m faces: it is searched instead, with its own arrays.
  * Segments in order of (faces[0], faces[1]), faces[0] < faces[1].
  *
