@@ -1216,6 +1216,65 @@ static int join(join_t *J, out_t *outs, int nt)
     return failed ? -1 : 0;
 }
 
+/* The coarse grid of the candidate filter: per cell, a bit per object
+ * whose faces' boxes meet it (R^3 cells over the vertices' box, relative
+ * to the boxes' origin). */
+#define GRID_R 64
+typedef struct { float lo[3], inv[3]; uint64_t *mask; } occ_t;
+
+static inline int occ_clamp(float x)
+{
+    /* (clamped first, without branches: min/max instructions; NaN gives 0) */
+    x = x > 0.0f ? x : 0.0f;
+    x = x < (float)(GRID_R - 1) ? x : (float)(GRID_R - 1);
+    return (int)x;
+}
+
+static inline void occ_cells(const occ_t *g, const float *b, int *c0, int *c1)
+{
+    for (int a = 0; a < 3; a++) {
+        c0[a] = occ_clamp((b[a] - g->lo[a]) * g->inv[a]);
+        c1[a] = occ_clamp((b[a + 3] - g->lo[a]) * g->inv[a]);
+    }
+}
+
+/* Mark the cells under box b with bit.  A cell is marked by the first face
+ * of an object that meets it and only read by the others (neighbouring
+ * faces share cells), so the atomic update is rare. */
+static inline void occ_mark(occ_t *g, const float *b, uint64_t bit)
+{
+    int c0[3], c1[3];
+    occ_cells(g, b, c0, c1);
+    uint64_t *first = g->mask + ((size_t)c0[2] * GRID_R + (size_t)c0[1]) * GRID_R + (size_t)c0[0], cur;
+    #pragma omp atomic read
+    cur = *first;
+    /* (most faces lie in one cell, and it is marked already) */
+    if ((cur & bit) && c0[0] == c1[0] && c0[1] == c1[1] && c0[2] == c1[2]) return;
+    for (int z = c0[2]; z <= c1[2]; z++)
+        for (int y = c0[1]; y <= c1[1]; y++)
+            for (int x = c0[0]; x <= c1[0]; x++) {
+                uint64_t *cell = g->mask + ((size_t)z * GRID_R + (size_t)y) * GRID_R + (size_t)x, cur;
+                #pragma omp atomic read
+                cur = *cell;
+                if (!(cur & bit)) {
+                    #pragma omp atomic update
+                    *cell |= bit;
+                }
+            }
+}
+
+/* Whether a cell under box b holds a face of an object other than bit's */
+static inline int occ_other(const occ_t *g, const float *b, uint64_t bit)
+{
+    int c0[3], c1[3];
+    occ_cells(g, b, c0, c1);
+    for (int z = c0[2]; z <= c1[2]; z++)
+        for (int y = c0[1]; y <= c1[1]; y++)
+            for (int x = c0[0]; x <= c1[0]; x++)
+                if (g->mask[((size_t)z * GRID_R + (size_t)y) * GRID_R + (size_t)x] & ~bit) return 1;
+    return 0;
+}
+
 /* triangle_intersections(V (3n,) f64, F (3m,) i64, objects (m,) i64 or None,
  *                        self, degenerate (m,) u8 or None, tree or None)
  *   -> (points bytes (k, 2, 3) f64, faces (k, 2) i64, keys (k, 2, 3) i64,
@@ -1227,13 +1286,15 @@ static int join(join_t *J, out_t *outs, int nt)
  * vertices and m faces: it is searched instead, with its own arrays.
  * Segments in order of (faces[0], faces[1]), faces[0] < faces[1].
  *
- * Without a tree: one pass takes the objects' boxes (up to KMAX objects;
- * with more, or with self, every face is a candidate), a second the faces
- * whose box meets another object's box, with their Morton keys, and the
- * tree holds those alone, without item boxes (leaf pairs take their faces'
- * boxes as they meet them): in a fresh process each page of memory is a
- * fault of some microseconds, and on the benchmark scene (0.98M faces)
- * 0.43M faces remain.
+ * Without a tree, only candidates go into one: with up to KMAX objects
+ * (and no self), the faces whose box meets another object's box and, in a
+ * coarse grid, a cell where another object's faces are.  One pass over the
+ * faces takes the objects' boxes and marks the grid, a second the
+ * candidates' Morton keys.  Of the benchmark scene's 0.98M faces, 0.43M
+ * meet another object's box and 0.06M pass the grid: the sort, the tree
+ * and the join are then small.  The tree keeps no item boxes (leaf pairs
+ * take their faces' boxes as they meet them): in a fresh process each page
+ * of memory is a fault of some microseconds (3 us here).
  */
 PyObject *lg_triangle_intersections(PyObject *self, PyObject *args)
 {
@@ -1296,7 +1357,31 @@ PyObject *lg_triangle_intersections(PyObject *self, PyObject *args)
     } else if (!err) {
         own.n = n; own.m = m; own.V = V; own.F = F;
         pick_origin(V, n, F, m, own.o);
-        /* pass 1: the ids checked, and the objects' boxes */
+        /* the grid over the vertices' box (one cell where it is flat or empty) */
+        occ_t occ;
+        double vlo[3] = {INFINITY, INFINITY, INFINITY}, vhi[3] = {-INFINITY, -INFINITY, -INFINITY};
+        int use_grid = objects && !selfx;
+        occ.mask = use_grid ? (uint64_t *)calloc((size_t)GRID_R * GRID_R * GRID_R, sizeof(uint64_t)) : NULL;
+        if (use_grid && !occ.mask) err = 3;
+        if (!err && use_grid) {
+            double l0 = INFINITY, l1 = INFINITY, l2 = INFINITY, h0 = -INFINITY, h1 = -INFINITY, h2 = -INFINITY;
+            #pragma omp parallel for num_threads(nt) schedule(static) reduction(min : l0, l1, l2) \
+                reduction(max : h0, h1, h2) if (n > 100000)
+            for (i64 v = 0; v < n; v++) {
+                const double *p = V + 3 * v;
+                if (!finite_point(p)) continue;
+                l0 = p[0] < l0 ? p[0] : l0; l1 = p[1] < l1 ? p[1] : l1; l2 = p[2] < l2 ? p[2] : l2;
+                h0 = p[0] > h0 ? p[0] : h0; h1 = p[1] > h1 ? p[1] : h1; h2 = p[2] > h2 ? p[2] : h2;
+            }
+            vlo[0] = l0; vlo[1] = l1; vlo[2] = l2; vhi[0] = h0; vhi[1] = h1; vhi[2] = h2;
+            for (int a = 0; a < 3; a++) {
+                double lo = vlo[a] - own.o[a], hi = vhi[a] - own.o[a];
+                occ.lo[a] = lo <= hi ? (float)lo : 0.0f;
+                double inv = hi > lo ? GRID_R / (hi - lo) : 0.0;
+                occ.inv[a] = inv < 1e30 ? (float)inv : 1e30f;
+            }
+        }
+        /* pass 1: the ids checked, the objects' boxes, the grid marked */
         int many = 0, badid = 0;
         for (i64 q = 0; q < (i64)nt * KMAX; q++)
             for (int a = 0; a < 3; a++) { obox[6 * q + a] = INFINITY; obox[6 * q + a + 3] = -INFINITY; }
@@ -1309,6 +1394,7 @@ PyObject *lg_triangle_intersections(PyObject *self, PyObject *args)
                 if ((deg && deg[f]) || !face_box(V, F, f, own.o, bx)) continue;
                 i64 ob = objects ? objects[f] : 0;
                 if (ob >= KMAX) { many = 1; continue; }
+                if (use_grid) occ_mark(&occ, bx, (uint64_t)1 << ob);
                 float *d = mine + 6 * ob;
                 for (int a = 0; a < 3; a++) {
                     if (bx[a] < d[a]) d[a] = bx[a];
@@ -1380,7 +1466,7 @@ PyObject *lg_triangle_intersections(PyObject *self, PyObject *args)
                             if (!pb->nC[ob] || !boxes_meet(bx, pb->I[ob])) continue;
                             int hit = 0;
                             for (int c = 0; c < pb->nC[ob] && !hit; c++) hit = boxes_meet(bx, pb->C[ob][c]);
-                            if (!hit) continue;
+                            if (!hit || (use_grid && !occ_other(&occ, bx, (uint64_t)1 << ob))) continue;
                         }
                         keys[w++] = morton_key(bx, dlo, scale, f);
                     }
@@ -1390,8 +1476,9 @@ PyObject *lg_triangle_intersections(PyObject *self, PyObject *args)
                 for (int q = 0; q < nt; q++) k += rn[q];
             }
         }
+        free(occ.mask);
         if (!err && k > 0) {
-            if (tree_build(&own, keys, tmp, rlo, rn, nt, 0, nt) < 0) err = 3;
+            if (tree_build(&own, keys, tmp, rlo, rn, nt, 1, nt) < 0) err = 3;
         } else {
             free(keys); free(tmp);
         }
