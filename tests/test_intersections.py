@@ -421,6 +421,22 @@ def test_tree_reused_gives_the_same_pierces():
     np.testing.assert_array_equal(counts[sure] % 2, (inside[0] ^ inside[1])[sure])
 
 
+def test_many_segments_in_one_call_or_in_chunks_give_the_same_pierces():
+    # (8192 segments and more are walked in the Morton order of their midpoints, then put back)
+    V, F = sphere(4)
+    rng = np.random.default_rng(2)
+    a = rng.uniform(-1.2, 1.2, (30000, 3))
+    b = a + rng.normal(0, 0.3, a.shape)
+    a[7] = np.nan  # (skipped, wherever it falls in the order)
+    tree = _kernels.face_tree(V, F)
+    seg, t, face = _kernels.segment_pierces(V, F, a, b, tree=tree)
+    assert len(seg) > 1000
+    parts = [_kernels.segment_pierces(V, F, a[i:i + 5000], b[i:i + 5000], tree=tree) for i in range(0, 30000, 5000)]
+    np.testing.assert_array_equal(seg, np.concatenate([p[0] + i * 5000 for i, p in enumerate(parts)]))
+    np.testing.assert_array_equal(t, np.concatenate([p[1] for p in parts]))
+    np.testing.assert_array_equal(face, np.concatenate([p[2] for p in parts]))
+
+
 CLOSED = {"cube": (np.asarray(trimesh.creation.box(extents=(2, 2, 2)).vertices),
                    np.asarray(trimesh.creation.box(extents=(2, 2, 2)).faces)),
           "octahedron": octahedron()}

@@ -432,6 +432,7 @@ typedef struct {
     i32 *first[MAXLEV];        /* l >= 1: node j holds nodes first[l][j] .. first[l][j + 1] - 1 below */
     i32 *face;                 /* the face of each item */
     void *face_mem;            /* (face's allocation) */
+    float item_extent;         /* the items' mean box extent (with item boxes) */
 } tree_t;
 
 static void tree_clear(tree_t *t)
@@ -637,10 +638,15 @@ static int tree_build(tree_t *t, uint64_t *keys, uint64_t *tmp, const i64 *rlo, 
         t->box[0] = (float *)malloc((size_t)k * 6 * sizeof(float));
         if (!t->box[0]) goto fail;
         float *b0 = t->box[0];
-        #pragma omp parallel for num_threads(nt) schedule(static) if (k > 50000)
-        for (i64 i = 0; i < k; i++)
+        double ext = 0.0;
+        #pragma omp parallel for num_threads(nt) schedule(static) reduction(+ : ext) if (k > 50000)
+        for (i64 i = 0; i < k; i++) {
             if (!face_box(t->V, t->F, t->face[i], t->o, b0 + 6 * i))
                 for (int a = 0; a < 3; a++) { b0[6 * i + a] = INFINITY; b0[6 * i + a + 3] = -INFINITY; }
+            else
+                ext += extent(b0 + 6 * i);
+        }
+        t->item_extent = (float)(ext / (double)k);
     }
     int l = 1;
     while (t->count[l - 1] > 1) {
@@ -1600,15 +1606,18 @@ static inline int pierce(const double *a, const double *b, const double *const *
 
 /* a segment (relative to the tree's origin): its box, start, direction and
  * the direction's inverse (0 on an axis it does not move along) */
-typedef struct { double lo[3], hi[3], p0[3], dir[3], inv[3]; } seg_box_t;
+typedef struct { float lo[3], hi[3]; double p0[3], dir[3], inv[3]; int slab; } seg_box_t;
 
-/* Whether the segment meets box x: the boxes, then the slab test, with
- * slack for its rounding (a box passed by mistake costs a test, never an
- * answer) */
+/* Whether the segment meets box x: the boxes (the segment's rounded
+ * outwards to float32), then, for a segment long beside the faces, the slab
+ * test, with slack for its rounding (a box passed by mistake costs a test,
+ * never an answer).  A short segment's box is about as selective: the slab
+ * test rejected 0.5 % more boxes for mesh edges, and cost more than that. */
 static inline int meets(const seg_box_t *s, const float *x)
 {
     if (s->lo[0] > x[3] || s->hi[0] < x[0] || s->lo[1] > x[4] || s->hi[1] < x[1] || s->lo[2] > x[5] || s->hi[2] < x[2])
         return 0;
+    if (!s->slab) return 1;
     double tn = 0.0, tf = 1.0;
     for (int q = 0; q < 3; q++) {
         if (s->dir[q] == 0.0) continue;
@@ -1623,6 +1632,7 @@ static inline int meets(const seg_box_t *s, const float *x)
 static int cmp_hit(const void *a, const void *b)
 {
     const pierce_t *x = (const pierce_t *)a, *y = (const pierce_t *)b;
+    if (x->seg != y->seg) return x->seg < y->seg ? -1 : 1;
     if (x->t != y->t) return x->t < y->t ? -1 : 1;
     return (x->face > y->face) - (x->face < y->face);
 }
@@ -1660,6 +1670,7 @@ PyObject *lg_segment_pierces(PyObject *self, PyObject *args)
     int err = outs ? 0 : 3, badown = 0;
     i64 total = 0;
     PyObject *result = NULL;
+    pierce_t *hits = NULL;
     const i64 m = t->m;
 
     Py_BEGIN_ALLOW_THREADS
@@ -1668,27 +1679,71 @@ PyObject *lg_segment_pierces(PyObject *self, PyObject *args)
         for (i64 i = 0; i < 2 * k; i++) badown |= own[i] < -1 || own[i] >= m;
         if (badown) err = 1;
     }
+    /* Many segments go in the Morton order of their midpoints: a query
+     * walks the tree where the one before it did, in cache (segments in a
+     * random order took 4.8 us each, in the mesh's order 1.2 us, on the
+     * 1.3M-face sphere); the few hits are put back in order at the end. */
+    uint64_t *keys = NULL, *tmp = NULL;
+    const uint64_t *order = NULL;
+    if (!err && t->nlev > 0 && k >= 8192) {
+        keys = (uint64_t *)malloc((size_t)k * sizeof(uint64_t));
+        tmp = (uint64_t *)malloc((size_t)k * sizeof(uint64_t));
+        i64 *reg = (i64 *)malloc((size_t)2 * nt * sizeof(i64));
+        if (keys && tmp && reg) {
+            float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+            for (i64 s = 0; s < k; s += 1 + k / 4096)  /* (a sample bounds the domain: codes clamp) */
+                if (finite_point(A + 3 * s) && finite_point(B + 3 * s))
+                    for (int q = 0; q < 3; q++) {
+                        float c = (float)(0.5 * (A[3 * s + q] + B[3 * s + q]) - t->o[q]);
+                        if (c < lo[q]) lo[q] = c;
+                        if (c > hi[q]) hi[q] = c;
+                    }
+            double dlo[3], scale[3];
+            morton_domain(lo, hi, dlo, scale);
+            #pragma omp parallel for num_threads(nt) schedule(static)
+            for (i64 s = 0; s < k; s++) {
+                float c[6];
+                for (int q = 0; q < 3; q++)
+                    c[q] = c[q + 3] = finite_point(A + 3 * s) && finite_point(B + 3 * s)
+                                          ? (float)(0.5 * (A[3 * s + q] + B[3 * s + q]) - t->o[q]) : 0.0f;
+                keys[s] = morton_key(c, dlo, scale, s);
+            }
+            for (int q = 0; q < nt; q++) {
+                i64 hi2;
+                block(k, q, nt, &reg[q], &hi2);
+                reg[nt + q] = hi2 - reg[q];
+            }
+            order = radix_sort(keys, tmp, reg, reg + nt, nt, k, nt);
+        }
+        free(reg);
+        if (!order) err = 3;
+    }
     if (!err && t->nlev > 0) {
         const int top = t->nlev - 1;
+        const double long_seg = 4.0 * (double)t->item_extent;
         #pragma omp parallel num_threads(nt) if (k > 2000)
         {
             pout_t *out = &outs[thread_num()];
             struct { int l; i64 j; } st[MAXLEV * FAN + FAN];
             #pragma omp for schedule(static)
-            for (i64 s = 0; s < k; s++) {
+            for (i64 r = 0; r < k; r++) {
                 if (out->failed) continue;
+                const i64 s = order ? (i64)(order[r] & 0xffffffffu) : r;
                 const double *a = A + 3 * s, *bb = B + 3 * s;
                 if (!finite_point(a) || !finite_point(bb)) continue;
                 /* the segment relative to the tree's origin, as its boxes */
                 seg_box_t sb;
+                double len = 0.0;
                 for (int q = 0; q < 3; q++) {
                     double p1 = bb[q] - t->o[q];
                     sb.p0[q] = a[q] - t->o[q];
-                    sb.lo[q] = sb.p0[q] < p1 ? sb.p0[q] : p1;
-                    sb.hi[q] = sb.p0[q] < p1 ? p1 : sb.p0[q];
+                    sb.lo[q] = f_down(sb.p0[q] < p1 ? sb.p0[q] : p1);
+                    sb.hi[q] = f_up(sb.p0[q] < p1 ? p1 : sb.p0[q]);
                     sb.dir[q] = p1 - sb.p0[q];
                     sb.inv[q] = sb.dir[q] != 0.0 ? 1.0 / sb.dir[q] : 0.0;
+                    if (fabs(sb.dir[q]) > len) len = fabs(sb.dir[q]);
                 }
+                sb.slab = len > long_seg;
                 i64 ex[2] = {own[2 * s], own[2 * s + 1]}, exv[6];
                 int nexv = 0;
                 for (int q = 0; q < 2; q++)
@@ -1718,13 +1773,32 @@ PyObject *lg_segment_pierces(PyObject *self, PyObject *args)
                         if (pierce(a, bb, q3, &tt) && push_pierce(out, s, tt, f) < 0) { out->failed = 1; break; }
                     }
                 }
-                if (out->n - first > 1) qsort(out->h + first, (size_t)(out->n - first), sizeof(pierce_t), cmp_hit);
+                if (!order && out->n - first > 1)
+                    qsort(out->h + first, (size_t)(out->n - first), sizeof(pierce_t), cmp_hit);
             }
         }
         for (int q = 0; q < nt; q++) {
             if (outs[q].failed) err = 3;
             total += outs[q].n;
         }
+    }
+    int sorted = order != NULL;
+    free(keys); free(tmp);  /* (order is one of them) */
+    keys = tmp = NULL;
+    order = NULL;
+    /* the hits joined (static blocks go to the threads in order), and, when
+     * the segments went in Morton order, sorted back */
+    if (!err) {
+        hits = (pierce_t *)malloc((size_t)(total + 1) * sizeof(pierce_t));
+        if (!hits) err = 3;
+    }
+    if (!err) {
+        i64 w = 0;
+        for (int q = 0; q < nt; q++) {
+            if (outs[q].n) memcpy(hits + w, outs[q].h, (size_t)outs[q].n * sizeof(pierce_t));
+            w += outs[q].n;
+        }
+        if (sorted) qsort(hits, (size_t)total, sizeof(pierce_t), cmp_hit);
     }
     Py_END_ALLOW_THREADS
 
@@ -1735,14 +1809,11 @@ PyObject *lg_segment_pierces(PyObject *self, PyObject *args)
         if (So && To && Fo) {
             i64 *ss = (i64 *)PyByteArray_AS_STRING(So), *ff = (i64 *)PyByteArray_AS_STRING(Fo);
             double *tt = (double *)PyByteArray_AS_STRING(To);
-            i64 w = 0;
-            /* (static blocks go to the threads in order: their outputs join in segment order) */
-            for (int q = 0; q < nt; q++)
-                for (i64 h = 0; h < outs[q].n; h++, w++) {
-                    ss[w] = outs[q].h[h].seg;
-                    tt[w] = outs[q].h[h].t;
-                    ff[w] = outs[q].h[h].face;
-                }
+            for (i64 w = 0; w < total; w++) {
+                ss[w] = hits[w].seg;
+                tt[w] = hits[w].t;
+                ff[w] = hits[w].face;
+            }
             result = Py_BuildValue("NNN", So, To, Fo);
         } else {
             Py_XDECREF(So); Py_XDECREF(To); Py_XDECREF(Fo);
@@ -1754,7 +1825,7 @@ PyObject *lg_segment_pierces(PyObject *self, PyObject *args)
     }
     if (outs)
         for (int q = 0; q < nt; q++) free(outs[q].h);
-    free(outs);
+    free(outs); free(hits);
     release_buffers(b, NB);
     return result;
 }
