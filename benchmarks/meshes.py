@@ -26,3 +26,28 @@ def noisy_sphere(subdivisions: int = 8, sigma: float = 0.0005, bumps: float = 0.
 def rough_sphere(subdivisions: int = 8, seed: int = 1):
     """The rough variant: normal noise sigma 0.01 on the unit icosphere."""
     return noisy_sphere(subdivisions, sigma=0.01, bumps=0.0, seed=seed)
+
+
+#: the intersection benchmark's spheres: (radius, centre), one object each
+SPHERES = ((1.0, (0.0, 0.0, 0.0)), (0.8, (1.2, 0.0, 0.0)), (0.5, (0.3, 0.9, 0.2)))
+
+
+def three_spheres(subdivisions: int = 7, sigma: float = 0.0005, seed: int = 0):
+    """Three noisy icospheres that cross each other (``SPHERES``), each
+    vertex moved by normal noise of ``sigma`` times its sphere's radius
+    (one ``default_rng(seed)``, drawn sphere after sphere).
+
+    ``subdivisions=7`` gives 3 x 327,680 = 983,040 faces.  Returns
+    ``(vertices, faces, objects)``: float64, int64, and the sphere of each
+    face (int64).
+    """
+    s = trimesh.creation.icosphere(subdivisions=subdivisions)
+    V0 = np.array(s.vertices, dtype=np.float64)
+    F0 = np.array(s.faces, dtype=np.int64)
+    rng = np.random.default_rng(seed)
+    Vs, Fs, Os = [], [], []
+    for i, (r, c) in enumerate(SPHERES):
+        Fs.append(F0 + len(V0) * i)
+        Vs.append((V0 + rng.normal(0, sigma, V0.shape)) * r + np.asarray(c))
+        Os.append(np.full(len(F0), i, np.int64))
+    return np.vstack(Vs), np.vstack(Fs), np.concatenate(Os)

@@ -1615,8 +1615,11 @@ typedef struct { float lo[3], hi[3]; double p0[3], dir[3], inv[3]; int slab; } s
  * test rejected 0.5 % more boxes for mesh edges, and cost more than that. */
 static inline int meets(const seg_box_t *s, const float *x)
 {
-    if (s->lo[0] > x[3] || s->hi[0] < x[0] || s->lo[1] > x[4] || s->hi[1] < x[1] || s->lo[2] > x[5] || s->hi[2] < x[2])
-        return 0;
+    /* (all six compares, one branch: their outcomes are a coin toss, and a
+     * mispredicted branch each cost more than the compares) */
+    int out = (s->lo[0] > x[3]) | (s->hi[0] < x[0]) | (s->lo[1] > x[4]) | (s->hi[1] < x[1]) | (s->lo[2] > x[5]) |
+              (s->hi[2] < x[2]);
+    if (out) return 0;
     if (!s->slab) return 1;
     double tn = 0.0, tf = 1.0;
     for (int q = 0; q < 3; q++) {
@@ -1729,6 +1732,14 @@ PyObject *lg_segment_pierces(PyObject *self, PyObject *args)
             for (i64 r = 0; r < k; r++) {
                 if (out->failed) continue;
                 const i64 s = order ? (i64)(order[r] & 0xffffffffu) : r;
+                if (order && r + 16 < k) {
+                    /* (in Morton order the segments' rows are read at random: 15 % of the time
+                     * went to waiting for them) */
+                    i64 ahead = (i64)(order[r + 16] & 0xffffffffu);
+                    LG_PREFETCH(A + 3 * ahead);
+                    LG_PREFETCH(B + 3 * ahead);
+                    LG_PREFETCH(own + 2 * ahead);
+                }
                 const double *a = A + 3 * s, *bb = B + 3 * s;
                 if (!finite_point(a) || !finite_point(bb)) continue;
                 /* the segment relative to the tree's origin, as its boxes */
