@@ -53,24 +53,26 @@
  *
  * The search structure.  A bounding-volume hierarchy of the faces, packed:
  * the faces sorted along a Morton curve of their box centres (a 30-bit
- * code, three radix passes), and each level above the faces a box for every
- * FAN consecutive nodes of the level below, so the tree is implicit (node j
- * of a level holds nodes FAN j .. FAN j + FAN - 1 of the one below), built
- * in a few linear passes (25 ms for 1.3M faces on 2 cores) and queried
- * with a short stack.  Boxes are float32, relative to an origin, rounded
- * outwards, so a pruned box never holds an answer.  Why not Embree's BVH
- * (rays.c builds one per model): it takes 0.19 s for 1.3M faces, its
- * float32 ray-triangle test can miss a face the exact test accepts (a ray
- * through a shared edge), so a candidate search by it would still need
- * the neighbours of every hit, and its first-hit query alone on short
- * segments is slower than the whole exact query here
- * (benchmarks/bench_intersections.py measures both).
+ * code, three radix passes), and each level above a box for every run of at
+ * most FAN consecutive nodes of the level below that touch (group_level),
+ * so a node's children are a range of the level below (first[]).  Built in
+ * a few linear passes (0.11 s for 1.3M faces on 2 cores, cold) and queried
+ * with a short stack.  Boxes are float32,
+ * relative to an origin, rounded outwards, so a pruned box never holds an
+ * answer.  Why not a pierce query on the Embree scene rays.c builds per
+ * model: its float32 ray-triangle test can miss the face the exact test
+ * owns (a segment through a shared edge), so every hit would need its
+ * neighbours tested too, and the query must collect every hit; measured on
+ * 1e6 mesh edges of the 1.3M-face sphere, the whole exact query here takes
+ * 0.58 s on 2 cores, Embree's first-hit query alone 0.61 s, and the two
+ * builds cost about the same (0.11 s here, 0.10 s Embree's)
+ * (benchmarks/bench_intersections.py).
  *
  * Intersections search.  Pairs come from a dual traversal of the tree with
  * itself: two nodes whose boxes meet are opened, unless both hold faces of
  * one and the same object (and self-intersections are not asked).  Without
- * a given tree only the faces whose box meets another object's box go into
- * the tree (most faces of a few objects lie far from the others).
+ * a given tree only candidate faces go into one (lg_triangle_intersections
+ * says which).
  */
 #include "buffers.h"
 #include "platform.h"
@@ -90,7 +92,7 @@
 #pragma STDC FP_CONTRACT OFF
 #endif
 
-#if defined(FP_FAST_FMA) || defined(__FMA__) || defined(__aarch64__) || defined(_M_ARM64)
+#if defined(FP_FAST_FMA) || defined(__FP_FAST_FMA) || defined(__FMA__) || defined(__aarch64__) || defined(_M_ARM64)
 #define LG_HAVE_FMA 1
 #endif
 
@@ -884,8 +886,9 @@ static int edge_edge(const pair_t *P, int i, int j, int k, int l, int *zero)
     return tie_by_ids(pt, id);
 }
 
-/* The point where edge (ia, ib) (ia < ib) crosses a plane on which the two
- * have the values va, vb of opposite signs (one may be exactly 0) */
+/* The point where the edge from A to B (the lower vertex id first) crosses
+ * a plane on which they have the values va, vb of opposite signs (one may
+ * be exactly 0: that end itself) */
 static inline void edge_point(const double *A, double va, const double *B, double vb, double *p)
 {
     if (va == 0.0) { memcpy(p, A, 3 * sizeof(double)); return; }
@@ -1688,7 +1691,7 @@ PyObject *lg_segment_pierces(PyObject *self, PyObject *args)
      * 1.3M-face sphere); the few hits are put back in order at the end. */
     uint64_t *keys = NULL, *tmp = NULL;
     const uint64_t *order = NULL;
-    if (!err && t->nlev > 0 && k >= 8192) {
+    if (!err && t->nlev > 0 && k >= 8192 && k < ((i64)1 << 31)) {  /* (the key holds the index in 32 bits) */
         keys = (uint64_t *)malloc((size_t)k * sizeof(uint64_t));
         tmp = (uint64_t *)malloc((size_t)k * sizeof(uint64_t));
         i64 *reg = (i64 *)malloc((size_t)2 * nt * sizeof(i64));
