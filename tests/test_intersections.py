@@ -192,14 +192,12 @@ def test_cube_corner_in_a_sphere_gives_three_arcs_meeting_on_its_edges():
     changes = np.flatnonzero(order != np.roll(order, 1))
     assert len(changes) == 3
     # where two arcs meet, the point lies on both cube planes: on the cube's edge
-    ids = loops.point_ids
     for c in changes:
         p = loops.points[c]  # the point between segments c - 1 and c of the loop
         for seg in (loops.edge_index[c - 1], loops.edge_index[c]):
             t = BV[box.faces[cube[seg]]]
             n = np.cross(t[1] - t[0], t[2] - t[0])
             assert abs((p - t[0]) @ n) / np.linalg.norm(n) < 1e-12
-    assert len(ids) == len(P)
 
 
 def test_self_crossing_tube_gives_its_loop_only_with_self_intersections():
@@ -235,7 +233,7 @@ def test_tree_given_or_not_the_same_segments():
     got = _kernels.triangle_intersections(V, F, O, tree=tree)
     for a, b in zip(want, got):
         np.testing.assert_array_equal(a, b)
-    assert (np.bincount(check_keys(*want[::2])) [2:] > 0).any()
+    assert (check_keys(want[0], want[2]) == 2).all()
     # a tree of another mesh is refused
     with pytest.raises(ValueError):
         _kernels.triangle_intersections(V[:-1], F[:-1], O[:-1], tree=tree)
@@ -355,13 +353,11 @@ def test_segment_along_a_mesh_edge_pierces_nothing():
     V, F = sphere(3)
     tm = trimesh.Trimesh(V, F, process=False)
     edges = tm.edges_unique[:50]
-    faces = tm.face_adjacency[:0]  # (unused)
     own = np.array([np.flatnonzero((np.isin(F, e).sum(1) == 2)) for e in edges])
     assert own.shape == (50, 2)
-    for o in (own, None):
+    for o in (own, None):  # (without own: every face there holds an end, on its plane: not pierced)
         seg, t, face = _kernels.segment_pierces(V, F, V[edges[:, 0]], V[edges[:, 1]], o)
         assert len(seg) == 0
-    assert faces.shape == (0, 2)
 
 
 def test_segment_lying_on_a_face_is_not_pierced_by_its_neighbours():

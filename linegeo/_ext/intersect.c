@@ -268,7 +268,8 @@ static inline double orient3d_fast(const double *a, const double *b, const doubl
     double cdx = c[0] - d[0], cdy = c[1] - d[1], cdz = c[2] - d[2];
     double bc = bdx * cdy, cb = cdx * bdy, ca = cdx * ady, ac = adx * cdy, ab = adx * bdy, ba = bdx * ady;
     double det = adz * (bc - cb) + bdz * (ca - ac) + cdz * (ab - ba);
-    double perm = (fabs(bc) + fabs(cb)) * fabs(adz) + (fabs(ca) + fabs(ac)) * fabs(bdz) + (fabs(ab) + fabs(ba)) * fabs(cdz);
+    double perm = (fabs(bc) + fabs(cb)) * fabs(adz) + (fabs(ca) + fabs(ac)) * fabs(bdz) +
+                  (fabs(ab) + fabs(ba)) * fabs(cdz);
     *err = 7.7715611723761027e-16 * perm;  /* (7 + 56 eps) eps, eps = 2^-53 */
     return det;
 }
@@ -1780,7 +1781,8 @@ PyObject *lg_segment_pierces(PyObject *self, PyObject *args)
                         const i64 *fv = t->F + 3 * f;
                         if (!ids_ok(fv, t->n)) continue;  /* (the arrays changed since the build) */
                         int near = 0;
-                        for (int q = 0; q < nexv && !near; q++) near = fv[0] == exv[q] || fv[1] == exv[q] || fv[2] == exv[q];
+                        for (int q = 0; q < nexv && !near; q++)
+                            near = fv[0] == exv[q] || fv[1] == exv[q] || fv[2] == exv[q];
                         if (near) continue;
                         const double *q3[3] = {t->V + 3 * fv[0], t->V + 3 * fv[1], t->V + 3 * fv[2]};
                         double tt;
