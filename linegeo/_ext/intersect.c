@@ -64,8 +64,8 @@
  * owns (a segment through a shared edge), so every hit would need its
  * neighbours tested too, and the query must collect every hit; measured on
  * 1e6 mesh edges of the 1.3M-face sphere, the whole exact query here takes
- * 0.58 s on 2 cores, Embree's first-hit query alone 0.61 s, and the two
- * builds cost about the same (0.11 s here, 0.10 s Embree's)
+ * 0.57-0.65 s on 2 cores, Embree's first-hit query alone 0.61-0.76 s, and
+ * the builds cost about the same (0.09-0.13 s here, 0.07-0.10 s Embree's)
  * (benchmarks/bench_intersections.py).
  *
  * Intersections search.  Pairs come from a dual traversal of the tree with
