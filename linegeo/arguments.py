@@ -83,8 +83,9 @@ def add_up_option(parser):
 def add_line_options(parser, hidden_help="hidden lines: leave out (default), or draw dashed or thin"):
     """The options that say which lines a drawing has and how they are
     written: --lines, --crease-angle, --smooth, --hidden, --join."""
-    parser.add_argument("--lines", default=",".join(DRAW_KINDS),
-                        help=f"kinds to draw, comma-separated (default {','.join(DRAW_KINDS)})")
+    parser.add_argument("--lines", default=None,
+                        help=f"kinds to draw, comma-separated (default {','.join(DRAW_KINDS)}, and intersection "
+                             "where the mesh has several objects)")
     parser.add_argument("--crease-angle", type=number, default=30.0, metavar="DEG",
                         help="angle between face normals that makes a crease (default 30)")
     parser.add_argument("--smooth", action="store_true", help="interpolated (smooth) contours instead of mesh contours")

@@ -141,7 +141,7 @@ def cmd_draw(args) -> int:
     omit = args.hidden == "omit"
     drawing = draw(model, camera, lines=args.lines, crease_angle=args.crease_angle, smooth=args.smooth,
                    max_qi=1 if omit else None, hidden=not omit, roles=dict(args.role or ()),
-                   objects=args.objects)
+                   objects=args.objects, self_intersections=args.self_intersections)
     timings.update({f"draw_{k}": v for k, v in drawing.timings.items()})
     timings["draw"] = time.perf_counter() - t
     progress.step("svg")
@@ -279,6 +279,8 @@ def build_parser(argv=None) -> argparse.ArgumentParser:
     d.add_argument("--role", type=_role, action="append", metavar="NAME=ROLE",
                    help="an object's role: lines (default), occlude (hides, no lines), exclude (neither), "
                         "intersect (only its intersection lines); repeatable")
+    d.add_argument("--self-intersections", action="store_true",
+                   help="intersection lines (and cuts) also where an object crosses itself")
     d.add_argument("--json", metavar="FILE", help="write a summary (sizes, lengths, timings) as JSON")
     d.set_defaults(func=cmd_draw)
 

@@ -17,6 +17,7 @@ from .camera import Camera
 from .errors import LinegeoError
 from .features import check_crease_angle
 from .lines import HiddenSummary, Kind, PieceArrays, kind_code, piece_rows
+from .intersections import crossings, cut_at_pierces
 from .model import Model
 from .roles import drawn_objects, excluded_objects, object_roles
 from .sources import SOURCES, View
@@ -125,6 +126,12 @@ class Drawing(PieceArrays):
                 "outline": self.outline}
 
 
+def default_kinds(model: Model) -> tuple:
+    """The kinds ``draw`` draws by default: ``DRAW_KINDS``, and
+    intersection lines where the model has more than one object."""
+    return DRAW_KINDS + ("intersection",) if len(model.object_names) > 1 else DRAW_KINDS
+
+
 def check_kinds(lines) -> set:
     """The ``Kind`` codes of kind names (a list, or one comma-separated
     string), checked: known kinds, at least one."""
@@ -186,17 +193,20 @@ def _concat(cols, left_out, hidden, camera, model, timings) -> Drawing:
                    timings, omitted, objects, model.object_names)
 
 
-def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 30.0,
-         smooth: bool = False, max_qi=None, hidden: bool = True, roles=None, objects=None) -> Drawing:
+def draw(model: Model, camera: Camera, lines=None, crease_angle: float = 30.0,
+         smooth: bool = False, max_qi=None, hidden: bool = True, roles=None, objects=None,
+         self_intersections: bool = False) -> Drawing:
     """The line drawing of ``model`` seen by ``camera``.
 
     Parameters
     ----------
     model : Model
     camera : Camera
-    lines : iterable of str
+    lines : iterable of str, optional
         Kinds to draw: ``"silhouette"``, ``"boundary"``, ``"crease"``,
-        ``"material"`` (and ``"nonmanifold"``).
+        ``"material"``, ``"intersection"`` (and ``"nonmanifold"``).
+        Default: ``DRAW_KINDS``, and ``"intersection"`` where the model
+        has more than one object (``default_kinds``).
     crease_angle : float
         Degrees between face normals that make a crease (0 = flat).
     smooth : bool
@@ -220,6 +230,11 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
     objects : iterable of str, optional
         Draw only these objects' lines; the others still hide what they
         would hide (their role is ``occlude`` unless ``roles`` says).
+    self_intersections : bool
+        Also where one object crosses itself (faces sharing no vertex):
+        intersection lines there, and lines cut where they pierce their
+        own object.  Lines are always cut where they pierce another
+        object's surface.
 
     Returns
     -------
@@ -237,7 +252,7 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
         raise LinegeoError(f"draw needs a linegeo.Model (from linegeo.load), got {type(model).__name__}")
     if not isinstance(camera, Camera):
         raise LinegeoError(f"draw needs a linegeo.Camera, got {type(camera).__name__}")
-    wanted = check_kinds(lines)
+    wanted = check_kinds(default_kinds(model) if lines is None else lines)
     angle = check_crease_angle(crease_angle)
     if max_qi is not None and (isinstance(max_qi, bool) or not isinstance(max_qi, (int, np.integer)) or max_qi < 1):
         raise LinegeoError(f"max_qi must be a whole number >= 1 or None, got {max_qi!r}")
@@ -245,8 +260,10 @@ def draw(model: Model, camera: Camera, lines=DRAW_KINDS, crease_angle: float = 3
     model = model.without_objects(excluded_objects(role))
     timings = {}
     t0 = time.perf_counter()
-    view = View.of(model, camera, wanted, angle, bool(smooth), max_qi, bool(hidden))
+    view = View.of(model, camera, wanted, angle, bool(smooth), max_qi, bool(hidden), bool(self_intersections))
     found = [source.segments(view) for source in SOURCES if source.wanted(view)]
+    crossed = crossings(model, view.self_intersections)
+    found = [cut_at_pierces(s, model, crossed) for s in found]
     if not drawn_objects(role, False).all():
         found = [_drawn(s, model.objects, role) for s in found]
     timings["lines"] = time.perf_counter() - t0

@@ -92,12 +92,15 @@ class ModelCache:
         where every vertex is its own position.
     without : dict
         ``Model.without_objects``'s models, by the objects left out.
+    crossings : dict
+        ``intersections.crossings``, by whether self-intersections are in.
     """
 
     embree: object = None
     contours_viewed: bool = False
     hull_positions: object = None
     without: dict = field(default_factory=dict)
+    crossings: dict = field(default_factory=dict)
 
 
 @dataclass(frozen=True, eq=False)

@@ -10,7 +10,6 @@ from pathlib import Path
 import numpy as np
 
 from ..camera import Camera
-from ..drawing import DRAW_KINDS
 from ..files import sweep_temps
 from .errors import BatchError
 from .executors import dask_client, import_dask, run_dask, run_pool, run_serial
@@ -75,8 +74,9 @@ def _settings(lines, crease_angle, smooth, hidden, size, fov, formats, join, up=
 
     if isinstance(lines, str):
         lines = [s.strip() for s in lines.split(",") if s.strip()]
-    lines = [str(k).strip().lower() for k in lines]
-    check_lines(lines)
+    if lines is not None:  # None: each mesh's default (``drawing.default_kinds``)
+        lines = [str(k).strip().lower() for k in lines]
+        check_lines(lines)
     check_crease_angle(crease_angle)
     if hidden not in HIDDEN_MODES:
         raise BatchError(f"hidden must be one of {', '.join(HIDDEN_MODES)}, got {hidden!r}")
@@ -106,7 +106,7 @@ def _settings(lines, crease_angle, smooth, hidden, size, fov, formats, join, up=
             "size": size, "fov": lens.fov, "formats": formats, "join": join, "up": up}
 
 
-def run(inputs, outdir, views=3, cameras=None, lines=DRAW_KINDS,
+def run(inputs, outdir, views=3, cameras=None, lines=None,
         crease_angle=30.0, smooth=False, hidden="omit", size=(800, 600), fov=35.0, formats=("svg", "json"),
         workers=None, scheduler=None, progress=None, join=None, up=None) -> dict:
     """Draw every mesh of ``inputs`` from several views into ``outdir``.
@@ -126,7 +126,8 @@ def run(inputs, outdir, views=3, cameras=None, lines=DRAW_KINDS,
     cameras : path or list of dict, optional
         Explicit cameras, the same for every mesh (see ``read_cameras``).
     lines, crease_angle, smooth, hidden, join
-        As for ``linegeo.draw`` and ``svg_document`` (and ``linegeo draw``).
+        As for ``linegeo.draw`` and ``svg_document`` (and ``linegeo draw``);
+        ``lines=None`` draws each mesh's default kinds.
     up : axis name or three numbers, optional
         Every mesh's up axis (default: each file format's; ``load``).  The
         views' "above" and "front" are the up axis's.

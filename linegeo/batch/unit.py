@@ -119,9 +119,9 @@ def _view_key(unit, k) -> str:
     mtime), the camera and the drawing settings."""
     s = unit.settings
     key = {"mesh": unit.path, "stat": unit.stat, "camera": unit.views[k],
-           "lines": sorted(s["lines"]), "crease_angle": s["crease_angle"], "smooth": s["smooth"],
-           "hidden": s["hidden"], "join": s["join"], "size": s["size"], "fov": s["fov"],
-           "version": unit.version}
+           "lines": None if s["lines"] is None else sorted(s["lines"]), "crease_angle": s["crease_angle"],
+           "smooth": s["smooth"], "hidden": s["hidden"], "join": s["join"], "size": s["size"], "fov": s["fov"],
+           "up": s.get("up"), "version": unit.version}
     return hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()
 
 

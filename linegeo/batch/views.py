@@ -172,8 +172,10 @@ def draw_arguments(look: dict, settings: dict) -> list[str]:
         args += ["--ortho", repr(float(look["ortho"]))]
     else:
         args += ["--fov", repr(float(look["fov"]))]
-    args += ["--size", f"{look['size'][0]}x{look['size'][1]}", "--lines", ",".join(settings["lines"]),
-             "--crease-angle", repr(settings["crease_angle"]), "--hidden", settings["hidden"]]
+    args += ["--size", f"{look['size'][0]}x{look['size'][1]}"]
+    if settings["lines"] is not None:
+        args += ["--lines", ",".join(settings["lines"])]
+    args += ["--crease-angle", repr(settings["crease_angle"]), "--hidden", settings["hidden"]]
     if settings["smooth"]:
         args.append("--smooth")
     if settings["join"] is not None:

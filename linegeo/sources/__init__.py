@@ -7,9 +7,11 @@ kind its ``lines.Kind`` code); nothing in ``draw`` changes.
 """
 
 from .base import LineSource, Segments, View
+from .intersections import IntersectionLines
 from .mesh_edges import MeshEdges, incident_faces
 from .smooth_contours import SmoothContours
 
-SOURCES = [MeshEdges(), SmoothContours()]
+SOURCES = [MeshEdges(), SmoothContours(), IntersectionLines()]
 
-__all__ = ["LineSource", "Segments", "View", "SOURCES", "MeshEdges", "SmoothContours", "incident_faces"]
+__all__ = ["LineSource", "Segments", "View", "SOURCES", "MeshEdges", "SmoothContours", "IntersectionLines",
+           "incident_faces"]

@@ -106,6 +106,9 @@ class View:
     valley : (C,) bool or None
         With ``exits``: the contour edges in a valley, known hidden (the ray
         to the eye enters, at the edge, the solid the two faces enclose).
+    self_intersections : bool
+        Intersection lines (and pierce cuts) also where an object crosses
+        itself.
     """
 
     model: Model
@@ -121,9 +124,11 @@ class View:
     exits: np.ndarray | None
     scene: object
     valley: np.ndarray | None
+    self_intersections: bool = False
 
     @classmethod
-    def of(cls, model: Model, camera: Camera, kinds, crease_angle: float, smooth: bool, max_qi, keep_hidden: bool):
+    def of(cls, model: Model, camera: Camera, kinds, crease_angle: float, smooth: bool, max_qi, keep_hidden: bool,
+           self_intersections: bool = False):
         """The view's contour pass; its ray scene starts building on
         another thread while the sources find their lines."""
         front, contour, toward = contour_ids(model, camera, toward=True)
@@ -135,7 +140,7 @@ class View:
         if exits is not None:
             valley = _kernels.edge_rows(contour, True, model.topology, valley_tol=VALLEY * model.scale)[3] < 0
         return cls(model, camera, frozenset(kinds), crease_angle, smooth, max_qi, keep_hidden, front, contour,
-                   toward, exits, scene, valley)
+                   toward, exits, scene, valley, bool(self_intersections))
 
     @property
     def visible_or_hidden(self) -> bool:

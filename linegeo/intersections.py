@@ -1,0 +1,142 @@
+"""Where surfaces cross: the intersection lines of a model and the pierce
+points of lines that pass through a surface.
+
+Both rest on one exact search (``_kernels.triangle_intersections``, in
+``_ext/intersect.c``): the segments where two faces cross, between
+objects, and within one object with ``self_intersections``.  It does not
+depend on the view, so it is made once per model and kept
+(``ModelCache.crossings``).
+
+A line drawn on a face can pass through another face only where the two
+faces cross (the pierce point lies in both), so the faces of the crossing
+pairs are all a pierce query needs: ``cut_at_pierces`` asks it only for
+the segments that lie on such faces, against only those faces.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+
+from . import _kernels
+from .model import Model
+
+
+@dataclass(eq=False)
+class Crossings:
+    """The crossing segments of a model, made once.
+
+    Attributes
+    ----------
+    points : (N, 3) float64
+        The ends of the segments, one per topological end (an edge of one
+        face where it crosses the plane of another): continuing segments
+        share their end, so the segments chain.
+    pairs : (S, 2) int64
+        Point ids of each segment.
+    faces : (S, 2) int64
+        The two faces whose crossing each segment is (``faces[:, 0] <
+        faces[:, 1]``).
+    n_faces : int
+        Faces of the model.
+    """
+
+    points: np.ndarray
+    pairs: np.ndarray
+    faces: np.ndarray
+    n_faces: int
+
+    def __len__(self) -> int:
+        return len(self.pairs)
+
+    @cached_property
+    def crossing(self) -> np.ndarray:
+        """``(m,) bool``: the faces that cross another."""
+        out = np.zeros(self.n_faces, bool)
+        out[self.faces.reshape(-1)] = True
+        return out
+
+    @cached_property
+    def crossing_faces(self) -> np.ndarray:
+        """Ids of the faces that cross another, ascending."""
+        return np.flatnonzero(self.crossing)
+
+
+def crossings(model: Model, self_intersections: bool = False) -> Crossings:
+    """The segments where faces of ``model`` cross: faces of different
+    objects, and with ``self_intersections`` faces of one object that
+    share no vertex.  Made once per model (and flag) and kept."""
+    key = bool(self_intersections)
+    found = model.cache.crossings.get(key)
+    if found is None:
+        many = len(model.object_names) > 1
+        if not many and not key:  # one object, no self-crossings asked: nothing can cross
+            found = Crossings(np.zeros((0, 3)), np.zeros((0, 2), np.int64), np.zeros((0, 2), np.int64),
+                              len(model.faces))
+        else:
+            P, F, K = _kernels.triangle_intersections(model.vertices, model.faces,
+                                                      model.objects if many else None, key,
+                                                      model.topology.degenerate)
+            # The ends by their keys: equal keys have bit-identical points.
+            _, first, inverse = np.unique(K.reshape(-1, 3), axis=0, return_index=True, return_inverse=True)
+            found = Crossings(P.reshape(-1, 3)[first], inverse.reshape(-1, 2).astype(np.int64), F,
+                              len(model.faces))
+        model.cache.crossings[key] = found
+    return found
+
+
+def cut_at_pierces(segments, model: Model, found: Crossings):
+    """``segments`` split where they pass through a face of the model,
+    the new points marked as cut points (visibility may change there).
+
+    Each side of a pierce gets its own ray: a line that enters another
+    part changes its QI where it pierces the part's surface, with no
+    crossing in the image to cut it.  Only segments on a crossing face can
+    pierce one (``crossings``), so only those are asked, against only the
+    crossing faces.
+    """
+    from .sources.base import Segments
+
+    if segments is None or not len(segments) or not len(found):
+        return segments
+    ex = segments.exclude
+    on = found.crossing[np.maximum(ex, 0)] & (ex >= 0)
+    ask = np.flatnonzero(on.any(axis=1))
+    if not len(ask):
+        return segments
+    # the crossing faces as a mesh of their own; the segments' faces in its ids
+    sub = found.crossing_faces
+    local = np.full(found.n_faces + 1, -1, np.int64)
+    local[sub] = np.arange(len(sub))
+    own = local[np.where(ex[ask, :2] >= 0, ex[ask, :2], found.n_faces)]
+    P = segments.points
+    a, b = P[segments.pairs[ask, 0]], P[segments.pairs[ask, 1]]
+    seg, t, _ = _kernels.segment_pierces(model.vertices, model.faces[sub], a, b, own)
+    if not len(seg):
+        return segments
+    s = ask[seg]  # the pierced segment of each pierce, in (segment, t) order
+    new = len(P) + np.arange(len(s))
+    points = np.concatenate([P, a[seg] + t[:, None] * (b[seg] - a[seg])])
+    # a pierced segment p-q with pierces n1 < n2 < ... becomes p-n1, n1-n2, ..., nk-q
+    first = np.r_[True, s[1:] != s[:-1]]
+    last = np.r_[s[1:] != s[:-1], True]
+    starts = np.where(first, segments.pairs[s, 0], np.r_[-1, new[:-1]])
+    tails = np.column_stack([new[last], segments.pairs[s[last], 1]])
+    keep = np.ones(len(segments), bool)
+    keep[s] = False
+    rows = np.concatenate([np.flatnonzero(keep), s, s[last]])  # the source segment of each new row
+    pairs = np.concatenate([segments.pairs[keep], np.column_stack([starts, new]), tails])
+    order = np.argsort(rows, kind="stable")  # the pieces of a segment stay together, in order
+    rows, pairs = rows[order], pairs[order]
+    cut = np.zeros(len(points), bool)
+    if segments.cut is not None:
+        cut[: len(P)] = segments.cut
+    cut[len(P):] = True
+
+    def take(a):
+        return None if a is None else a[rows]
+
+    return Segments(points, pairs, segments.kinds[rows], ex[rows], take(segments.near), cut,
+                    take(segments.known_hidden), segments.occluders)
