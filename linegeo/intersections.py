@@ -41,12 +41,16 @@ class Crossings:
         faces[:, 1]``).
     n_faces : int
         Faces of the model.
+    edges : (N,) int64
+        The mesh edge each point lies on (where the curve passes from a
+        face to its neighbour), -1 for none.
     """
 
     points: np.ndarray
     pairs: np.ndarray
     faces: np.ndarray
     n_faces: int
+    edges: np.ndarray
 
     def __len__(self) -> int:
         return len(self.pairs)
@@ -74,17 +78,29 @@ def crossings(model: Model, self_intersections: bool = False) -> Crossings:
         many = len(model.object_names) > 1
         if not many and not key:  # one object, no self-crossings asked: nothing can cross
             found = Crossings(np.zeros((0, 3)), np.zeros((0, 2), np.int64), np.zeros((0, 2), np.int64),
-                              len(model.faces))
+                              len(model.faces), np.zeros(0, np.int64))
         else:
             P, F, K = _kernels.triangle_intersections(model.vertices, model.faces,
                                                       model.objects if many else None, key,
                                                       model.topology.degenerate)
             # The ends by their keys: equal keys have bit-identical points.
-            _, first, inverse = np.unique(K.reshape(-1, 3), axis=0, return_index=True, return_inverse=True)
+            keys, first, inverse = np.unique(K.reshape(-1, 3), axis=0, return_index=True, return_inverse=True)
             found = Crossings(P.reshape(-1, 3)[first], inverse.reshape(-1, 2).astype(np.int64), F,
-                              len(model.faces))
+                              len(model.faces), edge_ids(model, keys[:, :2]))
         model.cache.crossings[key] = found
     return found
+
+
+def edge_ids(model: Model, pairs) -> np.ndarray:
+    """The id of mesh edge ``(a, b)`` (``a < b``) for each row, -1 where
+    there is none (the edges are sorted: one binary search each)."""
+    E = model.topology.edges
+    n = len(model.vertices)
+    code = E[:, 0] * n + E[:, 1]
+    want = np.asarray(pairs, np.int64)
+    want = want[:, 0] * n + want[:, 1]
+    at = np.minimum(np.searchsorted(code, want), max(len(code) - 1, 0))
+    return np.where(len(code) and code[at] == want, at, -1) if len(code) else np.full(len(want), -1)
 
 
 def cut_at_pierces(segments, model: Model, found: Crossings):

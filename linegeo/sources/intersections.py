@@ -20,5 +20,11 @@ class IntersectionLines(LineSource):
         found = crossings(view.model, view.self_intersections)
         if not len(found):
             return None
+        # Where the curve crosses a contour edge of the view it passes from
+        # a face turned towards the eye to one turned away: its visibility
+        # may change there, with no crossing in the image to cut it.
+        contour = np.zeros(len(view.model.topology.edges) + 1, bool)
+        contour[view.contour] = True
+        cut = contour[found.edges]  # (-1: the last, never a contour)
         return Segments(found.points, found.pairs, np.full(len(found), int(Kind.INTERSECTION), np.int8),
-                        found.faces, cut=np.zeros(len(found.points), bool))
+                        found.faces, cut=cut)
