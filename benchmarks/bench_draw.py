@@ -2,7 +2,7 @@
 memory, against Blender 3.4's Freestyle and Line Art on the same OBJ and
 camera, in one run.
 
-    python benchmarks/bench_draw.py [--mesh noisy,rough] [--tools linegeo,freestyle,lineart]
+    python benchmarks/bench_draw.py [--mesh noisy,rough,spheres3] [--tools linegeo,freestyle,lineart]
                                     [--repeat 3] [--timeout 600] [--mem-gb 16]
 
 Every tool runs as a subprocess under ``/usr/bin/time -v`` (Maximum resident
@@ -14,7 +14,10 @@ trimesh into ``benchmarks/.cache/`` and every tool reads that same file.
 linegeo:   linegeo draw MESH.obj -o out.svg --eye --target --fov --size WxH --crease-angle 30 --json
 Freestyle: blender -b --factory-startup --debug-freestyle --python freestyle_svg.py -- MESH ... --crease 150
 Line Art:  blender -b --factory-startup --python lineart_dump.py -- MESH ... --crease 150 [--no-bake]
-(Blender's crease angle is 180 minus ours.)  The Blender scripts are the
+(Blender's crease angle is 180 minus ours.)  On ``spheres3`` (three crossing
+noisy spheres, 983,040 faces, one 'o' each) linegeo draws its intersection
+lines by default and Line Art gets ``--source scene --types
+contour,crease,material,intersection``.  The Blender scripts are the
 peer scripts in /work/shared/peers/blender/ (``--peers``), used unchanged.
 """
 
@@ -37,11 +40,18 @@ HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 sys.path.insert(0, str(HERE))
 
-MESHES = {"noisy": "noisy_sphere", "rough": "rough_sphere"}
+MESHES = {"noisy": "noisy_sphere", "rough": "rough_sphere", "spheres3": "three_spheres"}
+
+#: Line Art's options on the scene of three objects: each 'o' an object, intersections on
+SCENE_LINEART = ["--source", "scene", "--types", "contour,crease,material,intersection"]
 
 
 def mesh_obj(name, subdivisions, cache):
-    """The benchmark mesh as OBJ in ``cache`` (written once, with trimesh)."""
+    """The benchmark mesh as OBJ in ``cache`` (written once, with trimesh;
+    the three spheres of ``meshes.three_spheres``, subdivision 7, with one
+    ``o`` per sphere)."""
+    if name == "spheres3":
+        return scene_obj(cache)
     path = cache / f"{MESHES[name]}_s{subdivisions}.obj"
     if not path.exists():
         import trimesh
@@ -54,6 +64,25 @@ def mesh_obj(name, subdivisions, cache):
                                                include_texture=False, include_color=False, digits=10)
         tmp = path.with_suffix(".obj.tmp")
         tmp.write_text(text)
+        tmp.replace(path)
+    return path
+
+
+def scene_obj(cache):
+    import numpy as np
+
+    import meshes
+
+    path = cache / "three_spheres_s7.obj"
+    if not path.exists():
+        V, F, objects = meshes.three_spheres(7)
+        cache.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(".obj.tmp")
+        with open(tmp, "w") as f:
+            np.savetxt(f, V, fmt="v %.10g %.10g %.10g")
+            for i in range(int(objects.max()) + 1):  # one per sphere
+                f.write(f"o sphere{i}\n")
+                np.savetxt(f, F[objects == i] + 1, fmt="f %d %d %d")
         tmp.replace(path)
     return path
 
@@ -211,6 +240,8 @@ def run_tool(tool, mesh, obj, a, repeat):
             cmd = blender_cmd("freestyle_svg.py", obj, prefix, a, ["--debug-freestyle"])
         else:
             cmd = blender_cmd("lineart_dump.py", obj, prefix, a) + (["--no-bake"] if not a.lineart_bake else [])
+            if mesh == "spheres3":
+                cmd += SCENE_LINEART
         outdir.mkdir(parents=True, exist_ok=True)
         r = run_measured(cmd, logs / f"{tag}_{i}.log", a.timeout, a.mem_gb)
         if tool == "linegeo" and r["ok"]:
@@ -233,7 +264,8 @@ def run_tool(tool, mesh, obj, a, repeat):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--subdivisions", type=int, default=8)
-    ap.add_argument("--mesh", default="noisy,rough", help="comma-separated: noisy, rough")
+    ap.add_argument("--mesh", default="noisy,rough", help="comma-separated: noisy, rough, spheres3 (three objects "
+                    "that cross: intersection lines in both linegeo and Line Art)")
     ap.add_argument("--tools", default="linegeo,lineart,freestyle", help="comma-separated: linegeo, lineart, freestyle")
     ap.add_argument("--repeat", type=int, default=3, help="runs of linegeo on the noisy mesh (median)")
     ap.add_argument("--peer-repeat", type=int, default=1, help="runs of each Blender tool (and of linegeo on rough)")

@@ -412,10 +412,12 @@ def _split_objects(V, F, colors, face_objects):
     weld or winding joins objects.  Returns the new vertices, faces,
     colours and the (first) copy of every input vertex."""
     n = len(V)
+    owner = np.full(n, -1, np.int64)
+    owner[F] = face_objects[:, None]  # (one of) the objects of each vertex
+    if np.array_equal(owner[F], np.broadcast_to(face_objects[:, None], F.shape)):  # no vertex shared
+        return V, F, colors, np.arange(n, dtype=np.int64)
     key = face_objects[:, None] * n + F  # (object, vertex) of every corner
     uniq, inverse = np.unique(key.reshape(-1), return_inverse=True)
-    if len(uniq) == n and np.bincount(uniq % n, minlength=n).max() == 1:  # no vertex shared, none unused
-        return V, F, colors, np.arange(n, dtype=np.int64)
     src = uniq % n
     vertex_map = np.full(n, -1, np.int64)
     vertex_map[src[::-1]] = np.arange(len(src) - 1, -1, -1)  # the first copy of each
