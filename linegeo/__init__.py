@@ -14,10 +14,10 @@ The whole public API::
                                          fov=None, ortho=None, size=(800, 600))  # the commands' camera
     sil = linegeo.silhouette_edges(model, camera)             # Edges: mesh contours (+ boundaries)
     sc = linegeo.smooth_contours(model, camera)               # ContourSegments (Hertzmann-Zorin)
-    drawing = linegeo.draw(model, camera, lines=("silhouette", "boundary", "crease", "material"),
+    drawing = linegeo.draw(model, camera, lines=None,         # DRAW_KINDS, + "intersection" for several objects
                            crease_angle=30.0, smooth=False,
-                           max_qi=None, hidden=True,
-                           roles=None, objects=None)          # Drawing: pieces with kind, QI, object, outline
+                           max_qi=None, hidden=True, roles=None, objects=None,
+                           self_intersections=False)          # Drawing: pieces with kind, QI, object, outline
     linegeo.write_svg(drawing, "drawing.svg", hidden="omit")  # plotter-ready SVG (svg_to_png for PNG)
     hull = linegeo.inverted_hull(model, thickness=0.02)       # trimesh.Trimesh outline shell
 
