@@ -276,11 +276,14 @@ def _from_trimesh(mesh):
 def _from_scene(scene):
     """The meshes of a scene in world coordinates, one object per node
     that holds a mesh (glTF: a mesh of several primitives is one object, its
-    node's; a mesh instanced by several nodes is an object per node)."""
+    node's; a mesh instanced by several nodes is an object per node).
+
+    The meshes are gathered once each and every instance is moved in one
+    product over all of them: a scene of thousands of nodes costs little
+    more than trimesh's reading of it."""
     import trimesh
 
-    codes, owners, Vs, Fs, labs, objs, notes, parts = {}, {}, [], [], [], [], [], []
-    base = 0
+    owners, notes, inst_T, inst_g, inst_o, geoms = {}, [], [], [], [], {}
     for node in scene.graph.nodes_geometry:  # one iteration per node, not per face
         T, gname = scene.graph[node]
         g = scene.geometry.get(gname)
@@ -288,27 +291,59 @@ def _from_scene(scene):
         if not isinstance(g, trimesh.Trimesh) or len(g.faces) == 0:
             notes.append(f"skipped object {owner!r}: it holds no triangles ({type(g).__name__})")
             continue
-        T = np.asarray(T, np.float64)
-        A = T[:3, :3]
-        det = float(np.linalg.det(A)) if np.all(np.isfinite(T)) else float("nan")
-        if not (abs(det) > 1e-12 * max(1.0, float(np.abs(A).max())) ** 3):
-            notes.append(f"skipped object {owner!r}: its node's transform has zero scale (or is not finite)")
-            continue
-        V = _check_vertices(g.vertices) @ A.T + T[:3, 3]
-        F, _ = _triangulate(g.faces, len(V))
-        if det < 0:  # a mirroring transform turns the winding inside out
-            F = F[:, ::-1]
-        label = _material_name(g) or g.metadata.get("name") or f"part{len(codes)}"
-        Vs.append(V)
-        Fs.append(F + base)
-        labs.append(np.full(len(F), codes.setdefault(label, len(codes)), np.int64))
-        objs.append(np.full(len(F), owners.setdefault(owner, len(owners)), np.int64))
-        parts.append(g)
-        base += len(V)
-    if not Vs:
+        inst_T.append(T)
+        inst_g.append(geoms.setdefault(gname, len(geoms)))
+        inst_o.append(owners.setdefault(owner, len(owners)))
+    if not inst_T:
         raise MeshError("the scene holds no triangle mesh" + (f" ({notes[0]})" if notes else ""))
-    return (np.concatenate(Vs), np.concatenate(Fs), np.concatenate(labs), list(codes),
-            _stack_colors(parts, base), np.concatenate(objs), list(owners), notes)
+    T = np.asarray(inst_T, np.float64).reshape(-1, 4, 4)
+    A = np.nan_to_num(T[:, :3, :3])
+    with np.errstate(all="ignore"):
+        det = np.linalg.det(A)
+    ok = np.isfinite(T).all(axis=(1, 2)) & (np.abs(det) > 1e-12 * np.maximum(1.0, np.abs(A).max(axis=(1, 2))) ** 3)
+    names = list(owners)
+    for i in np.flatnonzero(~ok):  # (a note for each of the few bad nodes)
+        notes.append(f"skipped object {names[inst_o[i]]!r}: its node's transform has zero scale (or is not finite)")
+    if not ok.any():
+        raise MeshError(f"the scene holds no triangle mesh ({notes[0]})")
+    # every mesh once: its vertices, triangles and label
+    meshes = [scene.geometry[n] for n in geoms]
+    V0, F0, codes, label = [], [], {}, []
+    for g in meshes:  # one iteration per mesh
+        V0.append(np.asarray(g.vertices, np.float64).reshape(-1, 3))
+        f = g.faces
+        if not (isinstance(f, np.ndarray) and f.ndim == 2 and f.shape[1] == 3 and f.dtype.kind in "iu"):
+            f, _ = _triangulate(f, len(V0[-1]))
+        F0.append(f)
+        label.append(codes.setdefault(_material_name(g) or g.metadata.get("name") or f"part{len(codes)}",
+                                      len(codes)))
+    nv = np.array([len(v) for v in V0], np.int64)
+    nf = np.array([len(f) for f in F0], np.int64)
+    V0 = _check_vertices(np.concatenate(V0))
+    F0 = np.concatenate(F0).astype(np.int64, copy=False)
+    vstart, fstart = np.cumsum(nv) - nv, np.cumsum(nf) - nf
+    own = np.repeat(np.arange(len(nv)), nf)  # the mesh of each triangle
+    if F0.size and (F0.min() < 0 or (F0 >= nv[own][:, None]).any()):
+        raise MeshError("faces index missing vertices")
+    # the instances: vertex and face rows of each, in one gather
+    keep = np.flatnonzero(ok)
+    gi = np.asarray(inst_g, np.int64)[keep]
+    kv, kf = nv[gi], nf[gi]
+    inst_v = np.repeat(np.arange(len(keep)), kv)
+    vrow = vstart[gi][inst_v] + np.arange(kv.sum()) - np.repeat(np.cumsum(kv) - kv, kv)
+    inst_f = np.repeat(np.arange(len(keep)), kf)
+    frow = fstart[gi][inst_f] + np.arange(kf.sum()) - np.repeat(np.cumsum(kf) - kf, kf)
+    Tk = T[keep]
+    V = np.einsum("nij,nj->ni", Tk[inst_v, :3, :3], V0[vrow]) + Tk[inst_v, :3, 3]
+    base = np.cumsum(kv) - kv
+    F = F0[frow] + base[inst_f][:, None]
+    flip = det[keep][inst_f] < 0  # a mirroring transform turns the winding inside out
+    F[flip] = F[flip][:, ::-1]
+    labels = np.asarray(label, np.int64)[gi][inst_f]
+    used, objects = np.unique(np.asarray(inst_o, np.int64)[keep], return_inverse=True)  # in node order
+    colors = _stack_colors([meshes[g] for g in gi.tolist()], len(V))
+    return (V, np.ascontiguousarray(F), labels, list(codes), colors, objects[inst_f],
+            [names[i] for i in used], notes)
 
 
 def _object_node(scene, node, geometry) -> str:
