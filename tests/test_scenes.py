@@ -353,3 +353,41 @@ def test_outline_of_a_lone_sphere_is_all_its_silhouette():
     d = linegeo.draw(linegeo.load(ball), _camera())
     sil = (d.kinds == linegeo.Kind.SILHOUETTE) & d.visible
     assert sil.any() and d.outline[sil].all()
+
+
+# -- intersection lines by default -------------------------------------------------
+
+def _two_spheres(tmp_path, as_objects):
+    a, b = trimesh.creation.icosphere(3, 1.0), trimesh.creation.icosphere(3, 0.8)
+    lines = [f"v {x!r} {y!r} {z!r}" for x, y, z in np.concatenate([a.vertices, b.vertices + [1.2, 0, 0]]).tolist()]
+    lines.append("o a" if as_objects else "g a")
+    lines += [f"f {i} {j} {k}" for i, j, k in (a.faces + 1).tolist()]
+    lines.append("o b" if as_objects else "g b")
+    lines += [f"f {i} {j} {k}" for i, j, k in (b.faces + 1 + len(a.vertices)).tolist()]
+    path = tmp_path / ("objects.obj" if as_objects else "one.obj")
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def test_intersection_lines_are_drawn_by_default_for_several_objects(tmp_path, capsys):
+    import re
+
+    two = linegeo.load(_two_spheres(tmp_path, True))
+    assert linegeo.Kind.INTERSECTION in linegeo.draw(two, linegeo.Camera.frame(two)).kinds
+    one = linegeo.load((two.vertices, two.faces), up="y")  # the same spheres as one object
+    cam = linegeo.Camera.frame(one)
+    assert linegeo.Kind.INTERSECTION not in linegeo.draw(one, cam).kinds
+    both = linegeo.draw(one, cam, lines="silhouette,intersection", self_intersections=True)
+    assert linegeo.Kind.INTERSECTION in both.kinds  # one object crossing itself
+    out = tmp_path / "d.svg"
+    assert main(["draw", str(_two_spheres(tmp_path, True)), "--hidden", "dashed", "-o", str(out)]) == 0
+    layers = set(re.findall(r'inkscape:label="(\d+ [a-z ]+)"', out.read_text()))
+    assert {"6 intersection", "16 hidden intersection"} <= layers
+    path = _two_spheres(tmp_path, False)  # g groups, no o: objects by g
+    assert linegeo.load(path).object_names == ("a", "b")
+    single = tmp_path / "single.ply"
+    trimesh.Trimesh(one.vertices, one.faces, process=False).export(single)
+    for flag, drawn in (([], False), (["--self-intersections"], True)):
+        assert main(["draw", str(single), *flag, "-o", str(out)]) == 0
+        assert ('data-kind="intersection"' in out.read_text()) == drawn, flag
+    capsys.readouterr()
