@@ -126,10 +126,12 @@ class Drawing(PieceArrays):
                 "outline": self.outline}
 
 
-def default_kinds(model: Model) -> tuple:
+def default_kinds(model: Model, self_intersections: bool = False) -> tuple:
     """The kinds ``draw`` draws by default: ``DRAW_KINDS``, and
-    intersection lines where the model has more than one object."""
-    return DRAW_KINDS + ("intersection",) if len(model.object_names) > 1 else DRAW_KINDS
+    intersection lines where the model has more than one object (or where
+    self-intersections are asked for)."""
+    many = len(model.object_names) > 1 or self_intersections
+    return DRAW_KINDS + ("intersection",) if many else DRAW_KINDS
 
 
 def check_kinds(lines) -> set:
@@ -206,7 +208,8 @@ def draw(model: Model, camera: Camera, lines=None, crease_angle: float = 30.0,
         Kinds to draw: ``"silhouette"``, ``"boundary"``, ``"crease"``,
         ``"material"``, ``"intersection"`` (and ``"nonmanifold"``).
         Default: ``DRAW_KINDS``, and ``"intersection"`` where the model
-        has more than one object (``default_kinds``).
+        has more than one object or ``self_intersections`` is asked
+        (``default_kinds``).
     crease_angle : float
         Degrees between face normals that make a crease (0 = flat).
     smooth : bool
@@ -252,7 +255,7 @@ def draw(model: Model, camera: Camera, lines=None, crease_angle: float = 30.0,
         raise LinegeoError(f"draw needs a linegeo.Model (from linegeo.load), got {type(model).__name__}")
     if not isinstance(camera, Camera):
         raise LinegeoError(f"draw needs a linegeo.Camera, got {type(camera).__name__}")
-    wanted = check_kinds(default_kinds(model) if lines is None else lines)
+    wanted = check_kinds(default_kinds(model, self_intersections) if lines is None else lines)
     angle = check_crease_angle(crease_angle)
     if max_qi is not None and (isinstance(max_qi, bool) or not isinstance(max_qi, (int, np.integer)) or max_qi < 1):
         raise LinegeoError(f"max_qi must be a whole number >= 1 or None, got {max_qi!r}")
