@@ -128,9 +128,10 @@ class Drawing(PieceArrays):
 
 def default_kinds(model: Model, self_intersections: bool = False) -> tuple:
     """The kinds ``draw`` draws by default: ``DRAW_KINDS``, and
-    intersection lines where the model has more than one object (or where
-    self-intersections are asked for)."""
-    many = len(model.object_names) > 1 or self_intersections
+    intersection lines where the model has more than one object or
+    connected component (parts that may cross), or where self-intersections
+    are asked for."""
+    many = len(model.object_names) > 1 or model.report.components > 1 or self_intersections
     return DRAW_KINDS + ("intersection",) if many else DRAW_KINDS
 
 
@@ -208,8 +209,8 @@ def draw(model: Model, camera: Camera, lines=None, crease_angle: float = 30.0,
         Kinds to draw: ``"silhouette"``, ``"boundary"``, ``"crease"``,
         ``"material"``, ``"intersection"`` (and ``"nonmanifold"``).
         Default: ``DRAW_KINDS``, and ``"intersection"`` where the model
-        has more than one object or ``self_intersections`` is asked
-        (``default_kinds``).
+        has more than one object or connected component, or
+        ``self_intersections`` is asked (``default_kinds``).
     crease_angle : float
         Degrees between face normals that make a crease (0 = flat).
     smooth : bool
@@ -234,10 +235,11 @@ def draw(model: Model, camera: Camera, lines=None, crease_angle: float = 30.0,
         Draw only these objects' lines; the others still hide what they
         would hide (their role is ``occlude`` unless ``roles`` says).
     self_intersections : bool
-        Also where one object crosses itself (faces sharing no vertex):
-        intersection lines there, and lines cut where they pierce their
-        own object.  Lines are always cut where they pierce another
-        object's surface.
+        Also where one connected surface crosses itself (faces sharing no
+        vertex): intersection lines there, and lines cut where they pierce
+        it.  Between objects, and between the connected components of one
+        object (an eye set into a head), lines are always cut where they
+        pierce a surface, and intersection lines drawn.
 
     Returns
     -------

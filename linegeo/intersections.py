@@ -3,7 +3,8 @@ points of lines that pass through a surface.
 
 Both rest on one exact search (``_kernels.triangle_intersections``, in
 ``_ext/intersect.c``): the segments where two faces cross, between
-objects, and within one object with ``self_intersections``.  It does not
+parts (objects, and the connected components of each), and within one
+part with ``self_intersections``.  It does not
 depend on the view, so it is made once per model and kept
 (``ModelCache.crossings``).
 
@@ -68,21 +69,43 @@ class Crossings:
         return np.flatnonzero(self.crossing)
 
 
+def parts(model: Model):
+    """``(ids, count)``: the part of every face, a part being one connected
+    component of one object (an eye set into a head, a spout pushed into a
+    teapot, within one object or not).  Parts cross without
+    ``self_intersections``; only a part crossing itself needs it."""
+    comp = model.topology.components
+    if comp is None:
+        comp = np.zeros(len(model.faces), np.int64)
+    if len(model.object_names) > 1:
+        ids, dense = np.unique(model.objects * (int(comp.max(initial=0)) + 1) + comp, return_inverse=True)
+        return dense.reshape(-1).astype(np.int64), len(ids)
+    return comp, int(comp.max(initial=0)) + 1
+
+
 def crossings(model: Model, self_intersections: bool = False) -> Crossings:
     """The segments where faces of ``model`` cross: faces of different
-    objects, and with ``self_intersections`` faces of one object that
-    share no vertex.  Made once per model (and flag) and kept."""
+    parts (``parts``: objects and their connected components), and with
+    ``self_intersections`` faces of one part that share no vertex.  Made
+    once per model (and flag) and kept."""
     key = bool(self_intersections)
     found = model.cache.crossings.get(key)
     if found is None:
-        many = len(model.object_names) > 1
-        if not many and not key:  # one object, no self-crossings asked: nothing can cross
+        ids, count = parts(model)
+        if count == 1 and not key:  # one part, no self-crossings asked: nothing can cross
             found = Crossings(np.zeros((0, 3)), np.zeros((0, 2), np.int64), np.zeros((0, 2), np.int64),
                               len(model.faces), np.zeros(0, np.int64))
         else:
-            P, F, K = _kernels.triangle_intersections(model.vertices, model.faces,
-                                                      model.objects if many else None, key,
-                                                      model.topology.degenerate)
+            P, F, K = _kernels.triangle_intersections(model.vertices, model.faces, ids if count > 1 else None,
+                                                      key, model.topology.degenerate)
+            # Faces with a corner at the same place only meet there (or along
+            # the edge they share): two copies of a surface, objects welded
+            # along a seam.  As for faces that share a vertex id, that is
+            # touching, not crossing.
+            T, U = model.vertices[model.faces[F[:, 0]]], model.vertices[model.faces[F[:, 1]]]
+            touch = (T[:, :, None, :] == U[:, None, :, :]).all(axis=3).any(axis=(1, 2))
+            if touch.any():
+                P, F, K = P[~touch], F[~touch], K[~touch]
             # The ends by their keys: equal keys have bit-identical points.
             keys, first, inverse = np.unique(K.reshape(-1, 3), axis=0, return_index=True, return_inverse=True)
             found = Crossings(P.reshape(-1, 3)[first], inverse.reshape(-1, 2).astype(np.int64), F,

@@ -39,6 +39,8 @@ class Topology:
     face_areas : (m,) float64
     degenerate : (m,) bool
         Zero-area faces.
+    components : (m,) int64 or None
+        The connected component (through manifold edges) of every face.
     """
 
     vertices: np.ndarray
@@ -51,6 +53,7 @@ class Topology:
     face_normals: np.ndarray
     face_areas: np.ndarray
     degenerate: np.ndarray
+    components: np.ndarray | None = None
 
     @cached_property
     def face_edges(self) -> np.ndarray:
@@ -217,5 +220,6 @@ def build_topology(V: np.ndarray, F: np.ndarray, scale: float) -> tuple[Topology
         face_normals=normals,
         face_areas=areas,
         degenerate=degenerate,
+        components=labels,
     )
     return topo, WindingFix(int(flipped.sum()), flips == 0, int(flips), int(ncomp))

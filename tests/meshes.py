@@ -347,3 +347,23 @@ def two_boxes(front=((0.0, 0.0, 0.0), (1.0, 1.0, 1.0)), back=((0.3, 3.0, 0.2), (
 def hemisphere_labels(V, F):
     """Label per face: 0 where the face centroid has z >= 0, 1 below."""
     return (np.asarray(V)[np.asarray(F)].mean(axis=1)[:, 2] < 0).astype(np.int64)
+
+
+def figure_eight_tube(r=0.1, k=24, n=400):
+    """A closed tube of radius ``r`` along a figure eight whose two passes
+    cross 0.06 apart in z at the origin: one connected surface that
+    crosses itself in one loop."""
+    t = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    path = np.c_[np.sin(t), np.sin(t) * np.cos(t), 0.3 * r * np.cos(t)]
+    tan = np.gradient(path, axis=0)
+    tan /= np.linalg.norm(tan, axis=1)[:, None]
+    nrm = np.cross(tan, [0, 0, 1.0])
+    nrm /= np.linalg.norm(nrm, axis=1)[:, None]
+    bn = np.cross(tan, nrm)
+    ang = np.linspace(0, 2 * np.pi, k, endpoint=False)
+    V = (path[:, None] + r * (np.cos(ang)[None, :, None] * nrm[:, None] + np.sin(ang)[None, :, None] * bn[:, None]))
+    V = V.reshape(-1, 3)
+    i, j = np.arange(n)[:, None], np.arange(k)[None, :]
+    v00, v01, v10, v11 = i * k + j, i * k + (j + 1) % k, (i + 1) % n * k + j, (i + 1) % n * k + (j + 1) % k
+    F = np.r_[np.c_[v00.ravel(), v10.ravel(), v11.ravel()], np.c_[v00.ravel(), v11.ravel(), v01.ravel()]]
+    return V, F

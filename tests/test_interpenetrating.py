@@ -44,14 +44,22 @@ def plate_through_box():
 
 
 def spheres_as_one_object():
-    """The spheres as one object: only ``self_intersections`` sees them cross."""
+    """The spheres as one object: its connected components cross."""
     m = spheres()
     return linegeo.load((m.vertices, m.faces), up="z")
 
 
+def self_crossing_tube():
+    """One surface crossing itself: only ``self_intersections`` sees it."""
+    import meshes
+
+    return linegeo.load(meshes.figure_eight_tube(0.2, 24, 200))
+
+
 SCENES = {"spheres": (spheres, 5.0, False), "capsule through torus": (capsule_through_torus, 5.0, False),
           "plate through box": (plate_through_box, 5.0, False),
-          "spheres, one object": (spheres_as_one_object, 5.0, True)}
+          "spheres, one object": (spheres_as_one_object, 5.0, False),
+          "self-crossing tube": (self_crossing_tube, 4.0, True)}
 
 
 def _protocol(model, radius, self_intersections, max_qi=None):

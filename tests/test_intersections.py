@@ -7,6 +7,8 @@ test_kernel_inputs.py."""
 from __future__ import annotations
 
 import numpy as np
+
+import meshes
 import pytest
 import trimesh
 from hypothesis import given, settings
@@ -201,20 +203,8 @@ def test_cube_corner_in_a_sphere_gives_three_arcs_meeting_on_its_edges():
 
 
 def test_self_crossing_tube_gives_its_loop_only_with_self_intersections():
-    r, k, n = 0.1, 24, 400
-    t = np.linspace(0, 2 * np.pi, n, endpoint=False)
-    path = np.c_[np.sin(t), np.sin(t) * np.cos(t), 0.3 * r * np.cos(t)]  # a figure eight, passes 0.06 apart
-    tan = np.gradient(path, axis=0)
-    tan /= np.linalg.norm(tan, axis=1)[:, None]
-    nrm = np.cross(tan, [0, 0, 1.0])
-    nrm /= np.linalg.norm(nrm, axis=1)[:, None]
-    bn = np.cross(tan, nrm)
-    ang = np.linspace(0, 2 * np.pi, k, endpoint=False)
-    V = (path[:, None] + r * (np.cos(ang)[None, :, None] * nrm[:, None] + np.sin(ang)[None, :, None] * bn[:, None]))
-    V = V.reshape(-1, 3)
-    i, j = np.arange(n)[:, None], np.arange(k)[None, :]
-    v00, v01, v10, v11 = i * k + j, i * k + (j + 1) % k, (i + 1) % n * k + j, (i + 1) % n * k + (j + 1) % k
-    F = np.r_[np.c_[v00.ravel(), v10.ravel(), v11.ravel()], np.c_[v00.ravel(), v11.ravel(), v01.ravel()]]
+    r = 0.1
+    V, F = meshes.figure_eight_tube(r)
     assert len(_kernels.triangle_intersections(V, F)[0]) == 0
     P, Fc, Ks, (_, unresolved) = _kernels.triangle_intersections(V, F, None, True, stats=True)
     assert unresolved == 0

@@ -374,11 +374,16 @@ def test_intersection_lines_are_drawn_by_default_for_several_objects(tmp_path, c
 
     two = linegeo.load(_two_spheres(tmp_path, True))
     assert linegeo.Kind.INTERSECTION in linegeo.draw(two, linegeo.Camera.frame(two)).kinds
-    one = linegeo.load((two.vertices, two.faces), up="y")  # the same spheres as one object
-    cam = linegeo.Camera.frame(one)
-    assert linegeo.Kind.INTERSECTION not in linegeo.draw(one, cam).kinds
-    both = linegeo.draw(one, cam, lines="silhouette,intersection", self_intersections=True)
-    assert linegeo.Kind.INTERSECTION in both.kinds  # one object crossing itself
+    one = linegeo.load((two.vertices, two.faces), up="y")  # the same spheres as one object, two components
+    assert one.report.components == 2
+    assert linegeo.Kind.INTERSECTION in linegeo.draw(one, linegeo.Camera.frame(one)).kinds
+    import meshes
+
+    tube = linegeo.load(meshes.figure_eight_tube())  # one surface crossing itself
+    cam = linegeo.Camera.look_at((0.3, -0.4, 3.0), (0, 0, 0), size=(400, 300))
+    assert tube.report.components == 1 and linegeo.Kind.INTERSECTION not in linegeo.draw(tube, cam).kinds
+    both = linegeo.draw(tube, cam, self_intersections=True)
+    assert linegeo.Kind.INTERSECTION in both.kinds
     out = tmp_path / "d.svg"
     assert main(["draw", str(_two_spheres(tmp_path, True)), "--hidden", "dashed", "-o", str(out)]) == 0
     layers = set(re.findall(r'inkscape:label="(\d+ [a-z ]+)"', out.read_text()))
@@ -386,8 +391,8 @@ def test_intersection_lines_are_drawn_by_default_for_several_objects(tmp_path, c
     path = _two_spheres(tmp_path, False)  # g groups, no o: objects by g
     assert linegeo.load(path).object_names == ("a", "b")
     single = tmp_path / "single.ply"
-    trimesh.Trimesh(one.vertices, one.faces, process=False).export(single)
+    trimesh.Trimesh(tube.vertices, tube.faces, process=False).export(single)
     for flag, drawn in (([], False), (["--self-intersections"], True)):
-        assert main(["draw", str(single), *flag, "-o", str(out)]) == 0
+        assert main(["draw", str(single), *flag, "--eye=0.3,-0.4,3", "--target=0,0,0", "-o", str(out)]) == 0
         assert ('data-kind="intersection"' in out.read_text()) == drawn, flag
     capsys.readouterr()
