@@ -71,16 +71,15 @@ class Crossings:
 
 def parts(model: Model):
     """``(ids, count)``: the part of every face, a part being one connected
-    component of one object (an eye set into a head, a spout pushed into a
-    teapot, within one object or not).  Parts cross without
-    ``self_intersections``; only a part crossing itself needs it."""
+    component of the mesh (an eye set into a head, a spout pushed into a
+    teapot, within one object or not).  Objects share no vertex, so no
+    component spans two objects: the components are the parts.  Parts
+    cross without ``self_intersections``; only a part crossing itself
+    needs it."""
     comp = model.topology.components
     if comp is None:
-        comp = np.zeros(len(model.faces), np.int64)
-    if len(model.object_names) > 1:
-        ids, dense = np.unique(model.objects * (int(comp.max(initial=0)) + 1) + comp, return_inverse=True)
-        return dense.reshape(-1).astype(np.int64), len(ids)
-    return comp, int(comp.max(initial=0)) + 1
+        return np.zeros(len(model.faces), np.int64), 1
+    return comp, int(model.report.components)
 
 
 def crossings(model: Model, self_intersections: bool = False) -> Crossings:
