@@ -284,8 +284,9 @@ def _from_scene(scene):
     import trimesh
 
     owners, notes, inst_T, inst_g, inst_o, geoms = {}, [], [], [], [], {}
+    world = _world_transforms(scene)
     for node in scene.graph.nodes_geometry:  # one iteration per node, not per face
-        T, gname = scene.graph[node]
+        T, gname = world(node)
         g = scene.geometry.get(gname)
         owner = _object_node(scene, node, g)
         if not isinstance(g, trimesh.Trimesh) or len(g.faces) == 0:
@@ -344,6 +345,38 @@ def _from_scene(scene):
     colors = _stack_colors([meshes[g] for g in gi.tolist()], len(V))
     return (V, np.ascontiguousarray(F), labels, list(codes), colors, objects[inst_f],
             [names[i] for i in used], notes)
+
+
+def _world_transforms(scene):
+    """``node -> (world matrix, geometry name)``.  From the scene graph's
+    edges, each parent's matrix made once (``scene.graph[node]`` finds the
+    path from the root for every node: most of the time of a scene of
+    thousands of nodes); trimesh's own lookup where its graph is not the
+    forest of edges this reads."""
+    forest = getattr(scene.graph, "transforms", None)
+    edges, parents = getattr(forest, "edge_data", None), getattr(forest, "parents", None)
+    base = scene.graph.base_frame
+    if not isinstance(edges, dict) or not isinstance(parents, dict):
+        return lambda node: scene.graph[node]
+    made = {base: np.eye(4)}
+
+    def matrix(node):
+        chain = []
+        while node not in made:  # up to a node whose matrix is made (its depth, once)
+            parent = parents.get(node)
+            if parent is None:
+                raise MeshError(f"scene node {node!r} is not under the scene's root")
+            chain.append((parent, node))
+            node = parent
+        for parent, child in reversed(chain):
+            made[child] = made[parent] @ np.asarray(edges[(parent, child)].get("matrix", np.eye(4)), np.float64)
+        return made[chain[0][1]] if chain else made[node]
+
+    def world(node):
+        parent = parents.get(node)
+        return matrix(node), (edges.get((parent, node)) or {}).get("geometry")
+
+    return world
 
 
 def _object_node(scene, node, geometry) -> str:

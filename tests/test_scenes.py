@@ -158,6 +158,21 @@ def test_glb_objects_are_nodes_with_their_transforms(glb):
     assert model.report.components == 3
 
 
+def test_nested_nodes_multiply_their_transforms(tmp_path):
+    """A mesh two levels under the root: its world matrix is its parents'
+    times its own (a parent with no mesh is no object)."""
+    s = trimesh.Scene()
+    s.graph.update(frame_to="body", frame_from=s.graph.base_frame, matrix=STRETCH)
+    inner = tf.translation_matrix([0.0, 1.0, 0.0]) @ tf.rotation_matrix(0.7, [0, 0, 1])
+    s.add_geometry(BOX, node_name="arm", geom_name="box", parent_node_name="body", transform=inner)
+    path = tmp_path / "nested.glb"
+    path.write_bytes(s.export(file_type="glb"))
+    model = linegeo.load(path)
+    assert model.object_names == ("arm",)
+    want = trimesh.transform_points(BOX.vertices, STRETCH @ inner)
+    np.testing.assert_allclose(np.sort(model.vertices, axis=0), np.sort(want, axis=0), atol=1e-6)
+
+
 def test_the_same_scene_as_obj_with_o_groups_gives_the_same_objects(glb, tmp_path):
     model = linegeo.load(glb)
     lines = [f"v {x!r} {y!r} {z!r}" for x, y, z in model.vertices.tolist()]
