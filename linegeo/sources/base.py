@@ -107,8 +107,8 @@ class View:
         With ``exits``: the contour edges in a valley, known hidden (the ray
         to the eye enters, at the edge, the solid the two faces enclose).
     self_intersections : bool
-        Intersection lines (and pierce cuts) also where an object crosses
-        itself.
+        Intersection lines (and pierce cuts) also where one connected
+        surface crosses itself.
     """
 
     model: Model

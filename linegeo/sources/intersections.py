@@ -1,6 +1,6 @@
-"""Intersection lines: where the surfaces of two objects cross (and, with
-``self_intersections``, where one object crosses itself), as Line Art's
-intersection lines.  They do not depend on the view: the crossing
+"""Intersection lines: where the surfaces of two parts cross (objects, and
+the connected components of one object; with ``self_intersections`` also
+where one component crosses itself), as Line Art's intersection lines.  They do not depend on the view: the crossing
 segments are found once per model (``linegeo.intersections``); each lies
 on two faces, which its rays do not count."""
 
