@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import html
 import json
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -63,6 +64,18 @@ class SvgReport:
     joined: int = 0
     penup_before: float = 0.0
     penup_after: float = 0.0
+
+
+#: characters XML 1.0 does not allow, even as references (C0 controls but tab, LF, CR; surrogates; U+FFFE/F)
+_NOT_XML = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ud800-\udfff\ufffe\uffff]")
+
+
+def xml_attribute(text) -> str:
+    """``text`` as the ASCII value of an XML attribute: escaped, what XML
+    cannot hold replaced by U+FFFD, the rest of non-ASCII as character
+    references (an object's name is whatever its file says)."""
+    text = _NOT_XML.sub("\ufffd", str(text))
+    return html.escape(text, quote=True).encode("ascii", "xmlcharrefreplace").decode("ascii")
 
 
 def _style(style):
@@ -282,7 +295,7 @@ def svg_document(drawing: Drawing, style=None, hidden="omit", mm_per_px=0.25, jo
                 pen = d.pixels[lpt[loff[-2]]] if cs[-1] else d.pixels[lpt[-1]]
             group = []
             if o is not None:
-                group.append(f'data-object="{html.escape(str(d.object_names[o]), quote=True)}"')
+                group.append(f'data-object="{xml_attribute(d.object_names[o])}"')
             if on_rim:
                 group.append('data-outline="true"')
             if group:

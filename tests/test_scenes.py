@@ -411,3 +411,27 @@ def test_intersection_lines_are_drawn_by_default_for_several_objects(tmp_path, c
         assert main(["draw", str(single), *flag, "--eye=0.3,-0.4,3", "--target=0,0,0", "-o", str(out)]) == 0
         assert ('data-kind="intersection"' in out.read_text()) == drawn, flag
     capsys.readouterr()
+
+
+def test_any_object_name_makes_a_valid_svg(tmp_path):
+    """Object names are whatever the file says: non-ASCII, markup, control
+    bytes and invalid UTF-8 (the fuzzer's find) still give XML that parses,
+    with the name as its value (what XML cannot hold as U+FFFD)."""
+    import xml.etree.ElementTree as ET
+
+    from linegeo.svg import write_svg
+
+    box = BOX.vertices * 0.5
+    text = b"".join(b"v %r %r %r\n" % tuple(v) for v in box.tolist())
+    faces = b"".join(b"f %d %d %d\n" % tuple(f) for f in (BOX.faces + 1).tolist())
+    faces2 = b"".join(b"f %d %d %d\n" % tuple(f) for f in (BOX.faces + 9).tolist())
+    far = b"".join(b"v %r %r %r\n" % tuple(v) for v in (box + [2.0, 0, 0]).tolist())
+    path = tmp_path / "names.obj"
+    path.write_bytes(text + far + b"o caf\xc3\xa9 <&\"'>\x01\n" + faces + b"o bad \xff\xfe\n" + faces2)
+    model = linegeo.load(path)
+    d = linegeo.draw(model, linegeo.Camera.frame(model, size=(200, 150)))
+    out = tmp_path / "names.svg"
+    write_svg(d, out)
+    root = ET.parse(out).getroot()
+    names = {g.get("data-object") for g in root.iter("{http://www.w3.org/2000/svg}g") if g.get("data-object")}
+    assert names == {"café <&\"'>\ufffd", "bad \ufffd\ufffd"}, names
