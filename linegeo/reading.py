@@ -335,7 +335,10 @@ def _from_scene(scene):
     inst_f = np.repeat(np.arange(len(keep)), kf)
     frow = fstart[gi][inst_f] + np.arange(kf.sum()) - np.repeat(np.cumsum(kf) - kf, kf)
     Tk = T[keep]
-    V = np.einsum("nij,nj->ni", Tk[inst_v, :3, :3], V0[vrow]) + Tk[inst_v, :3, 3]
+    P = V0[vrow]  # each instance's vertices, then turned column by column (a (3, 3) per vertex is 4x slower)
+    V = Tk[:, :3, 3][inst_v]
+    for j in range(3):  # the three columns of the matrix
+        V += P[:, j:j + 1] * Tk[:, :3, j][inst_v]
     base = np.cumsum(kv) - kv
     F = F0[frow] + base[inst_f][:, None]
     flip = det[keep][inst_f] < 0  # a mirroring transform turns the winding inside out
@@ -369,7 +372,8 @@ def _world_transforms(scene):
             chain.append((parent, node))
             node = parent
         for parent, child in reversed(chain):
-            made[child] = made[parent] @ np.asarray(edges[(parent, child)].get("matrix", np.eye(4)), np.float64)
+            M = edges[(parent, child)].get("matrix")
+            made[child] = made[parent] if M is None else made[parent] @ np.asarray(M, np.float64)
         return made[chain[0][1]] if chain else made[node]
 
     def world(node):
