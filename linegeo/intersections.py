@@ -118,11 +118,13 @@ def edge_ids(model: Model, pairs) -> np.ndarray:
     there is none (the edges are sorted: one binary search each)."""
     E = model.topology.edges
     n = len(model.vertices)
+    want = np.asarray(pairs, np.int64).reshape(-1, 2)
+    if not len(E):
+        return np.full(len(want), -1, np.int64)
     code = E[:, 0] * n + E[:, 1]
-    want = np.asarray(pairs, np.int64)
     want = want[:, 0] * n + want[:, 1]
-    at = np.minimum(np.searchsorted(code, want), max(len(code) - 1, 0))
-    return np.where(len(code) and code[at] == want, at, -1) if len(code) else np.full(len(want), -1)
+    at = np.minimum(np.searchsorted(code, want), len(code) - 1)
+    return np.where(code[at] == want, at, -1)
 
 
 def cut_at_pierces(segments, model: Model, found: Crossings):
