@@ -167,7 +167,7 @@ setup(
                                                          "crossings.c", "pieces.c", "svg.c", "obj.c", "intersect.c")],
                   depends=["linegeo/_ext/" + f for f in ("buffers.h", "topology.h", "weld.h", "chain.h", "contours.h",
                                                          "crossings.h", "pieces.h", "svg.h", "obj.h", "intersect.h", "pinhole.h",
-                                                         "platform.h")],
+                                                         "platform.h", "grow.h")],
                   libraries=libraries()),
         Extension("linegeo._rays", sources=["linegeo/_ext/rays.c"],
                   depends=["linegeo/_ext/buffers.h", "linegeo/_ext/platform.h"],

@@ -61,7 +61,7 @@ def prep_vs_view(paths, views, size):
     """In this process: load, first view (which also builds the Embree
     scene, cached on the model) and later views, per mesh."""
     import linegeo
-from linegeo.axes import up_frame
+    from linegeo.axes import up_frame
     from linegeo.batch import fibonacci_directions
     from linegeo.svg import svg_document
 

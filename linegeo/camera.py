@@ -16,7 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _kernels
-from .axes import front, up_frame
+from .axes import AxisError, front, up_frame
+from .axes import up_vector as axis_vector
 from .errors import CameraError
 
 
@@ -76,10 +77,8 @@ def _up(value):
     """An up given as three numbers or an axis name (``"y"``, ``"-z"``);
     its length is kept (``look_at`` only needs its direction)."""
     if isinstance(value, str):
-        from .axes import AxisError, up_vector as axis
-
         try:
-            return axis(value)
+            return axis_vector(value)
         except AxisError as exc:
             raise CameraError(str(exc)) from None
     return _vec3(value, "up")

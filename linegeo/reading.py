@@ -44,7 +44,7 @@ def read_source(source, labels=None, objects=None) -> RawMesh:
     else:
         raw = _read_one(source)
     if objects is not None:
-        if not (isinstance(source, tuple) and len(source) == 2 and not _is_list_of_sources(source)):
+        if not _is_pair(source):
             raise LabelError("objects= is for a (vertices, faces) pair; files and scenes name their own objects")
         raw.objects, raw.object_names = _labels_from_array(objects, len(source[1]), raw.polygon, "objects")
     if raw.object_names is None:

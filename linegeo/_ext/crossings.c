@@ -6,6 +6,7 @@
  */
 #include "buffers.h"
 #include "platform.h"
+#include "grow.h"
 #include "crossings.h"
 #include <stdlib.h>
 #include <string.h>
@@ -195,13 +196,9 @@ static inline double param_3d(double s, double z0, double z1) { return s * z0 / 
 /* Append (ia, t) to a thread's growing hit buffer; -1 when out of memory. */
 static int push_hit(hit_t **out, i64 *n, i64 *cap, i64 ia, double t)
 {
-    if (*n == *cap) {
-        i64 ncap = *cap ? 2 * *cap : 1024;
-        hit_t *grown = (hit_t *)realloc(*out, (size_t)ncap * sizeof(hit_t));
-        if (!grown) return -1;
-        *out = grown;
-        *cap = ncap;
-    }
+    hit_t *grown = (hit_t *)lg_grow(*out, *n, cap, sizeof *grown, 1024);
+    if (!grown) return -1;
+    *out = grown;
     (*out)[*n].ia = ia;
     (*out)[(*n)++].t = t;
     return 0;

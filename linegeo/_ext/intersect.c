@@ -76,6 +76,7 @@
  */
 #include "buffers.h"
 #include "platform.h"
+#include "grow.h"
 #include "intersect.h"
 #include <stdlib.h>
 #include <string.h>
@@ -834,24 +835,18 @@ typedef struct {
 
 static int push_seg(out_t *o, const seg_t *s)
 {
-    if (o->ns == o->cs) {
-        i64 c = o->cs ? 2 * o->cs : 256;
-        seg_t *g = (seg_t *)realloc(o->s, (size_t)c * sizeof(seg_t));
-        if (!g) return -1;
-        o->s = g; o->cs = c;
-    }
+    seg_t *g = (seg_t *)lg_grow(o->s, o->ns, &o->cs, sizeof *g, 256);
+    if (!g) return -1;
+    o->s = g;
     o->s[o->ns++] = *s;
     return 0;
 }
 
 static int push_zseg(out_t *o, const zseg_t *s)
 {
-    if (o->nz == o->cz) {
-        i64 c = o->cz ? 2 * o->cz : 64;
-        zseg_t *g = (zseg_t *)realloc(o->z, (size_t)c * sizeof(zseg_t));
-        if (!g) return -1;
-        o->z = g; o->cz = c;
-    }
+    zseg_t *g = (zseg_t *)lg_grow(o->z, o->nz, &o->cz, sizeof *g, 64);
+    if (!g) return -1;
+    o->z = g;
     o->z[o->nz++] = *s;
     return 0;
 }
@@ -1561,12 +1556,9 @@ typedef struct { pierce_t *h; i64 n, cap; int failed; } pout_t;
 
 static int push_pierce(pout_t *o, i64 seg, double t, i64 face)
 {
-    if (o->n == o->cap) {
-        i64 c = o->cap ? 2 * o->cap : 1024;
-        pierce_t *g = (pierce_t *)realloc(o->h, (size_t)c * sizeof(pierce_t));
-        if (!g) return -1;
-        o->h = g; o->cap = c;
-    }
+    pierce_t *g = (pierce_t *)lg_grow(o->h, o->n, &o->cap, sizeof *g, 1024);
+    if (!g) return -1;
+    o->h = g;
     o->h[o->n].seg = seg;
     o->h[o->n].t = t;
     o->h[o->n++].face = face;
