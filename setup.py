@@ -164,9 +164,11 @@ setup(
     ext_modules=[
         Extension("linegeo._core",
                   sources=["linegeo/_ext/" + f for f in ("module.c", "topology.c", "weld.c", "chain.c", "contours.c",
-                                                         "crossings.c", "pieces.c", "svg.c", "obj.c", "intersect.c")],
+                                                         "crossings.c", "pieces.c", "svg.c", "obj.c", "intersect.c",
+                                                         "instances.c")],
                   depends=["linegeo/_ext/" + f for f in ("buffers.h", "topology.h", "weld.h", "chain.h", "contours.h",
-                                                         "crossings.h", "pieces.h", "svg.h", "obj.h", "intersect.h", "pinhole.h",
+                                                         "crossings.h", "pieces.h", "svg.h", "obj.h", "intersect.h", "instances.h",
+                                                         "pinhole.h",
                                                          "platform.h", "grow.h")],
                   libraries=libraries()),
         Extension("linegeo._rays", sources=["linegeo/_ext/rays.c"],

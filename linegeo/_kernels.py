@@ -6,8 +6,9 @@ edge_cos, bounds, count_flags, edge_rows, repeated_corners), ``weld.c``,
 ``chain.c`` (chain_segments), ``contours.c`` (project, plane_offsets,
 contour_edges), ``crossings.c`` (crossing_grid, crossings,
 self_crossings), ``pieces.c`` (pieces, merge_pieces), ``svg.c``
-(order_paths, path_elements), ``obj.c`` (read_obj) and ``intersect.c``
-(face_tree, triangle_intersections, segment_pierces).
+(order_paths, path_elements), ``obj.c`` (read_obj), ``intersect.c``
+(face_tree, triangle_intersections, segment_pierces) and ``instances.c``
+(place_instances).
 
 Each wrapper allocates the outputs at their upper bound, calls the kernel and
 returns trimmed arrays.  Nothing else in linegeo imports ``linegeo._core``.
@@ -229,6 +230,23 @@ def self_crossings(grid, perspective):
     tested once."""
     hits = np.frombuffer(_core.self_crossings(grid, int(bool(perspective))), dtype=_HIT)
     return hits["ia"].copy(), hits["t"].copy()
+
+
+def place_instances(vertices, faces, nv, nf, mesh, matrices, flip):
+    """A scene's instances in world coordinates: ``vertices`` ``(N, 3)`` and
+    ``faces`` ``(M, 3)`` are the meshes one after another (``nv``, ``nf``
+    rows each, corners numbered within the mesh); instance ``k`` is mesh
+    ``mesh[k]`` moved by the ``(4, 4)`` matrix ``matrices[k]``, wound the
+    other way where ``flip[k]``.  Returns ``(V, F, bad)``: the instances'
+    vertices and triangles one after another, and -1 or the first mesh with
+    a corner outside its vertices."""
+    nv, nf, mesh = _i64(nv), _i64(nf), _i64(mesh)
+    V = np.empty((int(nv[mesh].sum()), 3), np.float64)
+    F = np.empty((int(nf[mesh].sum()), 3), np.int64)
+    bad = _core.place_instances(np.ascontiguousarray(vertices, np.float64).reshape(-1), _i64(faces).reshape(-1),
+                                nv, nf, mesh, np.ascontiguousarray(matrices, np.float64).reshape(-1),
+                                np.ascontiguousarray(flip, np.bool_), V.reshape(-1), F.reshape(-1))
+    return V, F, bad
 
 
 def read_obj(data: bytes):

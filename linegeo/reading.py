@@ -8,6 +8,7 @@ rejects what cannot be used with an error that names the problem.
 from __future__ import annotations
 
 import mmap
+from collections import deque
 import sys
 import warnings
 from dataclasses import dataclass, field
@@ -148,13 +149,14 @@ def _is_trimesh(obj, cls: str) -> bool:
     return tm is not None and isinstance(obj, getattr(tm, cls))
 
 
-def _stack_colors(meshes, n):
-    """Vertex colours ``(n, 4)`` uint8 of trimesh meshes, else None."""
+def _stack_colors(colors, n):
+    """The meshes' vertex colours as one ``(n, 4)`` uint8 array, else None
+    (when any mesh has none)."""
     cols = []
-    for g in meshes:
-        if getattr(g.visual, "kind", None) != "vertex":
+    for c in colors:
+        if c is None:
             return None
-        cols.append(np.asarray(g.visual.vertex_colors, dtype=np.uint8).reshape(-1, 4))
+        cols.append(np.asarray(c, dtype=np.uint8).reshape(-1, 4))
     if not cols:
         return None
     c = np.concatenate(cols)
@@ -179,8 +181,11 @@ def _read_path(path: Path):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
         try:
-            loaded = trimesh.load(str(path), process=False)
-            if isinstance(loaded, trimesh.Scene):
+            gltf = _from_gltf(path) if path.suffix.lower() in (".glb", ".gltf") else None
+            loaded = None if gltf is not None else trimesh.load(str(path), process=False)
+            if gltf is not None:
+                V, F, lab, names, colors, objects, object_names, notes = gltf
+            elif isinstance(loaded, trimesh.Scene):
                 V, F, lab, names, colors, objects, object_names, notes = _from_scene(loaded)
             elif isinstance(loaded, trimesh.Trimesh):
                 V, F, lab, names, colors = _from_trimesh(loaded)
@@ -269,31 +274,109 @@ def _codes(ids, names, default, n):
 def _from_trimesh(mesh):
     V = _check_vertices(mesh.vertices)
     F, _ = _triangulate(mesh.faces, len(V))
-    name = _material_name(mesh) or "default"
-    return V, F, np.zeros(len(F), np.int64), [name], _stack_colors([mesh], len(V))
+    name = _material_name(mesh.visual) or "default"
+    colors = mesh.visual.vertex_colors if getattr(mesh.visual, "kind", None) == "vertex" else None
+    return V, F, np.zeros(len(F), np.int64), [name], _stack_colors([colors], len(V))
 
 
 def _from_scene(scene):
+    """The meshes of a trimesh scene in world coordinates, one object per
+    node that holds a mesh (see ``_from_nodes``)."""
+    import trimesh
+
+    forest = getattr(scene.graph, "transforms", None)
+    edges, parents = getattr(forest, "edge_data", None), getattr(forest, "parents", None)
+    if isinstance(edges, dict) and isinstance(parents, dict):
+        world = _world_transforms(edges, parents, scene.graph.base_frame)
+    else:  # not the forest of edges this reads: trimesh's own lookup
+        world, parents = (lambda node: scene.graph[node]), {}
+    records = {}
+
+    def record(name):
+        if name not in records:
+            g = scene.geometry.get(name)
+            if isinstance(g, trimesh.Trimesh) and len(g.faces):
+                colors = g.visual.vertex_colors if getattr(g.visual, "kind", None) == "vertex" else None
+                records[name] = _MeshRecord(g.vertices, g.faces, _material_name(g.visual) or g.metadata.get("name"),
+                                            colors, bool(g.metadata.get("from_gltf_primitive")))
+            else:
+                records[name] = type(g).__name__
+        return records[name]
+
+    nodes = []
+    for node in scene.graph.nodes_geometry:  # one iteration per node, not per face
+        T, name = world(node)
+        nodes.append((node, parents.get(node), T, record(name)))
+    return _from_nodes(nodes, scene.graph.base_frame)
+
+
+def _from_gltf(path: Path):
+    """A glTF or GLB file's meshes in world coordinates, from trimesh's
+    glTF reader without the ``trimesh.Scene`` it would build: making a
+    ``Trimesh`` and a graph entry per node is most of ``trimesh.load``'s
+    time on a scene of thousands of nodes, and none of it is needed here."""
+    import trimesh
+    from trimesh.exchange import gltf
+
+    reader = gltf.load_glb if path.suffix.lower() == ".glb" else gltf.load_gltf
+    with open(path, "rb") as f:
+        kw = reader(f, resolver=trimesh.resolvers.FilePathResolver(str(path)))
+    graph, base = kw.get("graph"), kw.get("base_frame", "world")
+    if not isinstance(graph, (list, deque)) or not isinstance(kw.get("geometry"), dict):
+        return None  # not the reader's usual answer: trimesh's own scene
+    graph = [e for e in graph if isinstance(e, dict) and "frame_to" in e]
+    edges = {(e["frame_from"], e["frame_to"]): e for e in graph}
+    parents = {child: parent for parent, child in edges}
+    world = _world_transforms(edges, parents, base)
+    records = {}
+
+    def record(name):
+        if name not in records:
+            g = kw["geometry"].get(name) or {}
+            V, F = g.get("vertices"), g.get("faces")
+            if V is None or F is None or len(F) == 0:
+                records[name] = "a mesh of lines or points" if V is not None else "no mesh"
+            else:
+                colors = g.get("vertex_colors")
+                meta = g.get("metadata") or {}
+                records[name] = _MeshRecord(V, F, _material_name(g.get("visual")) or meta.get("name"),
+                                            None if colors is None else trimesh.visual.color.to_rgba(colors),
+                                            bool(meta.get("from_gltf_primitive")))
+        return records[name]
+
+    nodes = [(e["frame_to"], e["frame_from"], world(e["frame_to"])[0], record(e["geometry"]))
+             for e in graph if e.get("geometry") is not None]
+    return _from_nodes(nodes, base)
+
+
+@dataclass
+class _MeshRecord:
+    """One mesh of a scene, before its instances are placed."""
+
+    vertices: object
+    faces: object
+    name: str | None  # its material's name, else its own
+    colors: object  # (n, 4) uint8 vertex colours, or None
+    primitive: bool  # a glTF primitive: its object is its parent node
+
+
+def _from_nodes(nodes, base):
     """The meshes of a scene in world coordinates, one object per node
     that holds a mesh (glTF: a mesh of several primitives is one object, its
     node's; a mesh instanced by several nodes is an object per node).
 
-    The meshes are gathered once each and every instance is moved in one
-    product over all of them: a scene of thousands of nodes costs little
-    more than trimesh's reading of it."""
-    import trimesh
-
+    ``nodes``: ``(node, parent, world matrix, _MeshRecord or why not)`` per
+    node that holds geometry.  The meshes are gathered once each and every
+    instance is moved in one product over all of them: a scene of thousands
+    of nodes costs little more than the reading of it."""
     owners, notes, inst_T, inst_g, inst_o, geoms = {}, [], [], [], [], {}
-    world = _world_transforms(scene)
-    for node in scene.graph.nodes_geometry:  # one iteration per node, not per face
-        T, gname = world(node)
-        g = scene.geometry.get(gname)
-        owner = _object_node(scene, node, g)
-        if not isinstance(g, trimesh.Trimesh) or len(g.faces) == 0:
-            notes.append(f"skipped object {owner!r}: it holds no triangles ({type(g).__name__})")
+    for node, parent, T, g in nodes:  # one iteration per node, not per face
+        owner = str(parent if isinstance(g, _MeshRecord) and g.primitive and parent not in (None, base) else node)
+        if not isinstance(g, _MeshRecord):
+            notes.append(f"skipped object {owner!r}: it holds no triangles ({g})")
             continue
         inst_T.append(T)
-        inst_g.append(geoms.setdefault(gname, len(geoms)))
+        inst_g.append(geoms.setdefault(id(g), (len(geoms), g))[0])
         inst_o.append(owners.setdefault(owner, len(owners)))
     if not inst_T:
         raise MeshError("the scene holds no triangle mesh" + (f" ({notes[0]})" if notes else ""))
@@ -308,7 +391,7 @@ def _from_scene(scene):
     if not ok.any():
         raise MeshError(f"the scene holds no triangle mesh ({notes[0]})")
     # every mesh once: its vertices, triangles and label
-    meshes = [scene.geometry[n] for n in geoms]
+    meshes = [g for _, g in geoms.values()]
     V0, F0, codes, label = [], [], {}, []
     for g in meshes:  # one iteration per mesh
         V0.append(np.asarray(g.vertices, np.float64).reshape(-1, 3))
@@ -316,52 +399,30 @@ def _from_scene(scene):
         if not (isinstance(f, np.ndarray) and f.ndim == 2 and f.shape[1] == 3 and f.dtype.kind in "iu"):
             f, _ = _triangulate(f, len(V0[-1]))
         F0.append(f)
-        label.append(codes.setdefault(_material_name(g) or g.metadata.get("name") or f"part{len(codes)}",
-                                      len(codes)))
+        label.append(codes.setdefault(g.name or f"part{len(codes)}", len(codes)))
     nv = np.array([len(v) for v in V0], np.int64)
     nf = np.array([len(f) for f in F0], np.int64)
-    V0 = _check_vertices(np.concatenate(V0))
-    F0 = np.concatenate(F0).astype(np.int64, copy=False)
-    vstart, fstart = np.cumsum(nv) - nv, np.cumsum(nf) - nf
-    own = np.repeat(np.arange(len(nv)), nf)  # the mesh of each triangle
-    if F0.size and (F0.min() < 0 or (F0 >= nv[own][:, None]).any()):
-        raise MeshError("faces index missing vertices")
-    # the instances: vertex and face rows of each, in one gather
     keep = np.flatnonzero(ok)
     gi = np.asarray(inst_g, np.int64)[keep]
-    kv, kf = nv[gi], nf[gi]
-    inst_v = np.repeat(np.arange(len(keep)), kv)
-    vrow = vstart[gi][inst_v] + np.arange(kv.sum()) - np.repeat(np.cumsum(kv) - kv, kv)
-    inst_f = np.repeat(np.arange(len(keep)), kf)
-    frow = fstart[gi][inst_f] + np.arange(kf.sum()) - np.repeat(np.cumsum(kf) - kf, kf)
-    Tk = T[keep]
-    P = V0[vrow]  # each instance's vertices, then turned column by column (a (3, 3) per vertex is 4x slower)
-    V = Tk[:, :3, 3][inst_v]
-    for j in range(3):  # the three columns of the matrix
-        V += P[:, j:j + 1] * Tk[:, :3, j][inst_v]
-    base = np.cumsum(kv) - kv
-    F = F0[frow] + base[inst_f][:, None]
-    flip = det[keep][inst_f] < 0  # a mirroring transform turns the winding inside out
-    F[flip] = F[flip][:, ::-1]
+    kf = nf[gi]
+    V, F, bad = _kernels.place_instances(np.concatenate(V0), np.concatenate(F0), nv, nf, gi, T[keep], det[keep] < 0)
+    if bad >= 0:
+        raise MeshError("faces index missing vertices")
+    V = _check_vertices(V)  # (a finite mesh may overflow where a node scales it)
+    inst_f = np.repeat(np.arange(len(keep)), kf)  # the instance of each triangle
     labels = np.asarray(label, np.int64)[gi][inst_f]
     used, objects = np.unique(np.asarray(inst_o, np.int64)[keep], return_inverse=True)  # in node order
-    colors = _stack_colors([meshes[g] for g in gi.tolist()], len(V))
-    return (V, np.ascontiguousarray(F), labels, list(codes), colors, objects[inst_f],
+    colors = _stack_colors([meshes[g].colors for g in gi.tolist()], len(V))
+    return (V, F, labels, list(codes), colors, objects[inst_f],
             [names[i] for i in used], notes)
 
 
-def _world_transforms(scene):
-    """``node -> (world matrix, geometry name)``.  From the scene graph's
-    edges, each parent's matrix made once (``scene.graph[node]`` finds the
-    path from the root for every node: most of the time of a scene of
-    thousands of nodes); trimesh's own lookup where its graph is not the
-    forest of edges this reads."""
-    forest = getattr(scene.graph, "transforms", None)
-    edges, parents = getattr(forest, "edge_data", None), getattr(forest, "parents", None)
-    base = scene.graph.base_frame
-    if not isinstance(edges, dict) or not isinstance(parents, dict):
-        return lambda node: scene.graph[node]
-    made = {base: np.eye(4)}
+def _world_transforms(edges, parents, base):
+    """``node -> (world matrix, geometry name)`` from a scene graph's edges
+    ``{(parent, child): {"matrix": ..., "geometry": ...}}``, each parent's
+    matrix made once (finding the path from the root for every node is
+    most of the time of a scene of thousands of nodes)."""
+    made = {base: None}  # (the identity: the root's children keep their own matrices)
 
     def matrix(node):
         chain = []
@@ -369,12 +430,16 @@ def _world_transforms(scene):
             parent = parents.get(node)
             if parent is None:
                 raise MeshError(f"scene node {node!r} is not under the scene's root")
+            if len(chain) > len(parents):
+                raise MeshError(f"scene node {node!r} is its own ancestor (the scene graph has a cycle)")
             chain.append((parent, node))
             node = parent
         for parent, child in reversed(chain):
-            M = edges[(parent, child)].get("matrix")
-            made[child] = made[parent] if M is None else made[parent] @ np.asarray(M, np.float64)
-        return made[chain[0][1]] if chain else made[node]
+            M, P = edges[(parent, child)].get("matrix"), made[parent]
+            M = None if M is None else np.asarray(M, np.float64)
+            made[child] = M if P is None else P if M is None else P @ M
+        M = made[chain[0][1]] if chain else made[node]
+        return np.eye(4) if M is None else M
 
     def world(node):
         parent = parents.get(node)
@@ -383,19 +448,9 @@ def _world_transforms(scene):
     return world
 
 
-def _object_node(scene, node, geometry) -> str:
-    """The node an object is named after: trimesh gives each primitive of
-    a glTF mesh a child node of its own, under the glTF node."""
-    meta = getattr(geometry, "metadata", None) or {}
-    if meta.get("from_gltf_primitive"):
-        parent = scene.graph.transforms.parents.get(node)
-        if parent is not None and parent != scene.graph.base_frame:
-            return str(parent)
-    return str(node)
-
-
-def _material_name(mesh):
-    mat = getattr(getattr(mesh, "visual", None), "material", None)
+def _material_name(visual):
+    """The name of a trimesh visual's material, or None."""
+    mat = getattr(visual, "material", None)
     name = getattr(mat, "name", None)
     return str(name) if name else None
 

@@ -811,6 +811,40 @@ def build_repeated_corners(data):
     return Case(_core.repeated_corners, [F.reshape(-1), out], "qB", check)
 
 
+@entry("place_instances")
+def build_place_instances(data):
+    G = data.draw(st.integers(1, 3))
+    meshes = [small_mesh(data, max_v=5, max_f=3) for _ in range(G)]
+    nv = np.array([len(V) for V, _ in meshes], np.int64)
+    nf = np.array([len(F) for _, F in meshes], np.int64)
+    gi = ints(data, data.draw(st.integers(0, 4)), 0, G - 1)
+    T = np.array(data.draw(st.lists(coord, min_size=16 * len(gi), max_size=16 * len(gi))), np.float64)
+    flip = np.array(data.draw(st.lists(st.booleans(), min_size=len(gi), max_size=len(gi))), np.bool_)
+    V0 = np.concatenate([V for V, _ in meshes]).reshape(-1)
+    F0 = np.concatenate([F for _, F in meshes]).reshape(-1)
+    V = np.empty(3 * int(nv[gi].sum()))
+    F = np.empty(3 * int(nf[gi].sum()), np.int64)
+
+    def check(bad):
+        assert bad == -1
+        M = T.reshape(-1, 4, 4)
+        want_v = [meshes[g][0] @ M[k, :3, :3].T + M[k, :3, 3] for k, g in enumerate(gi)]
+        base = np.cumsum(nv[gi]) - nv[gi]
+        want_f = [(meshes[g][1][:, ::-1] if flip[k] else meshes[g][1]) + base[k] for k, g in enumerate(gi)]
+        np.testing.assert_allclose(V, np.concatenate(want_v + [np.zeros((0, 3))]).reshape(-1), atol=1e-12)
+        np.testing.assert_array_equal(F, np.concatenate(want_f + [np.zeros((0, 3), np.int64)]).reshape(-1))
+
+    return Case(_core.place_instances, [V0, F0, nv, nf, gi, T, flip, V, F], "dqqqqdbDQ", check)
+
+
+def test_place_instances_names_the_mesh_with_a_corner_outside_its_vertices():
+    V0 = np.zeros(3 * 6)
+    F0 = np.array([0, 1, 2, 0, 1, 3], np.int64)  # the second mesh's 3 is its fourth vertex: it has three
+    V, F, bad = _kernels.place_instances(V0, F0, [3, 3], [1, 1], [0, 1, 1], np.tile(np.eye(4), (3, 1)),
+                                         [False] * 3)
+    assert bad == 1
+
+
 def path_oracle(pixels, ids, offsets, closed, qi, head):
     lines = []
     P = pixels.reshape(-1, 2)

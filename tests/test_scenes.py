@@ -435,3 +435,46 @@ def test_any_object_name_makes_a_valid_svg(tmp_path):
     root = ET.parse(out).getroot()
     names = {g.get("data-object") for g in root.iter("{http://www.w3.org/2000/svg}g") if g.get("data-object")}
     assert names == {"café <&\"'>\ufffd", "bad \ufffd\ufffd"}, names
+
+
+def test_the_gltf_reader_and_trimesh_s_scene_agree(tmp_path):
+    """linegeo reads glTF files with trimesh's glTF reader but not through
+    a ``trimesh.Scene``; the arrays are the scene's all the same (nested
+    nodes, instances, a mesh of two primitives, vertex colours)."""
+    s = instanced_scene()
+    s.graph.update(frame_to="body", frame_from=s.graph.base_frame, matrix=STRETCH)
+    painted = trimesh.creation.icosphere(1, 0.3)
+    painted.visual.vertex_colors = np.random.default_rng(1).integers(0, 255, (len(painted.vertices), 4))
+    s.add_geometry(painted, node_name="arm", geom_name="painted", parent_node_name="body",
+                   transform=tf.translation_matrix([0.0, 1.0, 0.0]))
+    for path in (tmp_path / "s.glb", tmp_path / "s.gltf"):
+        if path.suffix == ".glb":
+            path.write_bytes(s.export(file_type="glb"))
+        else:
+            s.export(path)
+        direct, via = linegeo.load(path), linegeo.load(trimesh.load(path, process=False))
+        for field in ("vertices", "faces", "labels", "objects"):
+            np.testing.assert_array_equal(getattr(direct, field), getattr(via, field))
+        assert direct.object_names == via.object_names and direct.label_names == via.label_names
+
+
+def test_a_cyclic_node_graph_is_an_error(tmp_path):
+    import base64
+    import json
+    V = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], np.float32)
+    I = np.array([0, 1, 2], np.uint16)
+    blob = V.tobytes() + I.tobytes()
+    doc = {"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],
+           "nodes": [{"name": "a", "children": [1]}, {"name": "b", "children": [0], "mesh": 0}],
+           "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+           "buffers": [{"byteLength": len(blob),
+                        "uri": "data:application/octet-stream;base64," + base64.b64encode(blob).decode()}],
+           "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36},
+                           {"buffer": 0, "byteOffset": 36, "byteLength": 6}],
+           "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                          "min": [0, 0, 0], "max": [1, 1, 0]},
+                         {"bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR"}]}
+    path = tmp_path / "cycle.gltf"
+    path.write_text(json.dumps(doc))
+    with pytest.raises(linegeo.MeshError, match="cycle|not under the scene's root"):
+        linegeo.load(path)

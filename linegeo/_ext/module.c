@@ -15,6 +15,8 @@
  *                segment_pierces: intersection lines and pierce points
  *   svg.c        order_paths, path_elements (svg.py)
  *   obj.c        read_obj (reading.py)
+ *   instances.c  place_instances: a scene's meshes in world coordinates
+ *                (reading.py)
  *
  * Why compiled code: grouping 3.9M half-edges of a 1.3M-face mesh into
  * unique edges costs 0.22-0.39 s with np.argsort alone (more than VTK's whole
@@ -37,6 +39,7 @@
 #include "pieces.h"
 #include "obj.h"
 #include "intersect.h"
+#include "instances.h"
 
 static PyMethodDef methods[] = {
     {"edge_topology", lg_edge_topology, METH_VARARGS, "Group half-edges into unique edges (counting sort)."},
@@ -65,6 +68,7 @@ static PyMethodDef methods[] = {
     {"triangle_intersections", lg_triangle_intersections, METH_VARARGS,
      "Segments where faces of different objects (or of one) cross, exactly, with end keys."},
     {"segment_pierces", lg_segment_pierces, METH_VARARGS, "Where segments pass through faces, exactly."},
+    {"place_instances", lg_place_instances, METH_VARARGS, "A scene's mesh instances moved to world coordinates."},
     {NULL, NULL, 0, NULL},
 };
 
