@@ -227,37 +227,50 @@ def fs_stages(log, peers):
         return {}
 
 
-def run_tool(tool, mesh, obj, a, repeat):
+def run_once(tool, mesh, obj, a, i):
+    """Run ``tool`` on ``mesh`` once (run ``i``), measured."""
     outdir = Path(a.cache) / "out"
     logs = Path(a.cache) / "logs"
-    runs = []
-    for i in range(repeat):
-        tag = f"{tool}_{mesh}"
-        prefix = str(outdir / (tag + "_"))
-        if tool == "linegeo":
-            cmd = linegeo_cmd(obj, outdir / tag, a)
-        elif tool == "freestyle":
-            cmd = blender_cmd("freestyle_svg.py", obj, prefix, a, ["--debug-freestyle"])
-        else:
-            cmd = blender_cmd("lineart_dump.py", obj, prefix, a) + (["--no-bake"] if not a.lineart_bake else [])
-            if mesh == "spheres3":
-                cmd += SCENE_LINEART
-        outdir.mkdir(parents=True, exist_ok=True)
-        r = run_measured(cmd, logs / f"{tag}_{i}.log", a.timeout, a.mem_gb)
-        if tool == "linegeo" and r["ok"]:
-            try:
-                r["json"] = json.loads((outdir / f"{tag}.json").read_text())
-            except (OSError, ValueError):
-                r["json"] = {}
-        elif tool != "linegeo":
-            r["summary"] = peer_summary(r["text"])
-            if tool == "freestyle":
-                r["stages"] = fs_stages(r["log"], a.peers)
-        runs.append(r)
-        print(f"  {tool:9s} {mesh}: run {i + 1}/{repeat}: {r['wall_s']:.2f} s, {r['maxrss_mb']:.0f} MB"
-              f"{'' if r['ok'] else ' -- ' + r['why']}", flush=True)
-        if not r["ok"]:
-            break  # do not repeat a run that died
+    tag = f"{tool}_{mesh}"
+    prefix = str(outdir / (tag + "_"))
+    if tool == "linegeo":
+        cmd = linegeo_cmd(obj, outdir / tag, a)
+    elif tool == "freestyle":
+        cmd = blender_cmd("freestyle_svg.py", obj, prefix, a, ["--debug-freestyle"])
+    else:
+        cmd = blender_cmd("lineart_dump.py", obj, prefix, a) + (["--no-bake"] if not a.lineart_bake else [])
+        if mesh == "spheres3":
+            cmd += SCENE_LINEART
+    outdir.mkdir(parents=True, exist_ok=True)
+    r = run_measured(cmd, logs / f"{tag}_{i}.log", a.timeout, a.mem_gb)
+    if tool == "linegeo" and r["ok"]:
+        try:
+            r["json"] = json.loads((outdir / f"{tag}.json").read_text())
+        except (OSError, ValueError):
+            r["json"] = {}
+    elif tool != "linegeo":
+        r["summary"] = peer_summary(r["text"])
+        if tool == "freestyle":
+            r["stages"] = fs_stages(r["log"], a.peers)
+    return r
+
+
+def run_rounds(mesh, obj, tools, a):
+    """Every tool's runs on ``mesh``, in rounds (one run of each tool per
+    round, in turn), so that a slow or fast spell of this shared machine
+    falls on all of them alike.  linegeo runs ``--repeat`` times, each
+    Blender tool ``--peer-repeat`` times; a tool whose run died runs no
+    more."""
+    reps = {t: a.repeat if t == "linegeo" else a.peer_repeat for t in tools}
+    runs = {t: [] for t in tools}
+    for i in range(max(reps.values())):
+        for tool in tools:
+            if i >= reps[tool] or (runs[tool] and not runs[tool][-1]["ok"]):
+                continue
+            r = run_once(tool, mesh, obj, a, i)
+            runs[tool].append(r)
+            print(f"  {tool:9s} {mesh}: run {i + 1}/{reps[tool]}: {r['wall_s']:.2f} s, {r['maxrss_mb']:.0f} MB"
+                  f"{'' if r['ok'] else ' -- ' + r['why']}", flush=True)
     return runs
 
 
@@ -267,8 +280,8 @@ def main(argv=None):
     ap.add_argument("--mesh", default="noisy,rough", help="comma-separated: noisy, rough, spheres3 (three objects "
                     "that cross: intersection lines in both linegeo and Line Art)")
     ap.add_argument("--tools", default="linegeo,lineart,freestyle", help="comma-separated: linegeo, lineart, freestyle")
-    ap.add_argument("--repeat", type=int, default=3, help="runs of linegeo on the noisy mesh (median)")
-    ap.add_argument("--peer-repeat", type=int, default=1, help="runs of each Blender tool (and of linegeo on rough)")
+    ap.add_argument("--repeat", type=int, default=3, help="runs of linegeo on each mesh (median)")
+    ap.add_argument("--peer-repeat", type=int, default=1, help="runs of each Blender tool on each mesh (median)")
     ap.add_argument("--eye", default="2.4,-1.8,1.5")
     ap.add_argument("--target", default="0,0,0")
     ap.add_argument("--fov", type=float, default=40.0)
@@ -306,9 +319,8 @@ def main(argv=None):
 
     results = {}
     for m in meshes:
-        for tool in tools:
-            rep = a.repeat if (tool == "linegeo" and m == "noisy") else a.peer_repeat
-            results[(tool, m)] = run_tool(tool, m, objs[m], a, rep)
+        for tool, runs in run_rounds(m, objs[m], tools, a).items():
+            results[(tool, m)] = runs
 
     def med(runs, key):
         ok = [r[key] for r in runs if r["ok"]]
@@ -318,7 +330,8 @@ def main(argv=None):
              "lineart": "Blender 3.4 Line Art" + (" (+bake)" if a.lineart_bake else "")}
     print(f"\ncamera: eye {a.eye}, target {a.target}, fov {a.fov} (vertical), {a.width}x{a.height}; "
           f"crease {a.crease_angle} deg (Blender {180 - a.crease_angle:g}); cap {a.mem_gb:g} GB, "
-          f"timeout {a.timeout:g} s; linegeo noisy: median of {a.repeat}, others: {a.peer_repeat} run(s)\n")
+          f"timeout {a.timeout:g} s; linegeo: median of {a.repeat}, Blender: of {a.peer_repeat} run(s), "
+          "in rounds\n")
     print("| tool | mesh | wall s | peak RSS MB | wall / linegeo | note |")
     print("|:-----|:-----|-------:|------------:|---------------:|:-----|")
     for m in meshes:
@@ -334,7 +347,7 @@ def main(argv=None):
             ratio = f"{w / base:.2f}x" if base else "-"
             note = ""
             if tool != "linegeo":
-                s = runs[0].get("summary", {})
+                s = runs[len(runs) // 2].get("summary", {})
                 note = ", ".join(f"{k} {v}" for k, v in s.items() if k.startswith("t_"))
             print(f"| {names[tool]} | {m} | {w:.2f} | {rss:.0f} | {ratio} | {note} |")
 

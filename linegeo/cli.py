@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from pathlib import Path
@@ -324,5 +325,22 @@ def main(argv=None) -> int:
     return run_command(args.func, args)
 
 
+def script() -> None:
+    """The ``linegeo`` console script: ``main``, then, after every command
+    but ``batch``, an exit that skips tearing the process down object by
+    object (freeing a large model's arrays and its Embree scene one at a
+    time: 35-45 ms of a 0.7 s draw of a 983k-face scene).  The outputs are
+    written and closed by then and stdout and stderr are flushed here;
+    ``batch`` exits normally, so its worker pools are shut down as usual."""
+    argv = sys.argv[1:]
+    code = main(argv)
+    words = [a for a in argv if not a.startswith("-")]
+    if words[:1] != ["batch"]:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    sys.exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    script()

@@ -360,13 +360,10 @@ def load(source, labels=None, weld=True, name=None, up=None, objects=None) -> Mo
             tol = float(weld)
         except (TypeError, ValueError):
             raise MeshError(f"weld must be True, False or a tolerance in model units, got {weld!r}") from None
+    vertex_objects = None
     if len(raw.object_names) > 1:
-        V, F, colors, vertex_map = _split_objects(V, F, colors, face_objects)
+        V, F, colors, vertex_map, vertex_objects = _split_objects(V, F, colors, face_objects)
     if tol is not False:
-        vertex_objects = None
-        if len(raw.object_names) > 1:
-            vertex_objects = np.zeros(len(V), np.int64)
-            vertex_objects[F] = face_objects[:, None]
         inverse, first = weld_vertices(V, tol, bounds, vertex_objects)
         if len(first) < len(V):  # else nothing merged and ids are unchanged
             vertex_map = inverse[vertex_map]
@@ -410,19 +407,49 @@ def _split_objects(V, F, colors, face_objects):
     """Give every object vertices of its own: a vertex that faces of two
     objects use (an OBJ's shared vertex list) is copied, so that no edge,
     weld or winding joins objects.  Returns the new vertices, faces,
-    colours and the (first) copy of every input vertex."""
+    colours, the (first) copy of every input vertex and the object of
+    every new vertex (0 for one no face uses)."""
     n = len(V)
+    owner = _object_ranges(F, face_objects, n)
+    if owner is not None:  # each object its own run of vertices: nothing shared
+        return V, F, colors, np.arange(n, dtype=np.int64), owner
     owner = np.full(n, -1, np.int64)
     owner[F] = face_objects[:, None]  # (one of) the objects of each vertex
     if np.array_equal(owner[F], np.broadcast_to(face_objects[:, None], F.shape)):  # no vertex shared
-        return V, F, colors, np.arange(n, dtype=np.int64)
+        return V, F, colors, np.arange(n, dtype=np.int64), np.maximum(owner, 0)
     key = face_objects[:, None] * n + F  # (object, vertex) of every corner
     uniq, inverse = np.unique(key.reshape(-1), return_inverse=True)
     src = uniq % n
     vertex_map = np.full(n, -1, np.int64)
     vertex_map[src[::-1]] = np.arange(len(src) - 1, -1, -1)  # the first copy of each
     unused = np.flatnonzero(vertex_map < 0)
+    objects = uniq // n
     if len(unused):  # vertices no face uses stay, after the used ones
         vertex_map[unused] = len(src) + np.arange(len(unused))
         src = np.concatenate([src, unused])
-    return V[src], inverse.reshape(-1, 3).astype(np.int64), None if colors is None else colors[src], vertex_map
+        objects = np.concatenate([objects, np.zeros(len(unused), np.int64)])
+    return (V[src], inverse.reshape(-1, 3).astype(np.int64), None if colors is None else colors[src], vertex_map,
+            objects)
+
+
+def _object_ranges(F, face_objects, n):
+    """The object of every vertex when the objects' faces come one object
+    after another and use disjoint ranges of vertex ids (what OBJ files with
+    ``o`` groups and glTF scenes give), else None.  A vertex inside an
+    object's range is that object's, one outside every range 0.  Reductions
+    over runs, where the general test scatters and gathers every corner
+    (30 ms of a 983k-face load)."""
+    if not len(F):
+        return None
+    runs = np.concatenate([[0], np.flatnonzero(face_objects[1:] != face_objects[:-1]) + 1])
+    ids = face_objects[runs]
+    if len(np.unique(ids)) < len(ids):  # an object in several runs
+        return None
+    lo, hi = np.minimum.reduceat(F.min(axis=1), runs), np.maximum.reduceat(F.max(axis=1), runs)
+    order = np.argsort(lo, kind="stable")
+    if (lo[order][1:] <= hi[order][:-1]).any():  # two ranges overlap
+        return None
+    step = np.zeros(n + 1, np.int64)  # +id at each range's start, -id after its end
+    np.add.at(step, lo, ids)
+    np.add.at(step, hi + 1, -ids)
+    return np.cumsum(step[:n])

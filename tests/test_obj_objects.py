@@ -13,6 +13,8 @@ import sys
 import numpy as np
 import pytest
 import trimesh
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from linegeo import _kernels
 
@@ -277,3 +279,34 @@ def test_objects_agree_with_trimesh(tmp_path, kind):
     ours = dict(zip(names, np.bincount(objects, minlength=len(names)).tolist()))
     assert ours == theirs
     assert len(ours) == 5 and sum(ours.values()) == len(F)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.data())
+def test_split_objects_gives_each_object_its_own_vertices(data):
+    """Whatever the order of faces and objects and however they share
+    vertices: after the split no vertex is used by two objects, every
+    corner keeps its position, and each vertex's object is its faces'."""
+    from linegeo.model import _split_objects
+
+    n = data.draw(st.integers(3, 12))
+    m = data.draw(st.integers(1, 10))
+    V = np.arange(3 * n, dtype=np.float64).reshape(n, 3)
+    runs = data.draw(st.booleans())  # objects one after another, over disjoint vertex ranges
+    if runs:
+        sizes = data.draw(st.lists(st.integers(1, 3), min_size=1, max_size=3))
+        F, objs, base = [], [], 0
+        for k, s in enumerate(sizes):
+            corners = data.draw(st.lists(st.integers(0, 3), min_size=3 * s, max_size=3 * s))
+            F.append(base + np.array(corners).reshape(s, 3))
+            objs += [k] * s
+            base += 4
+        V = np.arange(3 * base, dtype=np.float64).reshape(base, 3)
+        F, objs = np.concatenate(F), np.array(objs, np.int64)
+    else:
+        F = np.array(data.draw(st.lists(st.integers(0, n - 1), min_size=3 * m, max_size=3 * m))).reshape(m, 3)
+        objs = np.array(data.draw(st.lists(st.integers(0, 2), min_size=m, max_size=m)), np.int64)
+    V2, F2, _, vmap, vobj = _split_objects(V, F.astype(np.int64), None, objs)
+    np.testing.assert_array_equal(V2[F2], V[F])
+    np.testing.assert_array_equal(vobj[F2], np.broadcast_to(objs[:, None], F2.shape))
+    np.testing.assert_array_equal(V2[vmap], V)
