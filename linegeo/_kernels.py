@@ -7,8 +7,8 @@ edge_cos, bounds, count_flags, edge_rows, repeated_corners), ``weld.c``,
 contour_edges), ``crossings.c`` (crossing_grid, crossings,
 self_crossings), ``pieces.c`` (pieces, merge_pieces), ``svg.c``
 (order_paths, path_elements), ``obj.c`` (read_obj), ``intersect.c``
-(face_tree, triangle_intersections, segment_pierces) and ``instances.c``
-(place_instances).
+(face_tree, triangle_intersections, segment_pierces), ``instances.c``
+(place_instances) and ``curvature.c`` (vertex_normals, curvature).
 
 Each wrapper allocates the outputs at their upper bound, calls the kernel and
 returns trimmed arrays.  Nothing else in linegeo imports ``linegeo._core``.
@@ -247,6 +247,27 @@ def place_instances(vertices, faces, nv, nf, mesh, matrices, flip):
                                 nv, nf, mesh, np.ascontiguousarray(matrices, np.float64).reshape(-1),
                                 np.ascontiguousarray(flip, np.bool_), V.reshape(-1), F.reshape(-1))
     return V, F, bad
+
+
+def vertex_normals(vertices, faces):
+    """``(n, 3)`` unit vertex normals with Max's weights (``Model.vertex_normals``)."""
+    V = np.ascontiguousarray(vertices, np.float64)
+    N = np.empty_like(V)
+    _core.vertex_normals(V.reshape(-1), _i64(faces).reshape(-1), N.reshape(-1))
+    return N
+
+
+def curvature(vertices, faces, normals, ok):
+    """Per vertex (``curvature.py`` says what): ``k1, k2 (n,)``, ``d1, d2
+    (n, 3)``, ``dcurv (n, 4)`` and the summed corner area ``(n,)`` of the
+    faces where ``ok``."""
+    V = np.ascontiguousarray(vertices, np.float64)
+    n = len(V)
+    k1, k2, w = np.empty(n), np.empty(n), np.empty(n)
+    d1, d2, dc = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 4))
+    _core.curvature(V.reshape(-1), _i64(faces).reshape(-1), np.ascontiguousarray(normals, np.float64).reshape(-1),
+                    np.ascontiguousarray(ok, np.bool_), k1, k2, d1.reshape(-1), d2.reshape(-1), dc.reshape(-1), w)
+    return k1, k2, d1, d2, dc, w
 
 
 def read_obj(data: bytes):

@@ -94,6 +94,8 @@ class ModelCache:
         ``Model.without_objects``'s models, by the objects left out.
     crossings : dict
         ``intersections.crossings``, by whether self-intersections are in.
+    curvature : dict
+        ``curvature.curvature``, by its passes of normal smoothing.
     """
 
     embree: object = None
@@ -101,6 +103,7 @@ class ModelCache:
     hull_positions: object = None
     without: dict = field(default_factory=dict)
     crossings: dict = field(default_factory=dict)
+    curvature: dict = field(default_factory=dict)
 
 
 @dataclass(frozen=True, eq=False)
@@ -190,18 +193,8 @@ class Model:
         ``(a x b) / (|a|^2 |b|^2)`` for its two sides ``a``, ``b``.  They are
         exact on meshes inscribed in a sphere, which makes interpolated
         contours converge quadratically (area weights: only linearly).
-        Zero on isolated vertices."""
-        V, F = self.vertices, self.faces
-        acc = np.zeros_like(V)
-        for i in range(3):  # the three corners of every face
-            a = V[F[:, (i + 1) % 3]] - V[F[:, i]]
-            b = V[F[:, (i + 2) % 3]] - V[F[:, i]]
-            w = np.einsum("ij,ij->i", a, a) * np.einsum("ij,ij->i", b, b)
-            c = np.cross(a, b) / np.where(w > 0, w, np.inf)[:, None]
-            for j in range(3):
-                acc[:, j] += np.bincount(F[:, i], weights=c[:, j], minlength=len(V))
-        norm = np.linalg.norm(acc, axis=1, keepdims=True)
-        return np.divide(acc, norm, out=np.zeros_like(acc), where=norm > 0)
+        Zero on isolated vertices (one pass in C: ``_ext/curvature.c``)."""
+        return _kernels.vertex_normals(self.vertices, self.faces)
 
     def without_objects(self, ids) -> "Model":
         """The model less the faces of objects ``ids`` (the same vertices,

@@ -837,6 +837,47 @@ def build_place_instances(data):
     return Case(_core.place_instances, [V0, F0, nv, nf, gi, T, flip, V, F], "dqqqqdbDQ", check)
 
 
+def normals_oracle(V, F):
+    acc = np.zeros_like(V)
+    for i in range(3):
+        a, b = V[F[:, (i + 1) % 3]] - V[F[:, i]], V[F[:, (i + 2) % 3]] - V[F[:, i]]
+        w = (a * a).sum(axis=1) * (b * b).sum(axis=1)
+        c = np.cross(a, b) / np.where(w > 0, w, np.inf)[:, None]
+        np.add.at(acc, F[:, i], c)
+    norm = np.linalg.norm(acc, axis=1, keepdims=True)
+    return np.divide(acc, norm, out=np.zeros_like(acc), where=norm > 0)
+
+
+@entry("vertex_normals")
+def build_vertex_normals(data):
+    V, F = small_mesh(data)
+    N = np.empty(V.size)
+
+    def check(_):
+        np.testing.assert_allclose(N.reshape(-1, 3), normals_oracle(V, F), atol=1e-12)
+
+    return Case(_core.vertex_normals, [V.reshape(-1), F.reshape(-1), N], "dqD", check)
+
+
+@entry("curvature")
+def build_curvature(data):
+    V, F = small_mesh(data)
+    N = normals_oracle(V, F)
+    ok = np.array(data.draw(st.lists(st.booleans(), min_size=len(F), max_size=len(F))), np.bool_)
+    n = len(V)
+    outs = [np.empty(n), np.empty(n), np.empty(3 * n), np.empty(3 * n), np.empty(4 * n), np.empty(n)]
+
+    def check(_):
+        k1, k2, d1, d2, dc, w = outs
+        assert np.isfinite(np.concatenate(outs)).all()
+        assert (np.abs(k1) >= np.abs(k2) - 1e-12).all() and (w >= -1e-12).all()
+        has = np.linalg.norm(N, axis=1) > 0
+        d1, d2 = d1.reshape(-1, 3)[has], d2.reshape(-1, 3)[has]
+        np.testing.assert_allclose(np.cross(d1, d2), N[has], atol=1e-9)
+
+    return Case(_core.curvature, [V.reshape(-1), F.reshape(-1), N.reshape(-1), ok, *outs], "dqdbDDDDDD", check)
+
+
 def test_place_instances_names_the_mesh_with_a_corner_outside_its_vertices():
     V0 = np.zeros(3 * 6)
     F0 = np.array([0, 1, 2, 0, 1, 3], np.int64)  # the second mesh's 3 is its fourth vertex: it has three

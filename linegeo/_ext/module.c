@@ -17,6 +17,9 @@
  *   obj.c        read_obj (reading.py)
  *   instances.c  place_instances: a scene's meshes in world coordinates
  *                (reading.py)
+ *   curvature.c  vertex_normals, curvature: principal curvatures,
+ *                directions and their derivative per vertex (model.py,
+ *                curvature.py)
  *
  * Why compiled code: grouping 3.9M half-edges of a 1.3M-face mesh into
  * unique edges costs 0.22-0.39 s with np.argsort alone (more than VTK's whole
@@ -40,6 +43,7 @@
 #include "obj.h"
 #include "intersect.h"
 #include "instances.h"
+#include "curvature.h"
 
 static PyMethodDef methods[] = {
     {"edge_topology", lg_edge_topology, METH_VARARGS, "Group half-edges into unique edges (counting sort)."},
@@ -68,6 +72,8 @@ static PyMethodDef methods[] = {
     {"triangle_intersections", lg_triangle_intersections, METH_VARARGS,
      "Segments where faces of different objects (or of one) cross, exactly, with end keys."},
     {"segment_pierces", lg_segment_pierces, METH_VARARGS, "Where segments pass through faces, exactly."},
+    {"vertex_normals", lg_vertex_normals, METH_VARARGS, "Unit vertex normals with Max's weights."},
+    {"curvature", lg_curvature, METH_VARARGS, "Principal curvatures, directions and their derivative per vertex."},
     {"place_instances", lg_place_instances, METH_VARARGS, "A scene's mesh instances moved to world coordinates."},
     {NULL, NULL, 0, NULL},
 };
