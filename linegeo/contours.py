@@ -11,6 +11,7 @@ from . import _kernels
 from .camera import Camera
 from .errors import MeshError
 from .features import edges_record
+from .isolines import isolines
 from .lines import Edges, Kind
 from .model import Model
 
@@ -174,27 +175,11 @@ def smooth_contours(model: Model, camera: Camera) -> ContourSegments:
     """The interpolated contour (Hertzmann and Zorin 2000).
 
     The zero set of ``g(p) = n(p) . (eye - p)``, with ``g`` linear over each
-    face from its values at the vertices: on every edge where ``g`` changes
-    sign the crossing is found by linear interpolation, and the two
-    crossings of a face are joined by a segment.  A vertex with ``g == 0``
-    counts as positive, so every crossed face has exactly two crossings.
+    face from its values at the vertices (``isolines.isolines``): on every
+    edge where ``g`` changes sign the crossing is found by linear
+    interpolation, and the two crossings of a face are joined by a segment.
+    A vertex with ``g == 0`` counts as positive, so every crossed face has
+    exactly two crossings.
     """
-    g = contour_function(model, camera)
-    t = model.topology
-    pos = g >= 0
-    E = t.edges
-    crossed = pos[E[:, 0]] != pos[E[:, 1]]
-    eid = np.flatnonzero(crossed)
-    ga, gb = g[E[eid, 0]], g[E[eid, 1]]
-    w = ga / (ga - gb)
-    V = model.vertices
-    points = V[E[eid, 0]] + w[:, None] * (V[E[eid, 1]] - V[E[eid, 0]])
-    point_of_edge = np.full(len(E), -1, np.int64)
-    point_of_edge[eid] = np.arange(len(eid))
-    fe = point_of_edge[t.face_edges]  # (m, 3): crossing on each side, or -1
-    hit = fe >= 0
-    faces = np.flatnonzero(hit.sum(axis=1) == 2)
-    sides = fe[faces]
-    order = np.argsort(~hit[faces], axis=1, kind="stable")[:, :2]
-    pairs = np.take_along_axis(sides, order, axis=1)
-    return ContourSegments(points=points, point_edges=eid, pairs=pairs, faces=faces)
+    iso = isolines(model, contour_function(model, camera))
+    return ContourSegments(points=iso.points, point_edges=iso.point_edges, pairs=iso.pairs, faces=iso.faces)

@@ -26,6 +26,13 @@ class Kind(IntEnum):
     MATERIAL = 4
     NONMANIFOLD = 5
     INTERSECTION = 6  # where surfaces of two objects (or one object and itself) cross
+    # lines inside the silhouette, on the surface (``curvature_lines``, ``isophotes``)
+    SUGGESTIVE = 7  # suggestive contours (DeCarlo et al. 2003)
+    RIDGE = 8  # ridges and valleys: extremes of the larger principal curvature (Ohtake et al. 2004)
+    VALLEY = 9
+    APPARENT_RIDGE = 10  # view-dependent curvature extremes (Judd et al. 2007)
+    ISOPHOTE = 11  # boundaries of the toon bands: n . L at the band thresholds
+    TERMINATOR = 12  # n . L = 0: where the light's side ends (Line Art's "light contour")
 
     @property
     def flag(self) -> int:
@@ -33,7 +40,7 @@ class Kind(IntEnum):
 
     @property
     def label(self) -> str:
-        return self.name.lower()
+        return self.name.lower().replace("_", "-")
 
 
 #: the kind an edge is drawn as when it is several kinds at once: a seam
@@ -45,7 +52,7 @@ def kind_code(name) -> Kind:
     """``Kind`` from a code, a ``Kind`` or a name such as ``"crease"``."""
     if isinstance(name, str):
         try:
-            return Kind[name.strip().upper()]
+            return Kind[name.strip().upper().replace("-", "_")]
         except KeyError:
             valid = ", ".join(k.label for k in Kind)
             raise LinegeoError(f"unknown line kind {name!r}; expected one of {valid}") from None
@@ -92,6 +99,74 @@ def _lines_cells(offsets, closed):
 
 
 @dataclass(frozen=True, eq=False)
+class SurfaceLines:
+    """Lines that run across faces, on the surface: the isophotes and the
+    curvature lines (``isophotes``, ``curvature_lines``).
+
+    Attributes
+    ----------
+    points : (P, 3) float64
+    point_edges : (P,) int64
+        The model edge each point lies on; -1 for a point inside a face (a
+        ridge's centre, where a line was clipped).
+    pairs : (S, 2) int64
+        Point ids of each segment.
+    faces : (S,) int64
+        The face each segment crosses.
+    kinds : (S,) int8
+        ``Kind`` codes.
+    strength : (S,) float64
+        How strong the line is there, in the units of its kind's threshold
+        (a suggestive contour's ``tan(theta) D_w kappa_r`` times the
+        feature size squared, a ridge's ``|k1|`` times the feature size, an
+        apparent ridge's view-dependent curvature squared times the feature
+        size squared; 1 on isophotes): for fading, and for a higher
+        threshold after the fact.
+    bands : (S, 2) int8
+        Isophotes: the toon band (``lights.TOON_THRESHOLDS``) on the darker
+        and on the lighter side; -1 on other kinds.
+    """
+
+    points: np.ndarray
+    point_edges: np.ndarray
+    pairs: np.ndarray
+    faces: np.ndarray
+    kinds: np.ndarray
+    strength: np.ndarray
+    bands: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.pairs)
+
+    def lengths(self) -> np.ndarray:
+        p = self.points[self.pairs]
+        return np.linalg.norm(p[:, 1] - p[:, 0], axis=1)
+
+    def select(self, mask) -> "SurfaceLines":
+        """The segments where ``mask`` holds (the points stay)."""
+        mask = np.asarray(mask, bool)
+        return SurfaceLines(self.points, self.point_edges, self.pairs[mask], self.faces[mask], self.kinds[mask],
+                            self.strength[mask], self.bands[mask])
+
+    @classmethod
+    def empty(cls) -> "SurfaceLines":
+        return cls(np.zeros((0, 3)), np.zeros(0, np.int64), np.zeros((0, 2), np.int64), np.zeros(0, np.int64),
+                   np.zeros(0, np.int8), np.zeros(0), np.zeros((0, 2), np.int8))
+
+    @classmethod
+    def join(cls, parts) -> "SurfaceLines":
+        """One record of several (their point ids renumbered)."""
+        parts = [p for p in parts if p is not None]
+        if not parts:
+            return cls.empty()
+        base = np.cumsum([0] + [len(p.points) for p in parts])[:-1]
+        return cls(np.concatenate([p.points for p in parts]), np.concatenate([p.point_edges for p in parts]),
+                   np.concatenate([p.pairs + b for p, b in zip(parts, base)]),
+                   np.concatenate([p.faces for p in parts]), np.concatenate([p.kinds for p in parts]),
+                   np.concatenate([p.strength for p in parts]), np.concatenate([p.bands for p in parts]))
+
+
+@dataclass(frozen=True, eq=False)
 class Edges:
     """Mesh edges selected as lines.
 
@@ -131,7 +206,10 @@ class Edges:
 
     def has(self, kind) -> np.ndarray:
         """Boolean mask of the edges that are ``kind`` (by flag, not priority)."""
-        return (self.flags & kind_code(kind).flag) != 0
+        flag = kind_code(kind).flag
+        if flag > 0xFF:  # a kind no mesh edge is (the lines on the surface)
+            return np.zeros(len(self), bool)
+        return (self.flags & flag) != 0
 
     def select(self, mask) -> "Edges":
         """The edges where ``mask`` (boolean or indices) holds."""

@@ -1,0 +1,336 @@
+"""Lines of curvature inside the silhouette: suggestive contours, ridges and
+valleys, apparent ridges.
+
+All three start from the model's ``curvature.Curvature`` (made once and
+kept) and follow rtsc, Rusinkiewicz's reference implementation, in their
+tests and in how their thresholds scale: each threshold is a number in
+units of the model's feature size (``Curvature.feature_size``), so one
+threshold suits any model's size (rtsc's defaults: suggestive 0.01,
+ridges and valleys 0.1, apparent ridges 0.1).
+
+- **Suggestive contours** (DeCarlo et al. 2003): where the radial
+  curvature ``kappa_r`` (the normal curvature along the view direction
+  projected into the tangent plane) is zero and growing away from the eye:
+  ``D_w kappa_r > 0``.  The test, as rtsc's: ``tan(theta) D_w kappa_r >
+  threshold / fz^2`` with ``theta`` the angle between normal and view; the
+  segments are clipped where the test or ``n . v`` changes sign.  Per view.
+- **Ridges and valleys** (Ohtake et al. 2004): where the larger-magnitude
+  principal curvature ``k1`` is extreme along its own direction: the
+  derivative ``C(d1, d1, d1)`` crosses zero, with ``k1 > 0`` (ridge) or
+  ``< 0`` (valley) and ``|k1| > threshold / fz``.  The sign of ``d1`` is
+  arbitrary at each vertex; ``C(d1, d1, d1) d1`` does not depend on it,
+  which is what orients the directions consistently across an edge.
+  Only maxima of ``|k1|`` are drawn (rtsc's test of the extremum's
+  flavour).  View-independent: made once per model and threshold.
+- **Apparent ridges** (Judd et al. 2007): extremes of the view-dependent
+  curvature (the largest singular value of the shape operator seen through
+  the projection, ``q1``), along its own direction ``t1``, where ``q1 >
+  threshold / fz^2``, maxima only.  Per view.
+
+A face touching a vertex whose curvature is not reliable (on a boundary
+or non-manifold edge: ``Curvature.reliable``) gives no line.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .camera import Camera
+from .curvature import curvature
+from .errors import LinegeoError
+from .isolines import isolines
+from .lines import Kind, SurfaceLines
+from .model import Model
+
+#: rtsc's default thresholds, in units of the feature size
+THRESHOLDS = {"suggestive": 0.01, "ridge": 0.1, "valley": 0.1, "apparent-ridge": 0.1}
+
+
+def check_threshold(name: str, value) -> float:
+    """A threshold: a finite number >= 0."""
+    try:
+        t = float(value)
+    except (TypeError, ValueError):
+        raise LinegeoError(f"the {name} threshold must be a number >= 0, got {value!r}") from None
+    if not np.isfinite(t) or t < 0:
+        raise LinegeoError(f"the {name} threshold must be a number >= 0, got {value!r}")
+    return t
+
+
+def view_vectors(model: Model, camera: Camera) -> np.ndarray:
+    """``(n, 3)`` unit vectors from every vertex towards the eye (the view
+    direction reversed for an orthographic camera)."""
+    V = model.vertices
+    if not camera.perspective:
+        return np.broadcast_to(-np.asarray(camera.forward, np.float64), V.shape)
+    d = camera.eye - V
+    n = np.linalg.norm(d, axis=1, keepdims=True)
+    return np.divide(d, n, out=np.zeros_like(d), where=n > 0)
+
+
+def _usable_faces(model: Model, c, faces):
+    ok = c.reliable[model.faces].all(axis=1) & ~model.topology.degenerate
+    return ok if faces is None else ok & np.asarray(faces, bool)
+
+
+# -- suggestive contours -----------------------------------------------------
+
+def radial_curvature(model: Model, camera: Camera, smooth: int = 0):
+    """Per vertex: ``kr`` (``kappa_r sin^2 theta``, whose zero set the
+    suggestive contours follow), ``num`` (``tan(theta) D_w kappa_r`` times
+    ``n . v``) and ``ndotv`` (``n . v``), as rtsc computes them."""
+    c = curvature(model, smooth)
+    v = view_vectors(model, camera)
+    ndotv = np.einsum("ij,ij->i", c.normals, v)
+    u, w = np.einsum("ij,ij->i", v, c.d1), np.einsum("ij,ij->i", v, c.d2)
+    u2, w2 = u * u, w * w
+    kr = c.k1 * u2 + c.k2 * w2
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = 1.0 / (u2 + w2)  # csc^2 theta
+        C = c.dcurv
+        num = s * (u2 * (u * C[:, 0] + 3 * w * C[:, 1]) + w2 * (3 * u * C[:, 2] + w * C[:, 3]))
+        tau = (c.k2 - c.k1) * u * w * s
+        num = num - 2.0 * ndotv * tau * tau
+    num = np.where(np.isfinite(num), num, 0.0)  # (seen straight on: no direction, no test)
+    return kr, num, ndotv
+
+
+def suggestive_contours(model: Model, camera: Camera, threshold: float = THRESHOLDS["suggestive"],
+                        smooth: int = 0, faces=None) -> SurfaceLines:
+    """The suggestive contours of ``model`` seen by ``camera``.
+
+    Parameters
+    ----------
+    threshold : float
+        rtsc's ``sug_thresh``: ``tan(theta) D_w kappa_r`` must exceed
+        ``threshold / fz^2``; 0 keeps every zero of ``kappa_r`` where it
+        grows away from the eye.
+    smooth : int
+        Passes of normal smoothing for the curvature (``curvature``).
+    faces : (m,) bool, optional
+        Only on these faces (``draw`` gives the front-facing ones).
+    """
+    threshold = check_threshold("suggestive", threshold)
+    c = curvature(model, smooth)
+    kr, num, ndotv = radial_curvature(model, camera, smooth)
+    test = num - threshold / c.feature_size ** 2 * ndotv  # > 0 with ndotv > 0: the test passes
+    usable = _usable_faces(model, c, faces) & (ndotv[model.faces] > 0).any(axis=1)
+    iso = isolines(model, kr, (0.0,), usable)
+    if not len(iso):
+        return SurfaceLines.empty()
+    x, d = iso.interpolate(model, test), iso.interpolate(model, ndotv)
+    points, point_edges, pairs, keep, strength = _clip(iso.points, iso.point_edges, iso.pairs, x, d)
+    strength = strength * c.feature_size ** 2 + threshold  # back to tan(theta) D_w kappa_r, in fz units
+    n = len(pairs)
+    return SurfaceLines(points, point_edges, pairs, iso.faces[keep], np.full(n, int(Kind.SUGGESTIVE), np.int8),
+                        strength, np.full((n, 2), -1, np.int8))
+
+
+def _clip(points, point_edges, pairs, x, d):
+    """Segments cut to where both ``x`` and ``d`` (linear along each, given
+    at the points) are positive.  Returns the points (the new ends
+    appended, on no edge), the pairs, which segments remain and the mean
+    of ``x / d`` over each remaining one."""
+    a, b = pairs[:, 0], pairs[:, 1]
+    lo, hi = np.zeros(len(pairs)), np.ones(len(pairs))
+    for f in (x, d):
+        fa, fb = f[a], f[b]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            s = fa / (fa - fb)
+        lo = np.where((fa <= 0) & (fb > 0), np.maximum(lo, s), lo)
+        hi = np.where((fa > 0) & (fb <= 0), np.minimum(hi, s), hi)
+        dead = (fa <= 0) & (fb <= 0)
+        lo, hi = np.where(dead, 1.0, lo), np.where(dead, 0.0, hi)
+    keep = hi > lo
+    a, b, lo, hi = a[keep], b[keep], lo[keep], hi[keep]
+    P = points
+    start, end = lo > 0, hi < 1
+    new_a = P[a[start]] + lo[start, None] * (P[b[start]] - P[a[start]])
+    new_b = P[a[end]] + hi[end, None] * (P[b[end]] - P[a[end]])
+    ia, ib = a.copy(), b.copy()
+    ia[start] = len(P) + np.arange(start.sum())
+    ib[end] = len(P) + start.sum() + np.arange(end.sum())
+    mid = 0.5 * (lo + hi)
+    xm, dm = x[a] + mid * (x[b] - x[a]), d[a] + mid * (d[b] - d[a])
+    strength = xm / np.where(dm > 0, dm, 1.0)
+    points = np.concatenate([P, new_a, new_b])
+    point_edges = np.concatenate([point_edges, np.full(start.sum() + end.sum(), -1, np.int64)])
+    return points, point_edges, np.column_stack([ia, ib]), keep, strength
+
+
+# -- ridges, valleys and apparent ridges: extremes along a direction ----------
+
+def ridges_valleys(model: Model, threshold: float = THRESHOLDS["ridge"], smooth: int = 0,
+                   faces=None) -> SurfaceLines:
+    """The ridges (``Kind.RIDGE``) and valleys (``Kind.VALLEY``) of ``model``.
+
+    Parameters
+    ----------
+    threshold : float
+        rtsc's ``rv_thresh``: ``|k1|`` must exceed ``threshold / fz`` at one
+        end of a segment at least (the segment fades to the other).
+    smooth : int
+        Passes of normal smoothing for the curvature.
+    faces : (m,) bool, optional
+        Only on these faces.
+    """
+    threshold = check_threshold("ridge", threshold)
+    c = curvature(model, smooth)
+    usable = _usable_faces(model, c, faces)
+    k1 = c.k1[model.faces]
+    parts = []
+    for kind, sign in ((Kind.RIDGE, 1.0), (Kind.VALLEY, -1.0)):
+        cand = usable & (sign * k1 > 0).all(axis=1)
+        # the direction in which |k1| grows: C(d1, d1, d1) d1 (the sign of d1 cancels)
+        grow = sign * c.dcurv[:, 0]
+        parts.append(_extremes(model, cand, grow, c.d1, np.abs(c.k1), threshold / c.feature_size, kind,
+                               c.feature_size, flavour=True))
+    return SurfaceLines.join(parts)
+
+
+def view_dependent_curvature(model: Model, camera: Camera, smooth: int = 0):
+    """Judd et al.'s view-dependent curvature at every vertex: ``q1`` (the
+    largest singular value of the shape operator seen through the
+    projection, squared), its unit direction ``t1`` ``(n, 3)``, and the
+    derivative of ``q1`` along ``t1`` (from the faces around each vertex, as
+    rtsc estimates it)."""
+    c = curvature(model, smooth)
+    v = view_vectors(model, camera)
+    ndotv = np.einsum("ij,ij->i", c.normals, v)
+    u, w = np.einsum("ij,ij->i", v, c.d1), np.einsum("ij,ij->i", v, c.d2)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s2 = u * u + w * w
+        U, W = np.where(s2 > 0, u / np.sqrt(s2), 1.0), np.where(s2 > 0, w / np.sqrt(s2), 0.0)
+        s = 1.0 / np.abs(ndotv) - 1.0  # sec(theta) - 1
+    s = np.where(np.isfinite(s), s, 0.0)
+    q11, q12 = c.k1 * (1 + s * U * U), c.k1 * s * U * W
+    q21, q22 = c.k2 * s * U * W, c.k2 * (1 + s * W * W)
+    m1, m12, m2 = q11 * q11 + q21 * q21, q11 * q12 + q21 * q22, q12 * q12 + q22 * q22
+    q1 = 0.5 * (m1 + m2) + np.sqrt(m12 * m12 + 0.25 * (m2 - m1) ** 2)
+    tx, ty = m2 - q1, -m12
+    norm = np.hypot(tx, ty)
+    tx, ty = np.where(norm > 0, tx / np.where(norm > 0, norm, 1), 0.0), np.where(norm > 0, ty / np.where(norm > 0, norm, 1), 1.0)
+    t1 = tx[:, None] * c.d1 + ty[:, None] * c.d2
+    # the derivative along t1: across each face around a vertex, from the
+    # vertex to where the line along t1 meets the opposite side
+    V, F = model.vertices, model.faces
+    t2 = np.cross(c.normals, t1)
+    acc, count = np.zeros(len(V)), np.zeros(len(V))
+    for i in range(3):
+        i0, i1, i2 = F[:, i], F[:, (i + 1) % 3], F[:, (i + 2) % 3]
+        p0, p1, p2 = V[i0], V[i1], V[i2]
+        T1, T2 = t1[i0], t2[i0]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            a = np.einsum("ij,ij->i", p2 - p0, T2) / np.einsum("ij,ij->i", p2 - p1, T2)
+            P = a[:, None] * p1 + (1 - a)[:, None] * p2
+            dist = np.einsum("ij,ij->i", P - p0, T1) * np.abs(ndotv[i0])
+            est = (a * q1[i1] + (1 - a) * q1[i2] - q1[i0]) / dist
+        ok = (a >= 0) & (a < 1) & np.isfinite(est)
+        acc += np.bincount(i0[ok], weights=est[ok], minlength=len(V))
+        count += np.bincount(i0[ok], minlength=len(V))
+    dq = acc / np.maximum(count, 1)
+    return q1, t1, dq
+
+
+def apparent_ridges(model: Model, camera: Camera, threshold: float = THRESHOLDS["apparent-ridge"],
+                    smooth: int = 0, faces=None) -> SurfaceLines:
+    """The apparent ridges of ``model`` seen by ``camera`` (Judd et al. 2007).
+
+    Parameters
+    ----------
+    threshold : float
+        rtsc's ``ar_thresh``: ``q1`` must exceed ``threshold / fz^2`` at one
+        end of a segment at least.
+    smooth : int
+        Passes of normal smoothing for the curvature.
+    faces : (m,) bool, optional
+        Only on these faces (``draw`` gives the front-facing ones).
+    """
+    threshold = check_threshold("apparent-ridge", threshold)
+    c = curvature(model, smooth)
+    q1, t1, dq = view_dependent_curvature(model, camera, smooth)
+    thr = threshold / c.feature_size ** 2
+    cand = _usable_faces(model, c, faces) & (q1[model.faces] > thr).any(axis=1)
+    return _extremes(model, cand, dq, t1, q1, thr, Kind.APPARENT_RIDGE, c.feature_size ** 2, maximum=True)
+
+
+def _extremes(model: Model, cand, grow, dirs, value, thr, kind, unit, flavour=False, maximum=False):
+    """Where ``grow * dirs`` (a vector per vertex: where ``value`` grows)
+    turns round: on every side of a candidate face whose two vertices'
+    vectors point against each other, a point, placed by the magnitudes of
+    ``grow``; a segment joins a face's two such points (three: spokes to the
+    face's centre).  ``flavour``: sides where both vectors point away from
+    each other (a minimum) do not count.  ``maximum``: a segment is kept
+    only where all three vectors point towards it.  Segments with
+    ``value <= thr`` at both ends are dropped; the strength is the mean of
+    the ends' ``value`` times ``unit``."""
+    V, F, t = model.vertices, model.faces, model.topology
+    f = np.flatnonzero(cand)
+    if not len(f):
+        return None
+    T = grow[F[f]][:, :, None] * dirs[F[f]]  # (k, 3 corners, 3)
+    P = V[F[f]]
+    cross = np.zeros((len(f), 3), bool)
+    for s in range(3):  # side s: corner s -> corner s + 1
+        i, j = s, (s + 1) % 3
+        ti, tj = T[:, i], T[:, j]
+        z = np.einsum("ij,ij->i", ti, tj) <= 0
+        if flavour:
+            d = P[:, j] - P[:, i]
+            z &= (np.einsum("ij,ij->i", ti, d) >= 0) | (np.einsum("ij,ij->i", tj, d) <= 0)
+        cross[:, s] = z
+    n = cross.sum(axis=1)
+    two, three = n == 2, n == 3
+    keep = two | three
+    f, cross, n, two, three = f[keep], cross[keep], n[keep], two[keep], three[keep]
+    T = T[keep]
+    # a point on every crossed side, shared through the model edge
+    side_edges = t.face_edges[f]
+    edges = np.unique(side_edges[cross])
+    E = t.edges[edges]
+    ga, gb = np.abs(grow[E[:, 0]]), np.abs(grow[E[:, 1]])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        w = np.where(ga + gb > 0, ga / (ga + gb), 0.5)
+    pts = V[E[:, 0]] + w[:, None] * (V[E[:, 1]] - V[E[:, 0]])
+    val = np.abs(value[E[:, 0]] + w * (value[E[:, 1]] - value[E[:, 0]]))
+    pid = np.searchsorted(edges, side_edges)  # (k, 3): a point id per side (used where crossed)
+    # faces with two crossed sides: one segment
+    a = np.flatnonzero(two)
+    sides = np.argsort(~cross[a], axis=1, kind="stable")[:, :2]
+    pa = np.take_along_axis(pid[a], sides, axis=1)
+    fa = f[a]
+    # three: spokes from each side's point to the centre
+    b = np.flatnonzero(three)
+    centre = V[F[f[b]]].mean(axis=1)
+    cval = np.abs(value[F[f[b]]].mean(axis=1))
+    cid = len(pts) + np.arange(len(b))
+    pb = np.column_stack([pid[b].reshape(-1), np.repeat(cid, 3)])
+    fb = np.repeat(f[b], 3)
+    points = np.concatenate([pts, centre])
+    vals = np.concatenate([val, cval])
+    pairs = np.concatenate([pa, pb])
+    faces = np.concatenate([fa, fb])
+    ok = (vals[pairs] > thr).any(axis=1)
+    if maximum and len(a):
+        # rtsc's test: the segment from the point on side ab to the point on
+        # side bc, with b their shared corner: all three vectors towards it
+        s0, s1 = sides[:, 0], sides[:, 1]
+        b_corner = np.where((s0 + 1) % 3 == s1, s1, s0)  # the corner both sides touch
+        first = np.where((s0 + 1) % 3 == s1, s0, s1)  # side a -> b
+        p_ab = pts[np.take_along_axis(pid[a], first[:, None], axis=1)[:, 0]]
+        p_bc = pts[np.take_along_axis(pid[a], ((first + 1) % 3)[:, None], axis=1)[:, 0]]
+        normal = t.face_normals[fa]
+        perp = np.cross(normal, p_ab - p_bc)
+        rows = np.arange(len(a))
+        cb = b_corner
+        ca, cc = (cb + 2) % 3, (cb + 1) % 3
+        Ta, Tb, Tc = T[a][rows, ca], T[a][rows, cb], T[a][rows, cc]
+        towards = ((np.einsum("ij,ij->i", Ta, perp) > 0) & (np.einsum("ij,ij->i", Tb, perp) < 0)
+                   & (np.einsum("ij,ij->i", Tc, perp) > 0))
+        ok[: len(a)] &= towards
+    pairs, faces = pairs[ok], faces[ok]
+    point_edges = np.concatenate([edges, np.full(len(b), -1, np.int64)])
+    strength = vals[pairs].mean(axis=1) * unit
+    m = len(pairs)
+    return SurfaceLines(points, point_edges, pairs, faces, np.full(m, int(kind), np.int8), strength,
+                        np.full((m, 2), -1, np.int8))
