@@ -14,13 +14,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .camera import Camera
+from .curvature_lines import THRESHOLDS, check_threshold
 from .errors import LinegeoError
 from .features import check_crease_angle
 from .lines import HiddenSummary, Kind, PieceArrays, kind_code, piece_rows
 from .intersections import crossings, cut_at_pierces
+from .lights import TOON_THRESHOLDS, check_levels, light_of
 from .model import Model
 from .roles import drawn_objects, excluded_objects, object_roles
-from .sources import SOURCES, View
+from .sources import SOURCES, SurfaceOptions, View
 from .sources.base import VALLEY  # noqa: F401  (where the tests look for it)
 from .rays import occluder_count
 from .visibility import decide
@@ -60,6 +62,13 @@ class Drawing(PieceArrays):
         The object of each piece (``Model.objects`` of the face it lies
         on; an intersection line's first face), into ``object_names``.
     object_names : tuple of str
+    strength : (P,) float32
+        For the segment from each point to the next: how strong the line
+        is there (``lines.SurfaceLines.strength``: the lines on the surface;
+        1 on the others), for fading and later thresholds.
+    bands : (P, 2) int8
+        For the same segments: on isophotes, the toon band on the darker
+        and on the lighter side; -1 elsewhere.
     """
 
     exclude: np.ndarray = None
@@ -71,12 +80,18 @@ class Drawing(PieceArrays):
     objects: np.ndarray = None
     object_names: tuple = ("mesh",)
     outline: np.ndarray = None
+    strength: np.ndarray = None
+    bands: np.ndarray = None
 
     def __post_init__(self):
         if self.objects is None:
             object.__setattr__(self, "objects", np.zeros(len(self), np.int64))
         if self.outline is None:
             object.__setattr__(self, "outline", np.zeros(len(self), bool))
+        if self.strength is None:
+            object.__setattr__(self, "strength", np.ones(len(self.points), np.float32))
+        if self.bands is None:
+            object.__setattr__(self, "bands", np.full((len(self.points), 2), -1, np.int8))
 
     @property
     def near(self) -> np.ndarray:
@@ -92,7 +107,8 @@ class Drawing(PieceArrays):
         return Drawing(np.take(self.points, rows, axis=0), np.take(self.pixels, rows, axis=0), self.depth[rows],
                        offsets, self.kinds[mask], self.qi[mask], self.closed[mask], self.chain[mask],
                        np.take(self.exclude, rows, axis=0), self.min_dist[rows], self.camera, self.model_name,
-                       dict(self.timings), None, self.objects[mask], self.object_names, self.outline[mask])
+                       dict(self.timings), None, self.objects[mask], self.object_names, self.outline[mask],
+                       self.strength[rows], np.take(self.bands, rows, axis=0))
 
     def summary(self) -> dict:
         """Per kind: pieces, chains, segments, visible and hidden length in
@@ -123,7 +139,7 @@ class Drawing(PieceArrays):
         return {"points": self.points, "pixels": self.pixels, "depth": self.depth, "offsets": self.offsets,
                 "kinds": self.kinds, "qi": self.qi, "closed": self.closed, "chain": self.chain,
                 "objects": self.objects, "object_names": np.asarray(self.object_names, dtype=str),
-                "outline": self.outline}
+                "outline": self.outline, "strength": self.strength, "bands": self.bands}
 
 
 def default_kinds(model: Model, self_intersections: bool = False) -> tuple:
@@ -146,7 +162,7 @@ def check_kinds(lines) -> set:
     return wanted
 
 
-def _columns(pieces, chains: int, exclude, near, left_out: list, face_objects) -> dict:
+def _columns(pieces, chains: int, batch, segments, left_out: list, face_objects) -> dict:
     """A batch's ``Pieces`` (of ``chains`` chains) as the arrays of a
     ``Drawing``, taken as soon as the batch is decided; where its hidden
     pieces were left out (``classify(..., keep_hidden=False)``), their
@@ -156,10 +172,16 @@ def _columns(pieces, chains: int, exclude, near, left_out: list, face_objects) -
     if pieces.omitted is not None:
         left_out.append(pieces.omitted)
     seg = pieces.segment
+    exclude, near = batch.exclude, batch.near
     ex = np.full((len(seg), 4), -1, np.int32)
     ex[:, : exclude.shape[1]] = np.take(exclude, seg, axis=0)
     c["exclude"] = ex
     c["near"] = np.zeros(len(seg), np.float32) if near is None else near[seg].astype(np.float32)
+    src = batch.source[seg] if len(seg) else np.zeros(0, np.int64)
+    c["strength"] = (np.ones(len(seg), np.float32) if segments.strength is None
+                     else segments.strength[src].astype(np.float32))
+    c["bands"] = (np.full((len(seg), 2), -1, np.int8) if segments.bands is None
+                  else np.take(segments.bands, src, axis=0).astype(np.int8))
     c["objects"] = face_objects[np.maximum(ex[pieces.offsets[:-1], 0], 0)] if len(seg) else np.zeros(0, np.int64)
     return c
 
@@ -191,14 +213,16 @@ def _concat(cols, left_out, hidden, camera, model, timings) -> Drawing:
     kinds, qi = join("kinds", np.zeros(0, np.int8)), join("qi", np.zeros(0, np.int64))
     closed, chains = join("closed", np.zeros(0, bool)), join("chain", np.zeros(0, np.int64))
     objects = join("objects", np.zeros(0, np.int64))
+    strength, bands = join("strength", np.zeros(0, np.float32)), join("bands", np.zeros((0, 2), np.int8))
     omitted = None if hidden else HiddenSummary.concat(left_out)
     return Drawing(points, pixels, depth, offsets, kinds, qi, closed, chains, exclude, near, camera, model.name,
-                   timings, omitted, objects, model.object_names)
+                   timings, omitted, objects, model.object_names, None, strength, bands)
 
 
 def draw(model: Model, camera: Camera, lines=None, crease_angle: float = 30.0,
          smooth: bool = False, max_qi=None, hidden: bool = True, roles=None, objects=None,
-         self_intersections: bool = False) -> Drawing:
+         self_intersections: bool = False, light=None, levels=None, thresholds=None,
+         curvature_smooth: int = 0) -> Drawing:
     """The line drawing of ``model`` seen by ``camera``.
 
     Parameters
@@ -207,7 +231,9 @@ def draw(model: Model, camera: Camera, lines=None, crease_angle: float = 30.0,
     camera : Camera
     lines : iterable of str, optional
         Kinds to draw: ``"silhouette"``, ``"boundary"``, ``"crease"``,
-        ``"material"``, ``"intersection"`` (and ``"nonmanifold"``).
+        ``"material"``, ``"intersection"`` (and ``"nonmanifold"``); the
+        lines on the surface ``"suggestive"``, ``"ridge"``, ``"valley"``,
+        ``"apparent-ridge"``, ``"isophote"`` and ``"terminator"``.
         Default: ``DRAW_KINDS``, and ``"intersection"`` where the model
         has more than one object or connected component, or
         ``self_intersections`` is asked (``default_kinds``).
@@ -240,6 +266,19 @@ def draw(model: Model, camera: Camera, lines=None, crease_angle: float = 30.0,
         it.  Between objects, and between the connected components of one
         object (an eye set into a head), lines are always cut where they
         pierce a surface, and intersection lines drawn.
+    light : lights.Light, three numbers or None
+        The light of ``"isophote"`` and ``"terminator"`` lines: a
+        ``Light``, or a point light's position; None: the toon viewer's
+        starting light (``lights.default_light``).
+    levels : sequence of float, optional
+        The isophotes' levels of ``n . L`` (default: the toon bands'
+        thresholds, ``lights.TOON_THRESHOLDS``).
+    thresholds : dict, optional
+        ``"suggestive"``, ``"ridge"``, ``"valley"``, ``"apparent-ridge"`` ->
+        threshold in units of the feature size (default
+        ``curvature_lines.THRESHOLDS``, rtsc's).
+    curvature_smooth : int
+        Passes of normal smoothing for the curvature lines (noisy scans).
 
     Returns
     -------
@@ -262,10 +301,12 @@ def draw(model: Model, camera: Camera, lines=None, crease_angle: float = 30.0,
     if max_qi is not None and (isinstance(max_qi, bool) or not isinstance(max_qi, (int, np.integer)) or max_qi < 1):
         raise LinegeoError(f"max_qi must be a whole number >= 1 or None, got {max_qi!r}")
     role = object_roles(model, roles, objects)
+    surface = surface_options(model, wanted, light, levels, thresholds, curvature_smooth)
     model = model.without_objects(excluded_objects(role))
     timings = {}
     t0 = time.perf_counter()
-    view = View.of(model, camera, wanted, angle, bool(smooth), max_qi, bool(hidden), bool(self_intersections))
+    view = View.of(model, camera, wanted, angle, bool(smooth), max_qi, bool(hidden), bool(self_intersections),
+                   surface)
     found = [source.segments(view) for source in SOURCES if source.wanted(view)]
     crossed = crossings(model, view.self_intersections)
     found = [cut_at_pierces(s, model, crossed) for s in found]
@@ -276,14 +317,34 @@ def draw(model: Model, camera: Camera, lines=None, crease_angle: float = 30.0,
     cols, left_out = [], []
     for segments in found:
         if segments is not None and len(segments):
-            for pieces, chains, exclude, near in decide(view, segments):
-                cols.append(_columns(pieces, chains, exclude, near, left_out, model.objects))
+            for pieces, chains, batch in decide(view, segments):
+                cols.append(_columns(pieces, chains, batch, segments, left_out, model.objects))
     timings["visibility"] = time.perf_counter() - t1
     drawing = _concat(cols, left_out, view.keep_hidden, camera, model, timings)
     t2 = time.perf_counter()
     object.__setattr__(drawing, "outline", outline(view, drawing))
     timings["outline"] = time.perf_counter() - t2
     return drawing
+
+
+def surface_options(model: Model, wanted, light, levels, thresholds, curvature_smooth) -> SurfaceOptions:
+    """``draw``'s options of the lines on the surface, checked (a light only
+    where isophotes or the terminator are drawn)."""
+    given = {} if thresholds is None else thresholds
+    if not isinstance(given, dict):
+        raise LinegeoError(f"thresholds must be a dict of kind name -> number, got {type(given).__name__}")
+    chosen = dict(THRESHOLDS)
+    for name, value in given.items():
+        key = kind_code(name).label if isinstance(name, (str, Kind)) else name
+        if key not in THRESHOLDS:
+            raise LinegeoError(f"no threshold for {name!r}; thresholds are for {', '.join(THRESHOLDS)}")
+        chosen[key] = check_threshold(key, value)
+    if isinstance(curvature_smooth, bool) or not isinstance(curvature_smooth, (int, np.integer)) \
+            or curvature_smooth < 0:
+        raise LinegeoError(f"curvature_smooth must be a whole number of passes >= 0, got {curvature_smooth!r}")
+    lit = {Kind.ISOPHOTE, Kind.TERMINATOR} & set(wanted)
+    return SurfaceOptions(light_of(model, light) if lit else None,
+                          TOON_THRESHOLDS if levels is None else check_levels(levels), chosen, int(curvature_smooth))
 
 
 def outline(view: View, drawing: Drawing) -> np.ndarray:

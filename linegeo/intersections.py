@@ -179,4 +179,4 @@ def cut_at_pierces(segments, model: Model, found: Crossings):
         return None if a is None else a[rows]
 
     return Segments(points, pairs, segments.kinds[rows], ex[rows], take(segments.near), cut,
-                    take(segments.known_hidden), segments.occluders)
+                    take(segments.known_hidden), segments.occluders, take(segments.strength), take(segments.bands))

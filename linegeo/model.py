@@ -96,6 +96,8 @@ class ModelCache:
         ``intersections.crossings``, by whether self-intersections are in.
     curvature : dict
         ``curvature.curvature``, by its passes of normal smoothing.
+    ridges : dict
+        Ridges and valleys (view-independent), by thresholds and smoothing.
     """
 
     embree: object = None
@@ -104,6 +106,7 @@ class ModelCache:
     without: dict = field(default_factory=dict)
     crossings: dict = field(default_factory=dict)
     curvature: dict = field(default_factory=dict)
+    ridges: dict = field(default_factory=dict)
 
 
 @dataclass(frozen=True, eq=False)

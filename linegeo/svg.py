@@ -43,6 +43,12 @@ DEFAULT_STYLE = {
     "material": {"stroke": "#b03a2e", "width": 1.2},
     "nonmanifold": {"stroke": "#7d3c98", "width": 1.2},
     "intersection": {"stroke": "#000000", "width": 1.6},
+    "suggestive": {"stroke": "#202020", "width": 1.2},
+    "ridge": {"stroke": "#8a4b08", "width": 1.0},
+    "valley": {"stroke": "#0b5d75", "width": 1.0},
+    "apparent-ridge": {"stroke": "#3b3b3b", "width": 1.0},
+    "isophote": {"stroke": "#7f7f7f", "width": 0.8},
+    "terminator": {"stroke": "#404040", "width": 1.2},
     "hidden": {"dash": "4 3", "width_scale": 0.5, "opacity": 0.6},
 }
 
@@ -50,6 +56,9 @@ DEFAULT_STYLE = {
 OTHER_KIND_STYLE = {"stroke": "#000000", "width": 1.2}
 
 HIDDEN_MODES = ("omit", "dashed", "thin")
+
+#: a hidden kind's layer number is its kind code plus this (visible: the code)
+HIDDEN_LAYER = 20
 
 
 @dataclass
@@ -237,7 +246,7 @@ def svg_document(drawing: Drawing, style=None, hidden="omit", mm_per_px=0.25, jo
 
     # Layers: visible ones first, then by kind number; paths keep their order.
     qi, kinds = d.qi[src], d.kinds[src].astype(np.int64)
-    layer = np.where(qi == 0, 0, 16) + kinds
+    layer = np.where(qi == 0, 0, HIDDEN_LAYER) + kinds
     by_layer = np.argsort(layer, kind="stable")
     body = []
     pen = np.zeros(2)
@@ -246,10 +255,10 @@ def svg_document(drawing: Drawing, style=None, hidden="omit", mm_per_px=0.25, jo
     rim = d.outline[src]
     for key in np.unique(layer).tolist():
         in_layer = by_layer[layer[by_layer] == key]
-        vis, kind = key < 16, Kind(key % 16)
+        vis, kind = key < HIDDEN_LAYER, Kind(key % HIDDEN_LAYER)
         s = st.get(kind.label, OTHER_KIND_STYLE)
         width = float(s["width"])
-        number = int(kind) + (0 if vis else 10)
+        number = int(kind) + (0 if vis else HIDDEN_LAYER)
         label = f"{number} {'' if vis else 'hidden '}{kind.label}"
         attrs = f'stroke="{s["stroke"]}" stroke-width="{width:g}"'
         if not vis:
@@ -338,7 +347,7 @@ def write_svg(drawing: Drawing, path, style=None, hidden="omit", mm_per_px=0.25,
         over ``DEFAULT_STYLE``.
     hidden : {"omit", "dashed", "thin"}
         Leave hidden lines out (default), or draw them dashed or thin in
-        layers of their own (11 to 16).
+        layers of their own (21 to 32: the kind's code plus 20).
     mm_per_px : float
         Page scale: the page is ``W * mm_per_px`` by ``H * mm_per_px`` mm.
     join : float, optional

@@ -153,6 +153,9 @@ class Batch:
         tested for image crossings, and a piece whose ray would start on one
         gets QI 1 without the ray.  Its QI is constant along it, so it is
         hidden all along.
+    source : (S,) int64, optional
+        The source's segment each segment is (for what the source says of
+        it beyond visibility: strength, bands).
     """
 
     lines: Polylines
@@ -160,6 +163,7 @@ class Batch:
     exclude: np.ndarray
     near: np.ndarray | None = None
     known_hidden: np.ndarray | None = None
+    source: np.ndarray | None = None
 
     def rows(self, start: int, stop: int, segment_offsets) -> "Batch":
         """Chains ``start`` to ``stop - 1`` with what their points and
@@ -168,7 +172,8 @@ class Batch:
         s0, s1 = segment_offsets[start], segment_offsets[stop]
         return Batch(self.lines.rows(start, stop, segment_offsets), self.cut[a:b], self.exclude[s0:s1],
                      None if self.near is None else self.near[s0:s1],
-                     None if self.known_hidden is None else self.known_hidden[s0:s1])
+                     None if self.known_hidden is None else self.known_hidden[s0:s1],
+                     None if self.source is None else self.source[s0:s1])
 
 
 @dataclass(frozen=True)
@@ -292,9 +297,10 @@ def decide(view, segments):
     """The one visibility path: chain a source's ``Segments``, cut the
     chains where visibility can change and give each piece its QI.
 
-    Yields ``(pieces, chains, exclude, near)`` per batch: the ``Pieces``,
-    the number of chains of the batch and its segments' exclusions and near
-    distances (what a ``Drawing`` keeps to recompute a QI).
+    Yields ``(pieces, chains, batch)`` per batch: the ``Pieces``, the
+    number of chains of the batch and the ``Batch`` (its segments'
+    exclusions and near distances are what a ``Drawing`` keeps to recompute
+    a QI; ``source`` maps them to the source's segments).
 
     Visible-or-hidden with mesh contours drawn takes two passes (an
     optimisation, the same answer): the silhouettes first, their crossings
@@ -312,15 +318,14 @@ def decide(view, segments):
     cut = np.zeros(len(lines.points), bool) if segments.cut is None else segments.cut[lines.point_ids]
     whole = Batch(lines, cut, np.take(segments.exclude, at, axis=0),
                   None if segments.near is None else segments.near[at],
-                  None if segments.known_hidden is None else segments.known_hidden[at])
+                  None if segments.known_hidden is None else segments.known_hidden[at], at)
     options = ClassifyOptions(view.max_qi, view.scene, view.keep_hidden)
     n_sil = int(np.count_nonzero(lines.kinds == silhouette)) if two_passes else 0
     if not 0 < n_sil < len(lines):
         occluders = view.occluders if segments.occluders is None else \
             project_segments(view.camera, segments.occluders)
         for batch in batches(whole):
-            yield classify(view.model, view.camera, batch, occluders, options), len(batch.lines), batch.exclude, \
-                batch.near
+            yield classify(view.model, view.camera, batch, occluders, options), len(batch.lines), batch
         return
     so = lines.segment_offsets()
     first, rest = whole.rows(0, n_sil, so), whole.rows(n_sil, len(lines), so)
@@ -333,11 +338,11 @@ def decide(view, segments):
         pieces = classify(view.model, view.camera, batch, None, options, crossed=(ia[a:b] - s0, t[a:b]))
         s0 = s1
         visible.append(visible_segments(pieces))
-        yield pieces, len(batch.lines), batch.exclude, batch.near
+        yield pieces, len(batch.lines), batch
     px, z = zip(*visible) if visible else (np.zeros((0, 2, 2)), np.zeros((0, 2)))
     occluders = image_occluders(np.concatenate(px), np.concatenate(z))
     for batch in batches(rest):
-        yield classify(view.model, view.camera, batch, occluders, options), len(batch.lines), batch.exclude, batch.near
+        yield classify(view.model, view.camera, batch, occluders, options), len(batch.lines), batch
 
 
 def _merge(lines, pc, qi, npts, P3, pix, depth, si, keep_hidden=True):

@@ -117,7 +117,7 @@ def test_default_json_matches_its_svg(default_run):
     proc, out = default_run
     summary = json.loads((out / "character.json").read_text())
     svg = read_svg((out / "character.svg").read_bytes(), (800, 600))
-    assert all(n < 10 for n in svg.layers)  # hidden lines are left out by default
+    assert all(n < 20 for n in svg.layers)  # hidden lines (21 to 32) are left out by default
     lengths = kind_lengths(svg)
     for kind, row in summary["lines"].items():
         assert lengths.get(kind, 0.0) == pytest.approx(row["visible_px"], abs=0.5), kind

@@ -402,7 +402,7 @@ def test_intersection_lines_are_drawn_by_default_for_several_objects(tmp_path, c
     out = tmp_path / "d.svg"
     assert main(["draw", str(_two_spheres(tmp_path, True)), "--hidden", "dashed", "-o", str(out)]) == 0
     layers = set(re.findall(r'inkscape:label="(\d+ [a-z ]+)"', out.read_text()))
-    assert {"6 intersection", "16 hidden intersection"} <= layers
+    assert {"6 intersection", "26 hidden intersection"} <= layers
     path = _two_spheres(tmp_path, False)  # g groups, no o: objects by g
     assert linegeo.load(path).object_names == ("a", "b")
     single = tmp_path / "single.ply"

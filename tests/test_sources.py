@@ -75,7 +75,7 @@ def test_sources_say_what_they_draw():
     """Every registered source names the kinds it gives, and a view asks
     only those it wants: mesh contours or smooth ones, never both."""
     names = [type(s).__name__ for s in sources.SOURCES]
-    assert names == ["MeshEdges", "SmoothContours", "IntersectionLines"]
+    assert names == ["MeshEdges", "SmoothContours", "IntersectionLines", "CurvatureLines", "Isophotes"]
     model = _sphere()
     camera = linegeo.Camera.frame(model.vertices, size=(64, 48))
     for smooth in (False, True):

@@ -28,8 +28,9 @@ from scipy.spatial import cKDTree
 
 import linegeo
 from linegeo import Kind
+from linegeo.lines import kind_code
 from linegeo.cli import BUNDLED
-from linegeo.svg import DEFAULT_STYLE, svg_document, svg_to_png, write_svg
+from linegeo.svg import DEFAULT_STYLE, HIDDEN_LAYER, svg_document, svg_to_png, write_svg
 
 import meshes
 
@@ -150,11 +151,11 @@ def read_svg(text, size, mm_per_px=0.25) -> Svg:
     for g in groups:
         assert g.get(f"{{{INK_NS}}}groupmode") == "layer"
         label = g.get(f"{{{INK_NS}}}label")
-        m = re.fullmatch(r"(\d+) (hidden )?([a-z]+)", label or "")
+        m = re.fullmatch(r"(\d+) (hidden )?([a-z-]+)", label or "")
         assert m, f"layer label {label!r} is not 'N [hidden ]kind'"
         number, hidden, kind = int(m.group(1)), bool(m.group(2)), m.group(3)
         assert kind in [k.label for k in Kind]
-        assert number == int(Kind[kind.upper()]) + (10 if hidden else 0), label
+        assert number == int(kind_code(kind)) + (HIDDEN_LAYER if hidden else 0), label
         assert number not in layers, f"layer {number} twice"
         assert g.get("fill") == "none", label
         assert g.get("stroke"), label
@@ -382,7 +383,7 @@ def test_character_svg_is_well_formed(character, hidden, mm_per_px):
     vis = character.visible
     want = {int(k) for k in character.kinds[vis]}
     if hidden != "omit":
-        want |= {int(k) + 10 for k in character.kinds[~vis]}
+        want |= {int(k) + HIDDEN_LAYER for k in character.kinds[~vis]}
     assert set(svg.layers) == want
     assert {1, 3, 4} <= want  # the character has silhouettes, creases and materials
     for layer in svg.layers.values():
@@ -405,7 +406,7 @@ def test_style_overrides_reach_the_layers(character):
     _, svg, _ = document(character, style=style, hidden="dashed")
     assert svg.layers[3].attrs["stroke"] == "#00ff00"
     assert float(svg.layers[3].attrs["stroke-width"]) == 3.5
-    assert svg.layers[13].attrs["stroke-dasharray"] == "2 1"
+    assert svg.layers[23].attrs["stroke-dasharray"] == "2 1"
     assert svg.layers[1].attrs["stroke"] == DEFAULT_STYLE["silhouette"]["stroke"]
     assert DEFAULT_STYLE["crease"]["stroke"] != "#00ff00"  # the default itself is untouched
 
@@ -459,18 +460,18 @@ def test_vpype_reads_the_layers_counts_and_lengths(character, tmp_path, hidden):
     # Against the drawing: visible layers hold the visible lines, hidden
     # layers the hidden ones (1e-3 px rounding per point at most).
     lengths = character.lengths()
-    vis_len = sum(doc.layers[n].length() for n in doc.layers if n < 10) / scale
+    vis_len = sum(doc.layers[n].length() for n in doc.layers if n < HIDDEN_LAYER) / scale
     tol = 2e-3 * len(character.pixels)
     assert vis_len == pytest.approx(lengths[character.visible].sum(), abs=tol)
-    hid_len = sum(doc.layers[n].length() for n in doc.layers if n > 10) / scale
+    hid_len = sum(doc.layers[n].length() for n in doc.layers if n > HIDDEN_LAYER) / scale
     assert hid_len == pytest.approx(0.0 if hidden == "omit" else lengths[~character.visible].sum(), abs=tol)
     # ... per kind, as Drawing.summary() reports them.
     for kind, row in character.summary().items():
-        n = int(Kind[kind.upper()])
+        n = int(kind_code(kind))
         got = doc.layers[n].length() / scale if n in doc.layers else 0.0
         assert got == pytest.approx(row["visible_px"], abs=tol)
         if hidden != "omit":
-            got = doc.layers[n + 10].length() / scale if n + 10 in doc.layers else 0.0
+            got = doc.layers[n + HIDDEN_LAYER].length() / scale if n + HIDDEN_LAYER in doc.layers else 0.0
             assert got == pytest.approx(row["hidden_px"], abs=tol)
     # A welded mesh has no line twice, so no piece was cut by de-duplication:
     # one vpype line per drawn piece.
@@ -619,7 +620,7 @@ def test_hidden_lines_only_in_their_own_layers(character, hidden):
             assert all(p.qi == 0 for p in layer.paths), layer.label
             assert "stroke-dasharray" not in layer.attrs
         else:
-            assert 11 <= n <= 15 and layer.hidden and hidden != "omit"
+            assert 21 <= n <= 25 and layer.hidden and hidden != "omit"
             assert all(p.qi > 0 for p in layer.paths), layer.label
             visible_twin = svg.layers.get(n - 10)
             if hidden == "dashed":
@@ -634,7 +635,7 @@ def test_hidden_lines_only_in_their_own_layers(character, hidden):
     if hidden == "omit":
         assert not hidden_layers
     else:
-        assert set(hidden_layers) == {int(k) + 10 for k in character.kinds[~character.visible]}
+        assert set(hidden_layers) == {int(k) + HIDDEN_LAYER for k in character.kinds[~character.visible]}
         # The path's QI is that of the piece it was drawn from.
         segs, piece = drawing_segments(character)
         for p in svg.paths:

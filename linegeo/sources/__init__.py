@@ -6,12 +6,13 @@ here with a ``LineSource`` and register an instance below (and give the
 kind its ``lines.Kind`` code); nothing in ``draw`` changes.
 """
 
-from .base import LineSource, Segments, View
+from .base import LineSource, Segments, SurfaceOptions, View
 from .intersections import IntersectionLines
 from .mesh_edges import MeshEdges, incident_faces
 from .smooth_contours import SmoothContours
+from .surface_lines import CurvatureLines, Isophotes
 
-SOURCES = [MeshEdges(), SmoothContours(), IntersectionLines()]
+SOURCES = [MeshEdges(), SmoothContours(), IntersectionLines(), CurvatureLines(), Isophotes()]
 
-__all__ = ["LineSource", "Segments", "View", "SOURCES", "MeshEdges", "SmoothContours", "IntersectionLines",
-           "incident_faces"]
+__all__ = ["LineSource", "Segments", "View", "SurfaceOptions", "SOURCES", "MeshEdges", "SmoothContours",
+           "IntersectionLines", "CurvatureLines", "Isophotes", "incident_faces"]

@@ -11,7 +11,7 @@ segments and sends them through one visibility path
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
@@ -19,6 +19,8 @@ import numpy as np
 from .. import _kernels
 from ..camera import Camera
 from ..contours import contour_ids
+from ..curvature_lines import THRESHOLDS
+from ..lights import TOON_THRESHOLDS
 from ..model import Model
 from ..rays import SceneJob, build_scene, exit_faces
 
@@ -58,6 +60,10 @@ class Segments:
     occluders : (M, 2, 3) float64 or None
         The segments whose image crossings cut this source's lines; None:
         the view's occluding contours and boundaries (``View.occluders``).
+    strength : (S,) float or None
+        How strong each segment is (``lines.SurfaceLines.strength``); None: 1.
+    bands : (S, 2) int8 or None
+        Isophotes' toon bands on either side; None: -1.
     """
 
     points: np.ndarray
@@ -68,6 +74,8 @@ class Segments:
     cut: np.ndarray | None = None
     known_hidden: np.ndarray | None = None
     occluders: np.ndarray | None = None
+    strength: np.ndarray | None = None
+    bands: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.pairs)
@@ -77,7 +85,30 @@ class Segments:
         mask = np.asarray(mask, bool)
         pick = (lambda a: None if a is None else a[mask])
         return Segments(self.points, self.pairs[mask], self.kinds[mask], self.exclude[mask], pick(self.near),
-                        self.cut, pick(self.known_hidden), self.occluders)
+                        self.cut, pick(self.known_hidden), self.occluders, pick(self.strength), pick(self.bands))
+
+
+@dataclass(frozen=True, eq=False)
+class SurfaceOptions:
+    """What the lines on the surface need besides the view.
+
+    Attributes
+    ----------
+    light : lights.Light or None
+        For isophotes and the terminator; None: ``lights.default_light``.
+    levels : tuple of float
+        The isophotes' levels of ``n . L``.
+    thresholds : dict
+        Kind name -> threshold in feature-size units
+        (``curvature_lines.THRESHOLDS`` for the ones not given).
+    curvature_smooth : int
+        Passes of normal smoothing for the curvature.
+    """
+
+    light: object = None
+    levels: tuple = TOON_THRESHOLDS
+    thresholds: dict = field(default_factory=lambda: dict(THRESHOLDS))
+    curvature_smooth: int = 0
 
 
 @dataclass(eq=False)
@@ -109,6 +140,9 @@ class View:
     self_intersections : bool
         Intersection lines (and pierce cuts) also where one connected
         surface crosses itself.
+    surface : SurfaceOptions
+        The light, levels, thresholds and smoothing of the lines on the
+        surface.
     """
 
     model: Model
@@ -125,10 +159,11 @@ class View:
     scene: object
     valley: np.ndarray | None
     self_intersections: bool = False
+    surface: "SurfaceOptions" = None
 
     @classmethod
     def of(cls, model: Model, camera: Camera, kinds, crease_angle: float, smooth: bool, max_qi, keep_hidden: bool,
-           self_intersections: bool = False):
+           self_intersections: bool = False, surface: "SurfaceOptions" = None):
         """The view's contour pass; its ray scene starts building on
         another thread while the sources find their lines."""
         front, contour, toward = contour_ids(model, camera, toward=True)
@@ -140,7 +175,8 @@ class View:
         if exits is not None:
             valley = _kernels.edge_rows(contour, True, model.topology, valley_tol=VALLEY * model.scale)[3] < 0
         return cls(model, camera, frozenset(kinds), crease_angle, smooth, max_qi, keep_hidden, front, contour,
-                   toward, exits, scene, valley, bool(self_intersections))
+                   toward, exits, scene, valley, bool(self_intersections),
+                   SurfaceOptions() if surface is None else surface)
 
     @property
     def visible_or_hidden(self) -> bool:

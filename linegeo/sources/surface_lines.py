@@ -1,0 +1,75 @@
+"""The lines on the surface as line sources: isophotes and the terminator
+(``isophotes``), suggestive contours, ridges, valleys and apparent ridges
+(``curvature_lines``).
+
+Their segments cross faces, so a segment lies on its face and on the
+faces across the edges its two ends lie on: its rays do not count those.
+All of them are drawn on front-facing faces only (the rest would be
+hidden: rtsc culls them too), except ridges and valleys, which are lines of
+the shape and kept whole, with the QI of every piece.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..curvature_lines import apparent_ridges, ridges_valleys, suggestive_contours
+from ..isophotes import isophotes
+from ..lines import Kind, SurfaceLines
+from .base import LineSource, Segments, View
+
+
+def segments_of(view: View, lines: SurfaceLines) -> Segments | None:
+    """``Segments`` of a ``SurfaceLines`` record, only of the kinds asked."""
+    lines = lines.select(np.isin(lines.kinds, [int(k) for k in view.kinds]))
+    if not len(lines):
+        return None
+    t = view.model.topology
+    ef = t.edge_faces[np.maximum(lines.point_edges, 0)]  # (P, 2)
+    own = lines.point_edges < 0
+    ends = ef[lines.pairs]  # (S, 2 ends, 2 faces)
+    lone = own[lines.pairs]  # an end inside the face: only the face itself
+    ends[lone] = np.column_stack([np.repeat(lines.faces, 2).reshape(-1, 2)[lone], np.full(lone.sum(), -1)])
+    exclude = ends.reshape(len(lines), 4)
+    return Segments(lines.points, lines.pairs, lines.kinds, exclude, strength=lines.strength, bands=lines.bands)
+
+
+class Isophotes(LineSource):
+    kinds = frozenset({Kind.ISOPHOTE, Kind.TERMINATOR})
+
+    def segments(self, view: View) -> Segments | None:
+        levels = set(view.surface.levels) if Kind.ISOPHOTE in view.kinds else set()
+        if Kind.TERMINATOR in view.kinds:
+            levels.add(0.0)
+        return segments_of(view, isophotes(view.model, view.surface.light, sorted(levels), faces=view.front))
+
+
+class CurvatureLines(LineSource):
+    kinds = frozenset({Kind.SUGGESTIVE, Kind.RIDGE, Kind.VALLEY, Kind.APPARENT_RIDGE})
+
+    def segments(self, view: View) -> Segments | None:
+        o, model, camera = view.surface, view.model, view.camera
+        found = []
+        if Kind.SUGGESTIVE in view.kinds:
+            found.append(suggestive_contours(model, camera, o.thresholds["suggestive"], o.curvature_smooth,
+                                             faces=view.front))
+        if Kind.RIDGE in view.kinds or Kind.VALLEY in view.kinds:
+            found.append(_ridges(model, o))
+        if Kind.APPARENT_RIDGE in view.kinds:
+            found.append(apparent_ridges(model, camera, o.thresholds["apparent-ridge"], o.curvature_smooth,
+                                         faces=view.front))
+        return segments_of(view, SurfaceLines.join(found))
+
+
+def _ridges(model, o) -> SurfaceLines:
+    """Ridges and valleys, each with its own threshold (view-independent:
+    kept on the model per threshold and smoothing)."""
+    key = (o.thresholds["ridge"], o.thresholds["valley"], o.curvature_smooth)
+    found = model.cache.ridges.get(key)
+    if found is None:
+        r = ridges_valleys(model, o.thresholds["ridge"], o.curvature_smooth)
+        if o.thresholds["valley"] != o.thresholds["ridge"]:
+            v = ridges_valleys(model, o.thresholds["valley"], o.curvature_smooth)
+            r = SurfaceLines.join([r.select(r.kinds == Kind.RIDGE), v.select(v.kinds == Kind.VALLEY)])
+        found = model.cache.ridges[key] = r
+    return found
