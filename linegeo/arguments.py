@@ -93,6 +93,42 @@ def add_line_options(parser, hidden_help="hidden lines: leave out (default), or 
     parser.add_argument("--join", type=float, metavar="PX", help="join paths that meet end to end within PX pixels")
 
 
+def _threshold(value):
+    """``KIND=NUMBER`` -> (kind, number); both are checked by ``draw``."""
+    kind, eq, num = value.partition("=")
+    if not eq or not kind.strip():
+        raise argparse.ArgumentTypeError(f"expected KIND=NUMBER like suggestive=0.02, got {value!r}")
+    return kind.strip(), number(num)
+
+
+def add_surface_options(parser):
+    """The options of the lines on the surface (``--lines suggestive,ridge,
+    valley,apparent-ridge,isophote,terminator``): --light,
+    --light-direction, --levels, --threshold, --curvature-smooth."""
+    g = parser.add_argument_group("lines on the surface")
+    light = g.add_mutually_exclusive_group()
+    light.add_argument("--light", type=vector, metavar="X,Y,Z",
+                       help="point light's position for isophote and terminator lines (default: the toon "
+                            "viewer's starting light)")
+    light.add_argument("--light-direction", type=vector, metavar="X,Y,Z",
+                       help="a directional light instead: the direction towards it")
+    g.add_argument("--levels", metavar="T1,T2,...", help="isophote levels of L.N (default the toon bands' 0.2,0.4,0.5)")
+    g.add_argument("--threshold", type=_threshold, action="append", metavar="KIND=T",
+                   help="threshold of suggestive, ridge, valley or apparent-ridge in feature-size units "
+                        "(rtsc's defaults 0.01, 0.1, 0.1, 0.1); repeat for several")
+    g.add_argument("--curvature-smooth", type=count, default=0, metavar="N",
+                   help="passes of normal smoothing before curvature (noisy scans; default 0)")
+
+
+def surface_options(args) -> dict:
+    """``draw``'s keyword arguments from ``add_surface_options``' options."""
+    from .lights import Light
+
+    light = Light.directional(args.light_direction) if args.light_direction is not None else args.light
+    return {"light": light, "levels": args.levels, "thresholds": dict(args.threshold or ()),
+            "curvature_smooth": args.curvature_smooth}
+
+
 #: the options ``add_camera_options`` adds, by the names ``Camera.from_options`` takes
 CAMERA_OPTIONS = ("eye", "target", "up", "fov", "ortho", "size")
 
@@ -135,7 +171,7 @@ def camera_options(args) -> dict:
     return {k: getattr(args, k) for k in CAMERA_OPTIONS if hasattr(args, k)}
 
 
-def glue_negative_vectors(argv, options=("--eye", "--target", "--up", "--up-axis")):
+def glue_negative_vectors(argv, options=("--eye", "--target", "--up", "--up-axis", "--light", "--light-direction")):
     """``--eye -2,3,1`` reads as an unknown option to argparse; glue such
     values to their option (``--eye=-2,3,1``) before parsing."""
     out, i = [], 0

@@ -17,8 +17,8 @@ from pathlib import Path
 import numpy as np
 
 from ._threads import command_started
-from .arguments import (OneLineParser, add_camera_options, add_line_options, add_up_option, camera_options,
-                        glue_negative_vectors, non_negative, number, run_command)
+from .arguments import (OneLineParser, add_camera_options, add_line_options, add_surface_options, add_up_option,
+                        camera_options, glue_negative_vectors, non_negative, number, run_command, surface_options)
 from .bundled import bundled_character
 from .errors import LinegeoError
 from .files import savez, write_all, write_text
@@ -142,7 +142,7 @@ def cmd_draw(args) -> int:
     omit = args.hidden == "omit"
     drawing = draw(model, camera, lines=args.lines, crease_angle=args.crease_angle, smooth=args.smooth,
                    max_qi=1 if omit else None, hidden=not omit, roles=dict(args.role or ()),
-                   objects=args.objects, self_intersections=args.self_intersections)
+                   objects=args.objects, self_intersections=args.self_intersections, **surface_options(args))
     timings.update({f"draw_{k}": v for k, v in drawing.timings.items()})
     timings["draw"] = time.perf_counter() - t
     progress.step("svg")
@@ -173,9 +173,10 @@ def cmd_draw(args) -> int:
           f"{camera.width}x{camera.height}")
     for note in m["notes"]:
         print(f"  note: {note}")
-    print(f"{'kind':12s} {'pieces':>7s} {'visible px':>11s} {'hidden px':>10s}")
+    w = max([12] + [len(k) for k in summary["lines"]])
+    print(f"{'kind':{w}s} {'pieces':>7s} {'visible px':>11s} {'hidden px':>10s}")
     for kind, row in summary["lines"].items():
-        print(f"{kind:12s} {row['pieces']:7d} {row['visible_px']:11.1f} {row['hidden_px']:10.1f}")
+        print(f"{kind:{w}s} {row['pieces']:7d} {row['visible_px']:11.1f} {row['hidden_px']:10.1f}")
     print(f"wrote {', '.join(str(p) for p, _ in outputs)} ({report.paths} paths; pen-up travel "
           f"{report.penup_before:.0f} -> {report.penup_after:.0f} px)")
     return 0
@@ -275,6 +276,7 @@ def build_parser(argv=None) -> argparse.ArgumentParser:
     d.add_argument("--png", metavar="FILE", help="also write a PNG of the drawing")
     add_camera_options(d)
     add_line_options(d, "hidden lines: leave out (default), or draw dashed or thin in layers of their own")
+    add_surface_options(d)
     d.add_argument("--objects", type=_names, metavar="NAME,...",
                    help="draw only these objects' lines (the others still hide what is behind them)")
     d.add_argument("--role", type=_role, action="append", metavar="NAME=ROLE",

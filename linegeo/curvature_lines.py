@@ -21,7 +21,8 @@ ridges and valleys 0.1, apparent ridges 0.1).
   arbitrary at each vertex; ``C(d1, d1, d1) d1`` does not depend on it,
   which is what orients the directions consistently across an edge.
   Only maxima of ``|k1|`` are drawn (rtsc's test of the extremum's
-  flavour).  View-independent: made once per model and threshold.
+  flavour), and nothing at umbilics (``|k1| = |k2|``: no direction).
+  View-independent: made once per model and threshold.
 - **Apparent ridges** (Judd et al. 2007): extremes of the view-dependent
   curvature (the largest singular value of the shape operator seen through
   the projection, ``q1``), along its own direction ``t1``, where ``q1 >
@@ -44,6 +45,9 @@ from .model import Model
 
 #: rtsc's default thresholds, in units of the feature size
 THRESHOLDS = {"suggestive": 0.01, "ridge": 0.1, "valley": 0.1, "apparent-ridge": 0.1}
+
+#: principal curvatures within this fraction of each other make an umbilic
+UMBILIC = 1e-6
 
 
 def check_threshold(name: str, value) -> float:
@@ -176,7 +180,10 @@ def ridges_valleys(model: Model, threshold: float = THRESHOLDS["ridge"], smooth:
     """
     threshold = check_threshold("ridge", threshold)
     c = curvature(model, smooth)
-    usable = _usable_faces(model, c, faces)
+    # at an umbilic (|k1| = |k2|: a sphere's every point) d1 is any direction,
+    # and so no extreme along it is defined
+    distinct = np.abs(c.k1) - np.abs(c.k2) > UMBILIC * np.abs(c.k1)
+    usable = _usable_faces(model, c, faces) & distinct[model.faces].all(axis=1)
     k1 = c.k1[model.faces]
     parts = []
     for kind, sign in ((Kind.RIDGE, 1.0), (Kind.VALLEY, -1.0)):

@@ -131,9 +131,11 @@ def cameras(radius, target=(0.0, 0.0, 0.0), ortho=False, size=(320, 240), tilt=0
     return out
 
 
-def protocol(model, radius, target=(0.0, 0.0, 0.0), smooth=False, size=(320, 240), tilt=0.05, max_qi=None):
+def protocol(model, radius, target=(0.0, 0.0, 0.0), smooth=False, size=(320, 240), tilt=0.05, max_qi=None,
+             **draw_options):
     """Draw ``model`` from the 26 perspective and 26 orthographic cameras
-    and ask the oracle about each drawing.
+    and ask the oracle about each drawing (``draw_options``: more of
+    ``draw``'s arguments, such as ``lines``).
 
     Returns ``(fraction, worst, rows)``: the disagreeing fraction of the
     total length over all views, the worst view's ``(fraction, label)``,
@@ -142,7 +144,7 @@ def protocol(model, radius, target=(0.0, 0.0, 0.0), smooth=False, size=(320, 240
     rows = []
     for ortho in (False, True):
         for i, cam in enumerate(cameras(radius, target, ortho, size, tilt)):
-            d = linegeo.draw(model, cam, smooth=smooth, max_qi=max_qi)
+            d = linegeo.draw(model, cam, smooth=smooth, max_qi=max_qi, **draw_options)
             label = f"{'ortho' if ortho else 'persp'} #{i} eye={np.round(cam.eye, 3).tolist()}"
             rows.append((label, disagreement(model, d)))
     wrong = sum(v.wrong_px for _, v in rows)

@@ -31,7 +31,14 @@ def segments_of(view: View, lines: SurfaceLines) -> Segments | None:
     lone = own[lines.pairs]  # an end inside the face: only the face itself
     ends[lone] = np.column_stack([np.repeat(lines.faces, 2).reshape(-1, 2)[lone], np.full(lone.sum(), -1)])
     exclude = ends.reshape(len(lines), 4)
-    return Segments(lines.points, lines.pairs, lines.kinds, exclude, strength=lines.strength, bands=lines.bands)
+    # a line that crosses an occluding contour or boundary edge (from a
+    # face turned to the eye to one turned away) changes visibility there:
+    # at its point on that edge, not at a crossing in the image
+    occluding = np.zeros(len(t.edges) + 1, bool)
+    occluding[view.occluder_edges] = True
+    cut = occluding[np.where(lines.point_edges >= 0, lines.point_edges, len(t.edges))]
+    return Segments(lines.points, lines.pairs, lines.kinds, exclude, cut=cut, strength=lines.strength,
+                    bands=lines.bands)
 
 
 class Isophotes(LineSource):
