@@ -14,10 +14,19 @@ The whole public API::
                                          fov=None, ortho=None, size=(800, 600))  # the commands' camera
     sil = linegeo.silhouette_edges(model, camera)             # Edges: mesh contours (+ boundaries)
     sc = linegeo.smooth_contours(model, camera)               # ContourSegments (Hertzmann-Zorin)
+    curv = linegeo.curvature(model, smooth=0)                 # Curvature: k1, k2, d1, d2, dcurv (Rusinkiewicz)
+    sug = linegeo.suggestive_contours(model, camera, threshold=0.01)  # SurfaceLines (DeCarlo et al.)
+    rv = linegeo.ridges_valleys(model, threshold=0.1)         # SurfaceLines: ridges and valleys (view-independent)
+    ar = linegeo.apparent_ridges(model, camera, threshold=0.1)  # SurfaceLines (Judd et al.)
+    light = linegeo.Light.point(xyz)                          # or Light.directional(towards); TOON_THRESHOLDS
+    iso = linegeo.isophotes(model, light, levels=(0.2, 0.4, 0.5))  # SurfaceLines: toon band boundaries, bands
+    lit = linegeo.terminator(model, light)                    # SurfaceLines: n . L = 0
     drawing = linegeo.draw(model, camera, lines=None,         # DRAW_KINDS, + "intersection" for several objects
                            crease_angle=30.0, smooth=False,
                            max_qi=None, hidden=True, roles=None, objects=None,
-                           self_intersections=False)          # Drawing: pieces with kind, QI, object, outline
+                           self_intersections=False,
+                           light=None, levels=None, thresholds=None,
+                           curvature_smooth=0)                # Drawing: pieces with kind, QI, object, outline
     linegeo.write_svg(drawing, "drawing.svg", hidden="omit")  # plotter-ready SVG (svg_to_png for PNG)
     hull = linegeo.inverted_hull(model, thickness=0.02)       # trimesh.Trimesh outline shell
 
@@ -29,7 +38,7 @@ The whole public API::
     linegeo.sources.SOURCES                                   # the line sources draw asks (docs/design.md)
 
 Records are plain numpy arrays: ``Model``, ``Edges``, ``Polylines``,
-``Drawing``; line kinds are ``Kind`` codes.  Every bad input raises a
+``SurfaceLines``, ``Curvature``, ``Drawing``; line kinds are ``Kind`` codes.  Every bad input raises a
 ``LinegeoError`` (a ``ValueError``) naming the problem.
 """
 
@@ -38,12 +47,16 @@ from . import axes, roles  # noqa: F401  (up axes; per-object roles)
 from .camera import Camera
 from .chain import chain
 from .contours import ContourSegments, silhouette_edges, smooth_contours
+from .curvature import Curvature, curvature
+from .curvature_lines import apparent_ridges, ridges_valleys, suggestive_contours
+from .isophotes import isophotes, terminator
+from .lights import TOON_THRESHOLDS, Light
 from .drawing import DRAW_KINDS, Drawing, draw
 from .hull import inverted_hull
 from .svg import svg_to_png, write_svg
 from .errors import CameraError, LabelError, LinegeoError, MeshError
 from .features import STATIC_KINDS, feature_edges
-from .lines import PRIORITY, Edges, Kind, Polylines
+from .lines import PRIORITY, Edges, Kind, Polylines, SurfaceLines
 from .model import Model, Report, load, weld_vertices
 
 __version__ = "0.1.0"
@@ -64,6 +77,8 @@ __all__ = [
     "load", "Model", "Report", "weld_vertices",
     "feature_edges", "STATIC_KINDS", "chain",
     "Camera", "silhouette_edges", "smooth_contours", "ContourSegments",
+    "curvature", "Curvature", "suggestive_contours", "ridges_valleys", "apparent_ridges",
+    "isophotes", "terminator", "Light", "TOON_THRESHOLDS", "SurfaceLines",
     "draw", "Drawing", "DRAW_KINDS", "write_svg", "svg_to_png", "inverted_hull",
     "Edges", "Polylines", "Kind", "PRIORITY",
     "LinegeoError", "MeshError", "LabelError", "CameraError",

@@ -240,7 +240,10 @@ def place_instances(vertices, faces, nv, nf, mesh, matrices, flip):
     other way where ``flip[k]``.  Returns ``(V, F, bad)``: the instances'
     vertices and triangles one after another, and -1 or the first mesh with
     a corner outside its vertices."""
-    nv, nf, mesh = _i64(nv), _i64(nf), _i64(mesh)
+    nv, nf, mesh = _i64(nv).reshape(-1), _i64(nf).reshape(-1), _i64(mesh).reshape(-1)
+    if len(nv) != len(nf) or (len(mesh) and (mesh.min() < 0 or mesh.max() >= len(nv))) or (nv < 0).any() \
+            or (nf < 0).any():
+        raise ValueError("place_instances: nv and nf need one count >= 0 per mesh, and mesh ids in range")
     V = np.empty((int(nv[mesh].sum()), 3), np.float64)
     F = np.empty((int(nf[mesh].sum()), 3), np.int64)
     bad = _core.place_instances(np.ascontiguousarray(vertices, np.float64).reshape(-1), _i64(faces).reshape(-1),

@@ -220,7 +220,7 @@ def cmd_compare(args) -> int:
 
     model = load(_mesh_arg(args.mesh), up=args.up_axis)
     camera = Camera.from_options(model, **camera_options(args))
-    drawing = draw(model, camera, crease_angle=args.crease_angle)
+    drawing = draw(model, camera, lines=args.lines, crease_angle=args.crease_angle, **surface_options(args))
     lines = rasterize(drawing)
     ctx = create_context()
     try:
@@ -304,6 +304,9 @@ def build_parser(argv=None) -> argparse.ArgumentParser:
     c.add_argument("-o", "--output", default="report", help="folder for compare.png, metrics.json, metrics.md")
     add_camera_options(c, default_size=(640, 480))
     c.add_argument("--crease-angle", type=number, default=30.0, metavar="DEG")
+    c.add_argument("--lines", default=None, help="object-space kinds to measure against, comma-separated (default: "
+                                                "draw's)")
+    add_surface_options(c)
     c.add_argument("--tolerance", type=non_negative, default=1.5, metavar="PX", help="match tolerance (default 1.5)")
     c.set_defaults(func=cmd_compare)
 

@@ -10,7 +10,7 @@ import numpy as np
 from scipy import ndimage
 
 from .drawing import Drawing
-from .lines import Kind
+from .lines import Kind, kind_code
 
 #: default match tolerance in pixels
 TOLERANCE = 1.5
@@ -143,7 +143,7 @@ def overlay(edges: np.ndarray, lines: np.ndarray, tolerance: float = TOLERANCE) 
 
 def markdown_table(results: dict) -> str:
     """The metrics as a Markdown table: one row per detector."""
-    kinds = sorted({k for r in results.values() for k in r["per_kind"]}, key=lambda k: Kind[k.upper()])
+    kinds = sorted({k for r in results.values() for k in r["per_kind"]}, key=lambda k: int(kind_code(k)))
     head = "| detector | precision | recall | F1 | false lines | " + " | ".join(f"recall {k}" for k in kinds) + " |"
     sep = "|---|---:|---:|---:|---:|" + "---:|" * len(kinds)
     rows = [head, sep]

@@ -838,12 +838,16 @@ def build_place_instances(data):
 
 
 def normals_oracle(V, F):
+    """Max's weights, summed as the kernel sums them (per corner index, then
+    added: faces that cancel exactly, a triangle and its reverse, cancel
+    to the same zero)."""
     acc = np.zeros_like(V)
     for i in range(3):
         a, b = V[F[:, (i + 1) % 3]] - V[F[:, i]], V[F[:, (i + 2) % 3]] - V[F[:, i]]
         w = (a * a).sum(axis=1) * (b * b).sum(axis=1)
         c = np.cross(a, b) / np.where(w > 0, w, np.inf)[:, None]
-        np.add.at(acc, F[:, i], c)
+        for j in range(3):
+            acc[:, j] += np.bincount(F[:, i], weights=c[:, j], minlength=len(V))
     norm = np.linalg.norm(acc, axis=1, keepdims=True)
     return np.divide(acc, norm, out=np.zeros_like(acc), where=norm > 0)
 
@@ -1587,6 +1591,10 @@ WRAPPERS = {
         d.draw(st.sampled_from([None, "tree", 3])), d.draw(st.booleans())),
     "segment_pierces": lambda d: _kernels.segment_pierces(any_array(d), any_array(d), any_array(d), any_array(d),
                                                           any_array(d)),
+    "place_instances": lambda d: _kernels.place_instances(any_array(d), any_array(d), any_array(d), any_array(d),
+                                                          any_array(d), any_array(d), any_array(d)),
+    "vertex_normals": lambda d: _kernels.vertex_normals(any_array(d), any_array(d)),
+    "curvature": lambda d: _kernels.curvature(any_array(d), any_array(d), any_array(d), any_array(d)),
 }
 
 

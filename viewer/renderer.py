@@ -26,7 +26,7 @@ import numpy as np
 from linegeo import Camera
 from linegeo.lines import Kind
 from linegeo.screen import shader_source
-from linegeo.svg import DEFAULT_STYLE
+from linegeo.svg import DEFAULT_STYLE, OTHER_KIND_STYLE
 
 from .lines import LineCache, segment_records
 from .scene import Scene, cube_triangles
@@ -425,10 +425,10 @@ class Renderer:
         ctx, p = self.ctx, self.p_lines
         style = DEFAULT_STYLE
         dash, gap = (float(x) for x in style["hidden"]["dash"].split())
-        kinds = np.zeros((8, 3))
+        kinds = np.zeros((16, 3))  # (the shader's kind_colors[16])
         kinds[:] = settings.outline_color
         for k in Kind:
-            kinds[int(k)] = _hex(style[k.label]["stroke"])
+            kinds[int(k)] = _hex(style.get(k.label, OTHER_KIND_STYLE)["stroke"])
         _set(p, "viewport", (float(size[0]), float(size[1])))
         _set(p, "width", float(settings.line_width))
         _set(p, "hidden_scale", float(style["hidden"]["width_scale"]))

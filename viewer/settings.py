@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from linegeo import DRAW_KINDS, LinegeoError
+from linegeo.lights import TOON_LEVELS, TOON_THRESHOLDS
 
 MODES = ("diffuse", "toon", "specular", "flat-specular")
 OUTLINES = ("hull", "lines", "screen")
@@ -160,8 +161,8 @@ class Settings:
     """
 
     mode: str = "toon"
-    thresholds: tuple = (0.2, 0.4, 0.5)
-    levels: tuple = (0.0, 0.2, 0.4, 1.0)
+    thresholds: tuple = TOON_THRESHOLDS  # the same bands as linegeo's isophotes
+    levels: tuple = TOON_LEVELS
     ambient: float = 0.2
 
     light_angle: float = -30.0
