@@ -14,7 +14,7 @@ The whole public API::
                                          fov=None, ortho=None, size=(800, 600))  # the commands' camera
     sil = linegeo.silhouette_edges(model, camera)             # Edges: mesh contours (+ boundaries)
     sc = linegeo.smooth_contours(model, camera)               # ContourSegments (Hertzmann-Zorin)
-    curv = linegeo.curvature(model, smooth=0)                 # Curvature: k1, k2, d1, d2, dcurv (Rusinkiewicz)
+    curv = linegeo.curvature(model, smooth="auto")            # Curvature: k1, k2, d1, d2, dcurv (Rusinkiewicz)
     sug = linegeo.suggestive_contours(model, camera, threshold=0.01)  # SurfaceLines (DeCarlo et al.)
     rv = linegeo.ridges_valleys(model, threshold=0.1)         # SurfaceLines: ridges and valleys (view-independent)
     ar = linegeo.apparent_ridges(model, camera, threshold=0.1)  # SurfaceLines (Judd et al.)
@@ -26,7 +26,7 @@ The whole public API::
                            max_qi=None, hidden=True, roles=None, objects=None,
                            self_intersections=False,
                            light=None, levels=None, thresholds=None,
-                           curvature_smooth=0)                # Drawing: pieces with kind, QI, object, outline
+                           curvature_smooth="auto")           # Drawing: pieces with kind, QI, object, outline
     linegeo.write_svg(drawing, "drawing.svg", hidden="omit")  # plotter-ready SVG (svg_to_png for PNG)
     hull = linegeo.inverted_hull(model, thickness=0.02)       # trimesh.Trimesh outline shell
 

@@ -8,7 +8,8 @@ contour_edges), ``crossings.c`` (crossing_grid, crossings,
 self_crossings), ``pieces.c`` (pieces, merge_pieces), ``svg.c``
 (order_paths, path_elements), ``obj.c`` (read_obj), ``intersect.c``
 (face_tree, triangle_intersections, segment_pierces), ``instances.c``
-(place_instances) and ``curvature.c`` (vertex_normals, curvature).
+(place_instances), ``isolines.c`` (isolines) and ``curvature.c``
+(vertex_normals, smooth_normals, radial_curvature, curvature).
 
 Each wrapper allocates the outputs at their upper bound, calls the kernel and
 returns trimmed arrays.  Nothing else in linegeo imports ``linegeo._core``.
@@ -232,6 +233,25 @@ def self_crossings(grid, perspective):
     return hits["ia"].copy(), hits["t"].copy()
 
 
+_POINT = np.dtype([("e", np.int64), ("k", np.int64), ("w", np.float64)])
+_SEGMENT = np.dtype([("p", np.int64), ("q", np.int64), ("f", np.int64), ("k", np.int64)])
+
+
+def isolines(edges, faces, face_edges, values, levels, mask=None, corners=None):
+    """Level sets ``values == levels[k]`` (``levels`` ascending) across the
+    faces (where ``mask``, and with a corner where ``corners``): per point
+    its edge, level and weight along the edge; per segment its two point
+    ids ``(S, 2)``, face and level (``isolines.py``)."""
+    raw_p, raw_s = _core.isolines(_i64(edges).reshape(-1), _i64(faces).reshape(-1), _i64(face_edges).reshape(-1),
+                                  np.ascontiguousarray(values, np.float64).reshape(-1),
+                                  np.ascontiguousarray(levels, np.float64).reshape(-1),
+                                  None if mask is None else np.ascontiguousarray(mask, np.bool_).reshape(-1),
+                                  None if corners is None else np.ascontiguousarray(corners, np.bool_).reshape(-1))
+    p, s = np.frombuffer(raw_p, _POINT), np.frombuffer(raw_s, _SEGMENT)
+    return (p["e"].copy(), p["k"].copy(), p["w"].copy(), np.column_stack([s["p"], s["q"]]), s["f"].copy(),
+            s["k"].copy())
+
+
 def place_instances(vertices, faces, nv, nf, mesh, matrices, flip):
     """A scene's instances in world coordinates: ``vertices`` ``(N, 3)`` and
     ``faces`` ``(M, 3)`` are the meshes one after another (``nv``, ``nf``
@@ -258,6 +278,28 @@ def vertex_normals(vertices, faces):
     N = np.empty_like(V)
     _core.vertex_normals(V.reshape(-1), _i64(faces).reshape(-1), N.reshape(-1))
     return N
+
+
+def smooth_normals(edges, normals, passes: int):
+    """``normals`` averaged ``passes`` times with their neighbours' along
+    ``edges`` (``curvature.smoothed_normals``)."""
+    N = np.ascontiguousarray(normals, np.float64)
+    out = np.empty_like(N)
+    _core.smooth_normals(_i64(edges).reshape(-1), N.reshape(-1), int(passes), out.reshape(-1))
+    return out
+
+
+def radial_curvature(vertices, normals, d1, d2, k1, k2, dcurv, view, perspective: bool):
+    """Per vertex ``(kr, num, ndotv)`` for the eye at ``view`` (or looking
+    along it): the radial curvature times ``sin^2 theta``, rtsc's
+    suggestive-contour test numerator and ``n . v``
+    (``curvature_lines.radial_curvature``)."""
+    f = (lambda a: np.ascontiguousarray(a, np.float64).reshape(-1))
+    n = len(vertices)
+    kr, num, nd = np.empty(n), np.empty(n), np.empty(n)
+    _core.radial_curvature(f(vertices), f(normals), f(d1), f(d2), f(k1), f(k2), f(dcurv), f(view),
+                           bool(perspective), kr, num, nd)
+    return kr, num, nd
 
 
 def curvature(vertices, faces, normals, ok):

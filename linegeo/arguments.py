@@ -101,6 +101,11 @@ def _threshold(value):
     return kind.strip(), number(num)
 
 
+def _passes(value):
+    """``auto`` or a whole number >= 0."""
+    return "auto" if value.strip().lower() == "auto" else count(value)
+
+
 def add_surface_options(parser):
     """The options of the lines on the surface (``--lines suggestive,ridge,
     valley,apparent-ridge,isophote,terminator``): --light,
@@ -116,8 +121,9 @@ def add_surface_options(parser):
     g.add_argument("--threshold", type=_threshold, action="append", metavar="KIND=T",
                    help="threshold of suggestive, ridge, valley or apparent-ridge in feature-size units "
                         "(rtsc's defaults 0.01, 0.1, 0.1, 0.1); repeat for several")
-    g.add_argument("--curvature-smooth", type=count, default=0, metavar="N",
-                   help="passes of normal smoothing before curvature (noisy scans; default 0)")
+    g.add_argument("--curvature-smooth", type=_passes, default="auto", metavar="N",
+                   help="passes of normal smoothing before curvature, or auto (default: as many as take out the "
+                        "mesh's noise, 0 on a clean mesh)")
 
 
 def surface_options(args) -> dict:

@@ -37,6 +37,11 @@ from .model import Model
 #: most ``CAP`` times the bounding sphere's radius
 FEATURE_FRACTION, FEATURE_MULT, FEATURE_CAP = 0.1, 0.01, 0.05
 
+#: ``smooth="auto"``: a doubling of the passes must lower the normals'
+#: turning rate (the median over about ``AUTO_SAMPLE`` edges) by more than
+#: this fraction to be taken; at most ``AUTO_MAX`` passes
+AUTO_DROP, AUTO_MAX, AUTO_SAMPLE = 0.25, 64, 100_000
+
 
 @dataclass(frozen=True, eq=False)
 class Curvature:
@@ -55,6 +60,9 @@ class Curvature:
         The derivative of curvature in the ``(d1, d2)`` frame.
     reliable : (n,) bool
         Vertices whose faces surround them (see the module docstring).
+    usable : (m,) bool
+        Faces with an area and every corner reliable: where curvature lines
+        may run.
     feature_size : float
         rtsc's length scale of the model's features: thresholds of the line
         kinds are in units of it, so one threshold suits any model's size.
@@ -69,6 +77,7 @@ class Curvature:
     d2: np.ndarray
     dcurv: np.ndarray
     reliable: np.ndarray
+    usable: np.ndarray
     feature_size: float
     smooth: int
 
@@ -81,25 +90,35 @@ class Curvature:
         return self.k1 * self.k2
 
 
-def curvature(model: Model, smooth: int = 0) -> Curvature:
-    """The model's ``Curvature``, made once per ``smooth`` and kept on the
+def curvature(model: Model, smooth="auto") -> Curvature:
+    """The model's ``Curvature``, made once per smoothing and kept on the
     model.
 
     Parameters
     ----------
     model : Model
-    smooth : int
+    smooth : "auto" or int
         Passes of normal smoothing first (each vertex normal averaged with
-        its neighbours', as rtsc's smoothing of noisy scans): 0 on clean
-        meshes, 1 to 3 on scans.
+        its neighbours'), for noisy scans; ``"auto"`` (default) takes as
+        many as take out the mesh's noise (``auto_smoothing``: 0 on a clean
+        mesh).
     """
-    if isinstance(smooth, bool) or not isinstance(smooth, (int, np.integer)) or smooth < 0:
-        raise LinegeoError(f"smooth must be a whole number of passes >= 0, got {smooth!r}")
-    smooth = int(smooth)
+    smooth = check_smooth(smooth)
+    if smooth == "auto":
+        smooth = auto_smoothing(model)
     found = model.cache.curvature.get(smooth)
     if found is None:
         found = model.cache.curvature[smooth] = _estimate(model, smooth)
     return found
+
+
+def check_smooth(smooth):
+    """``"auto"`` or a whole number of passes >= 0."""
+    if smooth == "auto":
+        return smooth
+    if isinstance(smooth, bool) or not isinstance(smooth, (int, np.integer)) or not 0 <= smooth <= 100_000:
+        raise LinegeoError(f"smooth must be \"auto\" or a whole number of passes from 0 to 100000, got {smooth!r}")
+    return int(smooth)
 
 
 def _estimate(model: Model, smooth: int) -> Curvature:
@@ -110,7 +129,9 @@ def _estimate(model: Model, smooth: int) -> Curvature:
     bad_edges = t.edge_face_count != 2
     if bad_edges.any():
         reliable[t.edges[bad_edges].reshape(-1)] = False
-    return Curvature(N, k1, k2, d1, d2, dcurv, reliable, _feature_size(model, k1, k2, reliable), smooth)
+    r = reliable[model.faces]
+    usable = r[:, 0] & r[:, 1] & r[:, 2] & ~t.degenerate
+    return Curvature(N, k1, k2, d1, d2, dcurv, reliable, usable, _feature_size(model, k1, k2, reliable), smooth)
 
 
 def smoothed_normals(model: Model, passes: int) -> np.ndarray:
@@ -120,17 +141,45 @@ def smoothed_normals(model: Model, passes: int) -> np.ndarray:
     N = model.vertex_normals
     if passes <= 0:
         return N
-    E = model.topology.edges
-    n = len(N)
-    deg = np.bincount(E.reshape(-1), minlength=n).astype(np.float64)
-    for _ in range(passes):
-        acc = np.zeros_like(N)
-        for j in range(3):
-            acc[:, j] = (np.bincount(E[:, 0], weights=N[E[:, 1], j], minlength=n)
-                         + np.bincount(E[:, 1], weights=N[E[:, 0], j], minlength=n))
-        N = N + acc / np.maximum(deg, 1.0)[:, None]
-        N = _unit(N)
-    return N
+    return _kernels.smooth_normals(model.topology.edges, N, passes)
+
+
+def auto_smoothing(model: Model) -> int:
+    """The passes of normal smoothing that take out a mesh's noise, and no
+    more: doubling the passes (1, 2, 4, ...) while each doubling still
+    lowers the normals' turning rate (the median over edges of ``|n_a -
+    n_b| / |v_a - v_b|``, a curvature's size) by more than ``AUTO_DROP``.
+    Noise turns the normals fast and smoothing takes that out; a smooth
+    surface's turning is its curvature, which smoothing hardly changes.
+    Past that knee one doubling more: the lines follow the derivative of
+    curvature, which amplifies the noise that is left.  A clean mesh (a
+    sphere, a torus, a modelled character, the downloaded assets) gets 0;
+    the noisy benchmark sphere, whose noise is a tenth of an edge, 32."""
+    found = model.cache.curvature.get("auto")
+    if found is not None:
+        return found
+    V, E = model.vertices, model.topology.edges
+    S = E[:: max(1, len(E) // AUTO_SAMPLE)]  # (a median needs a sample, not every edge)
+    length = np.linalg.norm(V[S[:, 1]] - V[S[:, 0]], axis=1)
+    ok = length > 0
+    S, length = S[ok], length[ok]
+
+    def rate(N):
+        return float(np.median(np.linalg.norm(N[S[:, 1]] - N[S[:, 0]], axis=1) / length)) if len(S) else 0.0
+
+    passes, N, prev = 0, model.vertex_normals, None
+    prev = rate(N)
+    while passes < AUTO_MAX and prev > 0:
+        more = max(1, passes)
+        M = _kernels.smooth_normals(E, N, more)
+        r = rate(M)
+        if r > (1.0 - AUTO_DROP) * prev:
+            if passes:  # one doubling past the knee: the derivative of curvature amplifies what is left
+                passes += more
+            break
+        passes, N, prev = passes + more, M, r
+    model.cache.curvature["auto"] = passes
+    return passes
 
 
 def _unit(a):

@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import _kernels
 from .camera import Camera
 from .curvature import curvature
 from .errors import LinegeoError
@@ -73,34 +74,24 @@ def view_vectors(model: Model, camera: Camera) -> np.ndarray:
 
 
 def _usable_faces(model: Model, c, faces):
-    ok = c.reliable[model.faces].all(axis=1) & ~model.topology.degenerate
-    return ok if faces is None else ok & np.asarray(faces, bool)
+    return c.usable if faces is None else c.usable & np.asarray(faces, bool)
 
 
 # -- suggestive contours -----------------------------------------------------
 
-def radial_curvature(model: Model, camera: Camera, smooth: int = 0):
+def radial_curvature(model: Model, camera: Camera, smooth="auto"):
     """Per vertex: ``kr`` (``kappa_r sin^2 theta``, whose zero set the
     suggestive contours follow), ``num`` (``tan(theta) D_w kappa_r`` times
     ``n . v``) and ``ndotv`` (``n . v``), as rtsc computes them."""
     c = curvature(model, smooth)
-    v = view_vectors(model, camera)
-    ndotv = np.einsum("ij,ij->i", c.normals, v)
-    u, w = np.einsum("ij,ij->i", v, c.d1), np.einsum("ij,ij->i", v, c.d2)
-    u2, w2 = u * u, w * w
-    kr = c.k1 * u2 + c.k2 * w2
-    with np.errstate(divide="ignore", invalid="ignore"):
-        s = 1.0 / (u2 + w2)  # csc^2 theta
-        C = c.dcurv
-        num = s * (u2 * (u * C[:, 0] + 3 * w * C[:, 1]) + w2 * (3 * u * C[:, 2] + w * C[:, 3]))
-        tau = (c.k2 - c.k1) * u * w * s
-        num = num - 2.0 * ndotv * tau * tau
-    num = np.where(np.isfinite(num), num, 0.0)  # (seen straight on: no direction, no test)
+    view = camera.eye if camera.perspective else camera.forward
+    kr, num, ndotv = _kernels.radial_curvature(model.vertices, c.normals, c.d1, c.d2, c.k1, c.k2, c.dcurv, view,
+                                               camera.perspective)
     return kr, num, ndotv
 
 
 def suggestive_contours(model: Model, camera: Camera, threshold: float = THRESHOLDS["suggestive"],
-                        smooth: int = 0, faces=None) -> SurfaceLines:
+                        smooth="auto", faces=None) -> SurfaceLines:
     """The suggestive contours of ``model`` seen by ``camera``.
 
     Parameters
@@ -109,7 +100,7 @@ def suggestive_contours(model: Model, camera: Camera, threshold: float = THRESHO
         rtsc's ``sug_thresh``: ``tan(theta) D_w kappa_r`` must exceed
         ``threshold / fz^2``; 0 keeps every zero of ``kappa_r`` where it
         grows away from the eye.
-    smooth : int
+    smooth : "auto" or int
         Passes of normal smoothing for the curvature (``curvature``).
     faces : (m,) bool, optional
         Only on these faces (``draw`` gives the front-facing ones).
@@ -118,8 +109,7 @@ def suggestive_contours(model: Model, camera: Camera, threshold: float = THRESHO
     c = curvature(model, smooth)
     kr, num, ndotv = radial_curvature(model, camera, smooth)
     test = num - threshold / c.feature_size ** 2 * ndotv  # > 0 with ndotv > 0: the test passes
-    usable = _usable_faces(model, c, faces) & (ndotv[model.faces] > 0).any(axis=1)
-    iso = isolines(model, kr, (0.0,), usable)
+    iso = isolines(model, kr, (0.0,), _usable_faces(model, c, faces), corners=ndotv > 0)
     if not len(iso):
         return SurfaceLines.empty()
     x, d = iso.interpolate(model, test), iso.interpolate(model, ndotv)
@@ -164,7 +154,7 @@ def _clip(points, point_edges, pairs, x, d):
 
 # -- ridges, valleys and apparent ridges: extremes along a direction ----------
 
-def ridges_valleys(model: Model, threshold: float = THRESHOLDS["ridge"], smooth: int = 0,
+def ridges_valleys(model: Model, threshold: float = THRESHOLDS["ridge"], smooth="auto",
                    faces=None) -> SurfaceLines:
     """The ridges (``Kind.RIDGE``) and valleys (``Kind.VALLEY``) of ``model``.
 
@@ -173,8 +163,8 @@ def ridges_valleys(model: Model, threshold: float = THRESHOLDS["ridge"], smooth:
     threshold : float
         rtsc's ``rv_thresh``: ``|k1|`` must exceed ``threshold / fz`` at one
         end of a segment at least (the segment fades to the other).
-    smooth : int
-        Passes of normal smoothing for the curvature.
+    smooth : "auto" or int
+        Passes of normal smoothing for the curvature (``curvature``).
     faces : (m,) bool, optional
         Only on these faces.
     """
@@ -195,7 +185,7 @@ def ridges_valleys(model: Model, threshold: float = THRESHOLDS["ridge"], smooth:
     return SurfaceLines.join(parts)
 
 
-def view_dependent_curvature(model: Model, camera: Camera, smooth: int = 0):
+def view_dependent_curvature(model: Model, camera: Camera, smooth="auto"):
     """Judd et al.'s view-dependent curvature at every vertex: ``q1`` (the
     largest singular value of the shape operator seen through the
     projection, squared), its unit direction ``t1`` ``(n, 3)``, and the
@@ -240,7 +230,7 @@ def view_dependent_curvature(model: Model, camera: Camera, smooth: int = 0):
 
 
 def apparent_ridges(model: Model, camera: Camera, threshold: float = THRESHOLDS["apparent-ridge"],
-                    smooth: int = 0, faces=None) -> SurfaceLines:
+                    smooth="auto", faces=None) -> SurfaceLines:
     """The apparent ridges of ``model`` seen by ``camera`` (Judd et al. 2007).
 
     Parameters
@@ -248,8 +238,8 @@ def apparent_ridges(model: Model, camera: Camera, threshold: float = THRESHOLDS[
     threshold : float
         rtsc's ``ar_thresh``: ``q1`` must exceed ``threshold / fz^2`` at one
         end of a segment at least.
-    smooth : int
-        Passes of normal smoothing for the curvature.
+    smooth : "auto" or int
+        Passes of normal smoothing for the curvature (``curvature``).
     faces : (m,) bool, optional
         Only on these faces (``draw`` gives the front-facing ones).
     """

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .camera import Camera
+from .curvature import check_smooth
 from .curvature_lines import THRESHOLDS, check_threshold
 from .errors import LinegeoError
 from .features import check_crease_angle
@@ -222,7 +223,7 @@ def _concat(cols, left_out, hidden, camera, model, timings) -> Drawing:
 def draw(model: Model, camera: Camera, lines=None, crease_angle: float = 30.0,
          smooth: bool = False, max_qi=None, hidden: bool = True, roles=None, objects=None,
          self_intersections: bool = False, light=None, levels=None, thresholds=None,
-         curvature_smooth: int = 0) -> Drawing:
+         curvature_smooth="auto") -> Drawing:
     """The line drawing of ``model`` seen by ``camera``.
 
     Parameters
@@ -277,8 +278,9 @@ def draw(model: Model, camera: Camera, lines=None, crease_angle: float = 30.0,
         ``"suggestive"``, ``"ridge"``, ``"valley"``, ``"apparent-ridge"`` ->
         threshold in units of the feature size (default
         ``curvature_lines.THRESHOLDS``, rtsc's).
-    curvature_smooth : int
-        Passes of normal smoothing for the curvature lines (noisy scans).
+    curvature_smooth : "auto" or int
+        Passes of normal smoothing for the curvature lines (noisy scans);
+        ``"auto"``: as many as take out the mesh's noise (0 on a clean one).
 
     Returns
     -------
@@ -339,12 +341,14 @@ def surface_options(model: Model, wanted, light, levels, thresholds, curvature_s
         if key not in THRESHOLDS:
             raise LinegeoError(f"no threshold for {name!r}; thresholds are for {', '.join(THRESHOLDS)}")
         chosen[key] = check_threshold(key, value)
-    if isinstance(curvature_smooth, bool) or not isinstance(curvature_smooth, (int, np.integer)) \
-            or curvature_smooth < 0:
-        raise LinegeoError(f"curvature_smooth must be a whole number of passes >= 0, got {curvature_smooth!r}")
+    try:
+        smooth = check_smooth(curvature_smooth)
+    except LinegeoError:
+        raise LinegeoError(f"curvature_smooth must be \"auto\" or a whole number of passes >= 0, "
+                           f"got {curvature_smooth!r}") from None
     lit = {Kind.ISOPHOTE, Kind.TERMINATOR} & set(wanted)
     return SurfaceOptions(light_of(model, light) if lit else None,
-                          TOON_THRESHOLDS if levels is None else check_levels(levels), chosen, int(curvature_smooth))
+                          TOON_THRESHOLDS if levels is None else check_levels(levels), chosen, smooth)
 
 
 def outline(view: View, drawing: Drawing) -> np.ndarray:

@@ -9,7 +9,8 @@ two crossings.  Interpolated contours (``g = n . (eye - p)``), isophotes
 derivative of curvature) are all such level sets.
 
 Points are shared by the faces on either side of their edge, so segments
-chain into curves.  Each segment runs with the side where ``g`` is above
+chain into curves.  One pass over the edges and one over the faces, in C
+(``_ext/isolines.c``).  Each segment runs with the side where ``g`` is above
 ``c`` on its left, seen from outside (against the face normal's side).
 """
 
@@ -19,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import _kernels
 from .model import Model
 
 
@@ -67,7 +69,7 @@ class Isolines:
                         self.levels[mask])
 
 
-def isolines(model: Model, g, levels=(0.0,), faces=None) -> Isolines:
+def isolines(model: Model, g, levels=(0.0,), faces=None, corners=None) -> Isolines:
     """The level sets of ``g`` (one value per vertex) at ``levels``.
 
     Parameters
@@ -77,41 +79,14 @@ def isolines(model: Model, g, levels=(0.0,), faces=None) -> Isolines:
     levels : sequence of float
     faces : (m,) bool, optional
         Only segments on these faces (the points of their edges all stay).
+    corners : (n,) bool, optional
+        Only on faces with a corner where this holds.
     """
     V, t = model.vertices, model.topology
-    g = np.asarray(g, np.float64)
     c = np.asarray(levels, np.float64).reshape(-1)
     order = np.argsort(c, kind="stable")
-    cs = c[order]
-    # band: how many (sorted) levels lie at or below each vertex's value
-    band = np.searchsorted(cs, g, side="right")
-    E = t.edges
-    ba, bb = band[E[:, 0]], band[E[:, 1]]
-    eid = np.flatnonzero(ba != bb)
-    lo, hi = np.minimum(ba[eid], bb[eid]), np.maximum(ba[eid], bb[eid])
-    count = hi - lo
-    pe = np.repeat(eid, count)  # a point per crossed edge and level it crosses
-    pk = np.repeat(lo, count) + np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)
-    ga, gb = g[E[pe, 0]], g[E[pe, 1]]
-    w = (cs[pk] - ga) / (gb - ga)
-    points = V[E[pe, 0]] + w[:, None] * (V[E[pe, 1]] - V[E[pe, 0]])
-    L = len(cs)
-    key = pe * L + pk  # ascending: edges ascending, then levels
-    # faces: each face and level it straddles
-    F = model.faces
-    fb = band[F]
-    fmin, fmax = fb.min(axis=1), fb.max(axis=1)
-    cand = np.flatnonzero((fmin != fmax) if faces is None else (fmin != fmax) & np.asarray(faces, bool))
-    fc = fmax[cand] - fmin[cand]
-    sf = np.repeat(cand, fc)
-    sk = np.repeat(fmin[cand], fc) + np.arange(fc.sum()) - np.repeat(np.cumsum(fc) - fc, fc)
-    above = fb[sf] > sk[:, None]  # (S, 3): corners at or above the level
-    lone = np.where(above[:, 0] == above[:, 1], 2, np.where(above[:, 0] == above[:, 2], 1, 0))
-    fe = t.face_edges[sf]
-    rows = np.arange(len(sf))
-    e_out, e_in = fe[rows, lone], fe[rows, (lone + 2) % 3]  # sides lone -> next and previous -> lone
-    p = np.searchsorted(key, e_out * L + sk)
-    q = np.searchsorted(key, e_in * L + sk)
-    up = above[rows, lone]
-    pairs = np.column_stack([np.where(up, p, q), np.where(up, q, p)])
+    pe, pk, w, pairs, sf, sk = _kernels.isolines(t.edges, model.faces, t.face_edges, g, c[order], faces,
+                                                  corners)
+    E = t.edges[pe]
+    points = V[E[:, 0]] + w[:, None] * (V[E[:, 1]] - V[E[:, 0]])
     return Isolines(points, pe, w, pairs, sf, order[sk])

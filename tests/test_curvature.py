@@ -105,15 +105,26 @@ def test_libigl_agrees_within_its_accuracy():
 
 
 def test_curvature_is_kept_per_smoothing_and_smoothing_calms_noise():
-    V, F = meshes.icosphere(4)
+    V, F = meshes.icosphere(5)
     V = V * (1 + 0.01 * np.random.default_rng(0).standard_normal((len(V), 1)))
     model = linegeo.load((V, F))
-    raw, calm = curvature(model), curvature(model, smooth=3)
-    assert curvature(model) is raw and calm is not raw and calm.smooth == 3
+    raw, calm, auto = curvature(model, 0), curvature(model, smooth=3), curvature(model)
+    assert curvature(model, 0) is raw and calm is not raw and calm.smooth == 3
     assert np.std(calm.k1) < 0.5 * np.std(raw.k1)
+    # "auto" finds the noise and smooths it out: the unit sphere's curvature comes back
+    assert auto.smooth >= 4 and abs(np.median(auto.k1) - 1.0) < 0.2 < abs(np.median(raw.k1) - 1.0)
 
 
-@pytest.mark.parametrize("smooth", [-1, 1.5, True, "2"])
+@pytest.mark.parametrize("mesh", ["sphere", "torus", "tube", "character"])
+def test_auto_smoothing_leaves_clean_meshes_alone(mesh):
+    from linegeo.cli import BUNDLED
+
+    source = {"sphere": lambda: meshes.icosphere(4), "torus": lambda: meshes.torus(R, r, 96, 48),
+              "tube": lambda: tube(), "character": lambda: BUNDLED}[mesh]()
+    assert curvature(linegeo.load(source)).smooth == 0
+
+
+@pytest.mark.parametrize("smooth", [-1, 1.5, True, "2", "automatic"])
 def test_bad_smoothing_is_an_error(smooth):
     with pytest.raises(linegeo.LinegeoError, match="smooth"):
         curvature(linegeo.load(meshes.icosphere(1)), smooth=smooth)

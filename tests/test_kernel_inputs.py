@@ -882,6 +882,79 @@ def build_curvature(data):
     return Case(_core.curvature, [V.reshape(-1), F.reshape(-1), N.reshape(-1), ok, *outs], "dqdbDDDDDD", check)
 
 
+@entry("smooth_normals")
+def build_smooth_normals(data):
+    V, F = small_mesh(data)
+    N = normals_oracle(V, F)
+    E = mesh_tables(V, F).edges
+    passes = data.draw(st.integers(0, 3))
+    out = np.empty(N.size)
+
+    def check(_):
+        want = N.copy()
+        deg = np.bincount(E.reshape(-1), minlength=len(V)).astype(float)
+        for _ in range(passes):
+            acc = np.zeros_like(want)
+            np.add.at(acc, E[:, 0], want[E[:, 1]])
+            np.add.at(acc, E[:, 1], want[E[:, 0]])
+            x = np.where(deg[:, None] > 0, want + acc / np.maximum(deg, 1)[:, None], want)
+            norm = np.linalg.norm(x, axis=1, keepdims=True)
+            want = np.where(deg[:, None] > 0, np.divide(x, norm, out=np.zeros_like(x), where=norm > 0), want)
+        np.testing.assert_allclose(out.reshape(-1, 3), want, atol=1e-9)
+
+    return Case(_core.smooth_normals, [E.reshape(-1), N.reshape(-1), passes, out], "qdnD", check)
+
+
+@entry("radial_curvature")
+def build_radial_curvature(data):
+    V, F = small_mesh(data)
+    n = len(V)
+    N = normals_oracle(V, F)
+    rows = [points(data, n) for _ in range(2)]
+    k1, k2 = (np.array(data.draw(st.lists(coord, min_size=n, max_size=n))) for _ in range(2))
+    C = np.array(data.draw(st.lists(coord, min_size=4 * n, max_size=4 * n)))
+    view = points(data, 1).reshape(-1)
+    persp = data.draw(st.booleans())
+    outs = [np.empty(n) for _ in range(3)]
+
+    def check(_):
+        v = (view - V) if persp else np.broadcast_to(-view, V.shape)
+        v = np.divide(v, np.linalg.norm(v, axis=1, keepdims=True), out=np.zeros_like(V),
+                      where=np.linalg.norm(v, axis=1, keepdims=True) > 0)
+        u, w = (v * rows[0]).sum(1), (v * rows[1]).sum(1)
+        np.testing.assert_allclose(outs[0], k1 * u * u + k2 * w * w, atol=1e-9)
+        np.testing.assert_allclose(outs[2], (v * N).sum(1), atol=1e-9)
+        assert np.isfinite(outs[1]).all()
+
+    return Case(_core.radial_curvature, [V.reshape(-1), N.reshape(-1), rows[0].reshape(-1), rows[1].reshape(-1), k1, k2,
+                                         C, view, persp, *outs], "ddddddddpDDD", check)
+
+
+@entry("isolines")
+def build_isolines(data):
+    V, F = small_mesh(data)
+    t = mesh_tables(V, F)
+    FE = _kernels.edge_topology(F, len(V))[1] if len(F) else np.zeros((0, 3), np.int64)
+    g = np.array(data.draw(st.lists(coord, min_size=len(V), max_size=len(V))))
+    levels = np.array(sorted(set(data.draw(st.lists(coord, min_size=1, max_size=3)))))
+    mask = np.array(data.draw(st.lists(st.booleans(), min_size=len(F), max_size=len(F))), np.bool_)
+
+    def check(result):
+        raw_p, raw_s = result
+        p, sg = np.frombuffer(raw_p, _kernels._POINT), np.frombuffer(raw_s, _kernels._SEGMENT)
+        E = t.edges
+        band = np.searchsorted(levels, g, side="right")
+        want_p = sum(abs(int(band[a]) - int(band[b])) for a, b in E)
+        want_s = sum(int(band[f].max() - band[f].min()) for f in F[mask])
+        assert len(p) == want_p and len(sg) == want_s
+        if len(sg):
+            assert sg["p"].min() >= 0 and max(sg["p"].max(), sg["q"].max()) < len(p)
+            assert mask[sg["f"]].all()
+
+    return Case(_core.isolines, [t.edges.reshape(-1), F.reshape(-1), np.ascontiguousarray(FE).reshape(-1), g, levels,
+                                 mask, None], "qqqddbb", check)
+
+
 def test_place_instances_names_the_mesh_with_a_corner_outside_its_vertices():
     V0 = np.zeros(3 * 6)
     F0 = np.array([0, 1, 2, 0, 1, 3], np.int64)  # the second mesh's 3 is its fourth vertex: it has three
@@ -1595,6 +1668,9 @@ WRAPPERS = {
                                                           any_array(d), any_array(d), any_array(d)),
     "vertex_normals": lambda d: _kernels.vertex_normals(any_array(d), any_array(d)),
     "curvature": lambda d: _kernels.curvature(any_array(d), any_array(d), any_array(d), any_array(d)),
+    "smooth_normals": lambda d: _kernels.smooth_normals(any_array(d), any_array(d), d.draw(st.integers(-1, 3))),
+    "radial_curvature": lambda d: _kernels.radial_curvature(*(any_array(d) for _ in range(8)), d.draw(st.booleans())),
+    "isolines": lambda d: _kernels.isolines(*(any_array(d) for _ in range(6)), any_array(d)),
 }
 
 

@@ -3,6 +3,8 @@
  * linegeo/curvature.py:
  *
  *   vertex_normals  unit normals with Max's (1999) weights
+ *   smooth_normals  passes of averaging with the neighbours (noisy scans)
+ *   radial_curvature  a view's radial curvature and rtsc's suggestive test
  *   curvature       principal curvatures, directions and the derivative of
  *                   curvature (Rusinkiewicz 2004)
  *
@@ -197,6 +199,127 @@ PyObject *lg_vertex_normals(PyObject *self, PyObject *args)
 done:
     free(part);
     release_buffers(bf, 3);
+    return result;
+}
+
+/* smooth_normals(E, N, passes, out) -> None
+ *
+ * E (2k) edges, N (3n) unit normals; out (3n): N averaged `passes` times
+ * with the neighbours' (each pass: the vertex's normal plus the mean of its
+ * neighbours', made unit; a vertex with no edge keeps its own). */
+PyObject *lg_smooth_normals(PyObject *self, PyObject *args)
+{
+    LG_UNUSED(self);
+    PyObject *o[3];
+    Py_ssize_t passes;
+    if (!PyArg_ParseTuple(args, "OOnO", &o[0], &o[1], &passes, &o[2])) return NULL;
+    static const char *const names[3] = {"E", "N", "out"};
+    Py_buffer bf[3];
+    if (get_buffers(o, bf, 3, "qdD", 0, names) < 0) return NULL;
+    const i64 *E = (const i64 *)bf[0].buf;
+    const double *N0 = (const double *)bf[1].buf;
+    double *out = (double *)bf[2].buf, *acc = NULL, *deg = NULL;
+    i64 k = (i64)(bf[0].len / 16), n = (i64)(bf[1].len / 24);
+    PyObject *result = NULL;
+    int bad = 0;
+    if (bf[0].len % 16 || bf[1].len % 24 || bf[2].len != bf[1].len || passes < 0 || passes > 100000) {
+        PyErr_SetString(PyExc_ValueError, "smooth_normals: E needs 2 ids per edge, N and out 3 items per vertex, "
+                                          "passes 0 to 100000");
+        goto done;
+    }
+    acc = (double *)malloc((size_t)(3 * n + 1) * sizeof(double));
+    deg = (double *)calloc((size_t)(n + 1), sizeof(double));
+    if (!acc || !deg) { PyErr_NoMemory(); goto done; }
+    Py_BEGIN_ALLOW_THREADS
+    for (i64 j = 0; j < 2 * k; j++) if (E[j] < 0 || E[j] >= n) { bad = 1; break; }
+    if (!bad) {
+        memcpy(out, N0, (size_t)(3 * n) * sizeof(double));
+        for (i64 e = 0; e < k; e++) { deg[E[2 * e]] += 1; deg[E[2 * e + 1]] += 1; }
+        for (Py_ssize_t p = 0; p < passes; p++) {
+            memset(acc, 0, (size_t)(3 * n) * sizeof(double));
+            for (i64 e = 0; e < k; e++) {
+                i64 a = E[2 * e], b = E[2 * e + 1];
+                for (int j = 0; j < 3; j++) { acc[3 * a + j] += out[3 * b + j]; acc[3 * b + j] += out[3 * a + j]; }
+            }
+            for (i64 i = 0; i < n; i++) {
+                if (!(deg[i] > 0)) continue;
+                double x[3], l = 0;
+                for (int j = 0; j < 3; j++) { x[j] = out[3 * i + j] + acc[3 * i + j] / deg[i]; l += x[j] * x[j]; }
+                l = sqrt(l);
+                for (int j = 0; j < 3; j++) out[3 * i + j] = l > 0 ? x[j] / l : 0.0;
+            }
+        }
+    }
+    Py_END_ALLOW_THREADS
+    if (bad) {
+        PyErr_SetString(PyExc_ValueError, "smooth_normals: E holds a vertex id outside N");
+        goto done;
+    }
+    result = Py_None;
+    Py_INCREF(result);
+done:
+    free(acc);
+    free(deg);
+    release_buffers(bf, 3);
+    return result;
+}
+
+/* radial_curvature(V, N, d1, d2, k1, k2, dcurv, view, perspective, kr, num, ndotv) -> None
+ *
+ * Per vertex, for the eye at view[0:3] (perspective) or looking along
+ * view[0:3] (orthographic): ndotv = n . v with v the unit vector to the
+ * eye; kr = k1 u^2 + k2 w^2 with u, w = v . d1, v . d2 (kappa_r sin^2
+ * theta); num = csc^2 theta (u^2 (u C0 + 3 w C1) + w^2 (3 u C2 + w C3)) -
+ * 2 ndotv tau^2, tau = (k2 - k1) u w csc^2 theta (rtsc's; 0 where the view
+ * is along the normal). */
+PyObject *lg_radial_curvature(PyObject *self, PyObject *args)
+{
+    LG_UNUSED(self);
+    enum { NB = 11 };
+    PyObject *o[NB];
+    int persp;
+    if (!PyArg_ParseTuple(args, "OOOOOOOOpOOO", &o[0], &o[1], &o[2], &o[3], &o[4], &o[5], &o[6], &o[7], &persp,
+                          &o[8], &o[9], &o[10]))
+        return NULL;
+    static const char *const names[NB] = {"V", "N", "d1", "d2", "k1", "k2", "dcurv", "view", "kr", "num", "ndotv"};
+    Py_buffer b[NB];
+    if (get_buffers(o, b, NB, "dddddddd" "DDD", 0, names) < 0) return NULL;
+    const double *V = (const double *)b[0].buf, *N = (const double *)b[1].buf, *D1 = (const double *)b[2].buf;
+    const double *D2 = (const double *)b[3].buf, *K1 = (const double *)b[4].buf, *K2 = (const double *)b[5].buf;
+    const double *C = (const double *)b[6].buf, *view = (const double *)b[7].buf;
+    double *KR = (double *)b[8].buf, *NUM = (double *)b[9].buf, *ND = (double *)b[10].buf;
+    i64 n = (i64)(b[0].len / 24);
+    PyObject *result = NULL;
+    if (b[0].len % 24 || b[1].len != b[0].len || b[2].len != b[0].len || b[3].len != b[0].len
+        || b[4].len / 8 != n || b[5].len / 8 != n || b[6].len / 32 != n || b[7].len / 8 != 3
+        || b[8].len / 8 != n || b[9].len / 8 != n || b[10].len / 8 != n) {
+        PyErr_SetString(PyExc_ValueError, "radial_curvature: one row per vertex in every array, view 3 numbers");
+        goto done;
+    }
+    Py_BEGIN_ALLOW_THREADS
+    v3 eye = at(view, 0);
+    for (i64 i = 0; i < n; i++) {
+        v3 v = persp ? sub(eye, at(V, i)) : mul(eye, -1.0);
+        double l = sqrt(dot(v, v));
+        v = l > 0 ? mul(v, 1.0 / l) : v;
+        double nd = dot(at(N, i), v), u = dot(v, at(D1, i)), w = dot(v, at(D2, i));
+        double u2 = u * u, w2 = w * w, s2 = u2 + w2, k1 = K1[i], k2 = K2[i];
+        const double *c = C + 4 * i;
+        KR[i] = k1 * u2 + k2 * w2;
+        ND[i] = nd;
+        if (s2 > 0) {
+            double s = 1.0 / s2, tau = (k2 - k1) * u * w * s;
+            double x = s * (u2 * (u * c[0] + 3 * w * c[1]) + w2 * (3 * u * c[2] + w * c[3])) - 2.0 * nd * tau * tau;
+            NUM[i] = isfinite(x) ? x : 0.0;
+        } else {
+            NUM[i] = 0.0;  /* seen straight on: no direction, no test */
+        }
+    }
+    Py_END_ALLOW_THREADS
+    result = Py_None;
+    Py_INCREF(result);
+done:
+    release_buffers(b, NB);
     return result;
 }
 

@@ -5,6 +5,8 @@
 
 /* (described at its definition in curvature.c) */
 PyObject *lg_vertex_normals(PyObject *self, PyObject *args);
+PyObject *lg_smooth_normals(PyObject *self, PyObject *args);
+PyObject *lg_radial_curvature(PyObject *self, PyObject *args);
 PyObject *lg_curvature(PyObject *self, PyObject *args);
 
 #endif

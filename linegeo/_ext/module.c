@@ -17,7 +17,10 @@
  *   obj.c        read_obj (reading.py)
  *   instances.c  place_instances: a scene's meshes in world coordinates
  *                (reading.py)
- *   curvature.c  vertex_normals, curvature: principal curvatures,
+ *   isolines.c   isolines: level sets of vertex values across faces
+ *                (isolines.py)
+ *   curvature.c  vertex_normals, smooth_normals, radial_curvature,
+ *                curvature: principal curvatures,
  *                directions and their derivative per vertex (model.py,
  *                curvature.py)
  *
@@ -44,6 +47,7 @@
 #include "intersect.h"
 #include "instances.h"
 #include "curvature.h"
+#include "isolines.h"
 
 static PyMethodDef methods[] = {
     {"edge_topology", lg_edge_topology, METH_VARARGS, "Group half-edges into unique edges (counting sort)."},
@@ -73,7 +77,10 @@ static PyMethodDef methods[] = {
      "Segments where faces of different objects (or of one) cross, exactly, with end keys."},
     {"segment_pierces", lg_segment_pierces, METH_VARARGS, "Where segments pass through faces, exactly."},
     {"vertex_normals", lg_vertex_normals, METH_VARARGS, "Unit vertex normals with Max's weights."},
+    {"smooth_normals", lg_smooth_normals, METH_VARARGS, "Vertex normals averaged with their neighbours'."},
+    {"radial_curvature", lg_radial_curvature, METH_VARARGS, "A view's radial curvature and suggestive test."},
     {"curvature", lg_curvature, METH_VARARGS, "Principal curvatures, directions and their derivative per vertex."},
+    {"isolines", lg_isolines, METH_VARARGS, "Level sets of a vertex function as segments across faces."},
     {"place_instances", lg_place_instances, METH_VARARGS, "A scene's mesh instances moved to world coordinates."},
     {NULL, NULL, 0, NULL},
 };

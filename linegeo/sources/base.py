@@ -101,14 +101,14 @@ class SurfaceOptions:
     thresholds : dict
         Kind name -> threshold in feature-size units
         (``curvature_lines.THRESHOLDS`` for the ones not given).
-    curvature_smooth : int
+    curvature_smooth : "auto" or int
         Passes of normal smoothing for the curvature.
     """
 
     light: object = None
     levels: tuple = TOON_THRESHOLDS
     thresholds: dict = field(default_factory=lambda: dict(THRESHOLDS))
-    curvature_smooth: int = 0
+    curvature_smooth: object = "auto"
 
 
 @dataclass(eq=False)
