@@ -3,8 +3,9 @@ in one run.
 
     python benchmarks/bench_curvature.py [--subdivisions 8] [--repeat 5] [--views 5]
 
-1. Curvature, cold: ``linegeo.curvature`` (vertex normals, principal
-   curvatures and directions, and the derivative of curvature) against
+1. Curvature, cold: ``linegeo.curvature`` (vertex normals, the default
+   smoothing's search for the noise, principal curvatures and directions,
+   and the derivative of curvature) against
    ``igl.principal_curvature`` (principal curvatures and directions only)
    on the same arrays.  Each timed call is the first of a fresh process
    (imports done and the model loaded first, untimed), in rounds.
@@ -13,7 +14,10 @@ in one run.
    contour pass of the same view (``contours.contour_ids``, the C pass
    ``draw`` starts every view with, and ``silhouette_edges``, the pass
    that gives the contour edges as lines), medians over ``--views``
-   cameras around the mesh, each timed ``--repeat`` times.
+   cameras around the mesh, each timed ``--repeat`` times.  Isophotes do
+   not depend on the view: ``draw``'s source makes them once per light and
+   each view takes those on its front faces (the last row: that taking,
+   with the source's segments for visibility).
 3. How many lines the defaults give on the noisy mesh (the noise check).
 
 Goals (issue 17): curvature at least 5x faster than igl; suggestive
@@ -99,7 +103,7 @@ def main(argv=None):
     print("1. curvature, cold (fresh process each; medians)\n")
     print("| method | what it gives | median s | igl / it |")
     print("|---|---|---:|---:|")
-    what = {"linegeo": "k1, k2, d1, d2, dcurv, normals", "igl": "k1, k2, d1, d2"}
+    what = {"linegeo": "k1, k2, d1, d2, dcurv, normals, smoothing chosen", "igl": "k1, k2, d1, d2"}
     for m in methods:
         ratio = f"{med['igl'] / med[m]:.1f}x" if "igl" in med else "-"
         print(f"| {m} | {what[m]} | {med[m]:.3f} | {ratio} |")
@@ -117,7 +121,11 @@ def main(argv=None):
     linegeo.curvature(model)
     light = Light.directional((0.4, -0.5, 0.8))
     rows = {"contour_ids (C contour pass)": [], "silhouette_edges": [], "suggestive_contours": [],
-            "isophotes (3 levels + terminator)": []}
+            "isophotes (3 levels + terminator)": [], "isophotes as draw takes them (made once per light)": []}
+    from linegeo.sources import SOURCES, View
+    from linegeo.sources.base import SurfaceOptions
+
+    source = next(s for s in SOURCES if type(s).__name__ == "Isophotes")
     counts = {"suggestive": [], "isophote": []}
     for cam in cameras(a.views):
         contour_ids(model, cam)  # (its first call converts a table for every later one)
@@ -127,6 +135,11 @@ def main(argv=None):
         front = linegeo.contours.front_facing(model, cam)
         rows["isophotes (3 levels + terminator)"].append(
             median_time(lambda: isophotes(model, light, (0.0, 0.2, 0.4, 0.5), faces=front), a.repeat))
+        view = View.of(model, cam, {linegeo.Kind.ISOPHOTE, linegeo.Kind.TERMINATOR}, 30.0, False, 1, False,
+                       surface=SurfaceOptions(light=light, levels=(0.2, 0.4, 0.5)))
+        source.segments(view)  # (the first view makes them)
+        rows["isophotes as draw takes them (made once per light)"].append(
+            median_time(lambda: source.segments(view), a.repeat))
         counts["suggestive"].append(len(suggestive_contours(model, cam)))
         counts["isophote"].append(len(isophotes(model, light, (0.0, 0.2, 0.4, 0.5), faces=front)))
     base = statistics.median(rows["contour_ids (C contour pass)"])
@@ -137,7 +150,8 @@ def main(argv=None):
     for k, v in rows.items():
         m = statistics.median(v)
         print(f"| {k} | {1e3 * m:.1f} | {m / base:.2f}x | {m / sil:.2f}x |")
-    for k in ("suggestive_contours", "isophotes (3 levels + terminator)"):
+    for k in ("suggestive_contours", "isophotes (3 levels + terminator)",
+              "isophotes as draw takes them (made once per light)"):
         m = statistics.median(rows[k])
         print(f"goal: {k} <= 2x the contour pass: {m / base:.2f}x of contour_ids, {m / sil:.2f}x of "
               f"silhouette_edges")
@@ -146,17 +160,20 @@ def main(argv=None):
 
     cam = cameras(1)[0]
     rv = ridges_valleys(model)
-    print("\n3. lines with the default thresholds on the noisy mesh (segments; first view)\n")
-    print("| kind | smooth 0 | smooth 2 |")
+    auto = linegeo.curvature(model).smooth
+    print(f"\n3. lines with the default thresholds on the noisy mesh (segments; first view); the default "
+          f"smoothing (\"auto\") chose {auto} passes\n")
+    print(f"| kind | default ({auto} passes) | no smoothing |")
     print("|---|---:|---:|")
-    smooth2 = {"suggestive": len(suggestive_contours(model, cam, smooth=2)),
-               "ridge": int((ridges_valleys(model, smooth=2).kinds == linegeo.Kind.RIDGE).sum()),
-               "valley": int((ridges_valleys(model, smooth=2).kinds == linegeo.Kind.VALLEY).sum()),
-               "apparent-ridge": len(apparent_ridges(model, cam, smooth=2))}
-    raw = {"suggestive": counts["suggestive"][0], "ridge": int((rv.kinds == linegeo.Kind.RIDGE).sum()),
-           "valley": int((rv.kinds == linegeo.Kind.VALLEY).sum()), "apparent-ridge": len(apparent_ridges(model, cam))}
-    for k in raw:
-        print(f"| {k} | {raw[k]:,} | {smooth2[k]:,} |")
+    none = {"suggestive": len(suggestive_contours(model, cam, smooth=0)),
+            "ridge": int((ridges_valleys(model, smooth=0).kinds == linegeo.Kind.RIDGE).sum()),
+            "valley": int((ridges_valleys(model, smooth=0).kinds == linegeo.Kind.VALLEY).sum()),
+            "apparent-ridge": len(apparent_ridges(model, cam, smooth=0))}
+    default = {"suggestive": counts["suggestive"][0], "ridge": int((rv.kinds == linegeo.Kind.RIDGE).sum()),
+               "valley": int((rv.kinds == linegeo.Kind.VALLEY).sum()),
+               "apparent-ridge": len(apparent_ridges(model, cam))}
+    for k in default:
+        print(f"| {k} | {default[k]:,} | {none[k]:,} |")
     print(f"\n(for scale: the mesh has {len(model.topology.edges):,} edges; the view's contour has "
           f"{len(contour_ids(model, cam)[1]):,})")
 

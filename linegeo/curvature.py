@@ -141,6 +141,9 @@ def smoothed_normals(model: Model, passes: int) -> np.ndarray:
     N = model.vertex_normals
     if passes <= 0:
         return N
+    auto = model.cache.curvature.get("auto")
+    if auto is not None and auto[0] == passes:
+        return auto[1]
     return _kernels.smooth_normals(model.topology.edges, N, passes)
 
 
@@ -157,7 +160,7 @@ def auto_smoothing(model: Model) -> int:
     the noisy benchmark sphere, whose noise is a tenth of an edge, 32."""
     found = model.cache.curvature.get("auto")
     if found is not None:
-        return found
+        return found[0]
     V, E = model.vertices, model.topology.edges
     S = E[:: max(1, len(E) // AUTO_SAMPLE)]  # (a median needs a sample, not every edge)
     length = np.linalg.norm(V[S[:, 1]] - V[S[:, 0]], axis=1)
@@ -175,10 +178,10 @@ def auto_smoothing(model: Model) -> int:
         r = rate(M)
         if r > (1.0 - AUTO_DROP) * prev:
             if passes:  # one doubling past the knee: the derivative of curvature amplifies what is left
-                passes += more
+                passes, N = passes + more, M
             break
         passes, N, prev = passes + more, M, r
-    model.cache.curvature["auto"] = passes
+    model.cache.curvature["auto"] = (passes, N)  # (the normals too: the estimate starts from them)
     return passes
 
 

@@ -61,6 +61,13 @@ class Light:
         n = np.linalg.norm(d, axis=1, keepdims=True)
         return np.divide(d, n, out=np.zeros_like(d), where=n > 0)
 
+    @property
+    def key(self) -> tuple:
+        """A hashable value: equal for equal lights (what caches go by)."""
+        if self.direction is not None:
+            return ("direction", *self.direction.tolist())
+        return ("position", *self.position.tolist())
+
     def describe(self) -> dict:
         if self.direction is not None:
             return {"direction": self.direction.tolist()}

@@ -98,6 +98,8 @@ class ModelCache:
         ``curvature.curvature``, by its passes of normal smoothing.
     ridges : dict
         Ridges and valleys (view-independent), by thresholds and smoothing.
+    isophotes : dict
+        Isophotes over every face (view-independent), by light and levels.
     """
 
     embree: object = None
@@ -107,6 +109,7 @@ class ModelCache:
     crossings: dict = field(default_factory=dict)
     curvature: dict = field(default_factory=dict)
     ridges: dict = field(default_factory=dict)
+    isophotes: dict = field(default_factory=dict)
 
 
 @dataclass(frozen=True, eq=False)

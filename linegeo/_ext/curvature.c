@@ -34,6 +34,9 @@
 #include "curvature.h"
 #include "platform.h"
 #include <math.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 typedef struct { double x, y, z; } v3;
 
@@ -218,8 +221,9 @@ PyObject *lg_smooth_normals(PyObject *self, PyObject *args)
     if (get_buffers(o, bf, 3, "qdD", 0, names) < 0) return NULL;
     const i64 *E = (const i64 *)bf[0].buf;
     const double *N0 = (const double *)bf[1].buf;
-    double *out = (double *)bf[2].buf, *acc = NULL, *deg = NULL;
+    double *out = (double *)bf[2].buf, *tmp = NULL;
     i64 k = (i64)(bf[0].len / 16), n = (i64)(bf[1].len / 24);
+    i64 *start = NULL, *nbr = NULL;
     PyObject *result = NULL;
     int bad = 0;
     if (bf[0].len % 16 || bf[1].len % 24 || bf[2].len != bf[1].len || passes < 0 || passes > 100000) {
@@ -227,28 +231,41 @@ PyObject *lg_smooth_normals(PyObject *self, PyObject *args)
                                           "passes 0 to 100000");
         goto done;
     }
-    acc = (double *)malloc((size_t)(3 * n + 1) * sizeof(double));
-    deg = (double *)calloc((size_t)(n + 1), sizeof(double));
-    if (!acc || !deg) { PyErr_NoMemory(); goto done; }
+    tmp = (double *)malloc((size_t)(3 * n + 1) * sizeof(double));
+    start = (i64 *)calloc((size_t)(n + 2), sizeof(i64));
+    nbr = (i64 *)malloc((size_t)(2 * k + 1) * sizeof(i64));
+    if (!tmp || !start || !nbr) { PyErr_NoMemory(); goto done; }
     Py_BEGIN_ALLOW_THREADS
     for (i64 j = 0; j < 2 * k; j++) if (E[j] < 0 || E[j] >= n) { bad = 1; break; }
     if (!bad) {
-        memcpy(out, N0, (size_t)(3 * n) * sizeof(double));
-        for (i64 e = 0; e < k; e++) { deg[E[2 * e]] += 1; deg[E[2 * e + 1]] += 1; }
-        for (Py_ssize_t p = 0; p < passes; p++) {
-            memset(acc, 0, (size_t)(3 * n) * sizeof(double));
-            for (i64 e = 0; e < k; e++) {
-                i64 a = E[2 * e], b = E[2 * e + 1];
-                for (int j = 0; j < 3; j++) { acc[3 * a + j] += out[3 * b + j]; acc[3 * b + j] += out[3 * a + j]; }
-            }
-            for (i64 i = 0; i < n; i++) {
-                if (!(deg[i] > 0)) continue;
-                double x[3], l = 0;
-                for (int j = 0; j < 3; j++) { x[j] = out[3 * i + j] + acc[3 * i + j] / deg[i]; l += x[j] * x[j]; }
-                l = sqrt(l);
-                for (int j = 0; j < 3; j++) out[3 * i + j] = l > 0 ? x[j] / l : 0.0;
-            }
+        /* every vertex's neighbours (a counting sort of the edges' ends):
+         * each pass is then a gather per vertex, in parallel, no scatter */
+        for (i64 e = 0; e < k; e++) { start[E[2 * e] + 2]++; start[E[2 * e + 1] + 2]++; }
+        for (i64 v = 0; v < n; v++) start[v + 2] += start[v + 1];
+        for (i64 e = 0; e < k; e++) {
+            nbr[start[E[2 * e] + 1]++] = E[2 * e + 1];
+            nbr[start[E[2 * e + 1] + 1]++] = E[2 * e];
         }
+        memcpy(out, N0, (size_t)(3 * n) * sizeof(double));
+        double *src = out, *dst = tmp;
+        for (Py_ssize_t p = 0; p < passes; p++) {
+#pragma omp parallel for schedule(static) if (n > 50000)
+            for (i64 i = 0; i < n; i++) {
+                i64 a = start[i], z = start[i + 1];
+                if (z == a) {  /* no neighbour: its own */
+                    for (int j = 0; j < 3; j++) dst[3 * i + j] = src[3 * i + j];
+                    continue;
+                }
+                double acc[3] = {0, 0, 0}, x[3], l = 0;
+                for (i64 q = a; q < z; q++)
+                    for (int j = 0; j < 3; j++) acc[j] += src[3 * nbr[q] + j];
+                for (int j = 0; j < 3; j++) { x[j] = src[3 * i + j] + acc[j] / (double)(z - a); l += x[j] * x[j]; }
+                l = sqrt(l);
+                for (int j = 0; j < 3; j++) dst[3 * i + j] = l > 0 ? x[j] / l : 0.0;
+            }
+            double *t = src; src = dst; dst = t;
+        }
+        if (src != out) memcpy(out, src, (size_t)(3 * n) * sizeof(double));
     }
     Py_END_ALLOW_THREADS
     if (bad) {
@@ -258,8 +275,9 @@ PyObject *lg_smooth_normals(PyObject *self, PyObject *args)
     result = Py_None;
     Py_INCREF(result);
 done:
-    free(acc);
-    free(deg);
+    free(tmp);
+    free(start);
+    free(nbr);
     release_buffers(bf, 3);
     return result;
 }

@@ -42,13 +42,22 @@ def segments_of(view: View, lines: SurfaceLines) -> Segments | None:
 
 
 class Isophotes(LineSource):
+    """Isophotes do not depend on the view (the light is the scene's): they
+    are made once per light and levels over every face, kept on the model,
+    and each view takes those on its front faces."""
+
     kinds = frozenset({Kind.ISOPHOTE, Kind.TERMINATOR})
 
     def segments(self, view: View) -> Segments | None:
         levels = set(view.surface.levels) if Kind.ISOPHOTE in view.kinds else set()
         if Kind.TERMINATOR in view.kinds:
             levels.add(0.0)
-        return segments_of(view, isophotes(view.model, view.surface.light, sorted(levels), faces=view.front))
+        light, model = view.surface.light, view.model
+        key = (light.key, tuple(sorted(levels)))
+        found = model.cache.isophotes.get(key)
+        if found is None:
+            found = model.cache.isophotes[key] = isophotes(model, light, sorted(levels))
+        return segments_of(view, found.select(view.front[found.faces]))
 
 
 class CurvatureLines(LineSource):
