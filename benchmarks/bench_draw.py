@@ -3,7 +3,7 @@ memory, against Blender 3.4's Freestyle and Line Art on the same OBJ and
 camera, in one run.
 
     python benchmarks/bench_draw.py [--mesh noisy,rough,spheres3] [--tools linegeo,freestyle,lineart]
-                                    [--repeat 3] [--timeout 600] [--mem-gb 16]
+                                    [--repeat 3] [--timeout 600] [--mem-gb 16] [--linegeo-lines KINDS]
 
 Every tool runs as a subprocess under ``/usr/bin/time -v`` (Maximum resident
 set size, Elapsed wall clock) and ``prlimit --as`` (an address-space cap of
@@ -198,9 +198,11 @@ def run_measured(cmd, log_path, timeout, mem_gb):
 def linegeo_cmd(obj, out, a):
     exe = Path(sys.executable).with_name("linegeo")
     base = [str(exe)] if exe.exists() else [sys.executable, "-m", "linegeo.cli"]
+    lines = ["--lines", a.linegeo_lines] if a.linegeo_lines else []
     return base + ["draw", obj, "-o", f"{out}.svg", f"--eye={a.eye}", f"--target={a.target}",
                    "--fov", str(a.fov), "--size", f"{a.width}x{a.height}",
-                   "--crease-angle", str(a.crease_angle), "--json", f"{out}.json", "--up", "0,0,1"]  # as Blender's camera
+                   "--crease-angle", str(a.crease_angle), "--json", f"{out}.json", "--up", "0,0,1",  # as Blender's
+                   *lines]
 
 
 def blender_cmd(script, obj, out, a, extra=()):
@@ -293,6 +295,9 @@ def main(argv=None):
     ap.add_argument("--cache", default=str(HERE / ".cache"))
     ap.add_argument("--peers", default="/work/shared/peers/blender")
     ap.add_argument("--blender", default=shutil.which("blender") or "blender")
+    ap.add_argument("--linegeo-lines", default=None, metavar="KINDS",
+                    help="linegeo's --lines (e.g. silhouette,crease,suggestive: issue 17's goal, against Line Art's "
+                         "contours and creases alone)")
     ap.add_argument("--lineart-bake", action="store_true",
                     help="let lineart_dump.py bake the strokes (re-runs Line Art); default reads evaluated strokes")
     a = ap.parse_args(argv)
@@ -378,8 +383,10 @@ def main(argv=None):
     for m in MESHES:
         lg, la = med(results.get(("linegeo", m), []), "wall_s"), med(results.get(("lineart", m), []), "wall_s")
         if lg and la:
+            goal = 3 if a.linegeo_lines else 5  # issue 17: with its suggestive contours, 3x; else issue 5's 5x
             print(f"  {m}: linegeo {lg:.2f} s vs Line Art {la:.2f} s = {la / lg:.2f}x faster "
-                  f"(goal >= 5x): {'met' if la / lg >= 5 else 'NOT met'}")
+                  f"(goal >= {goal}x): {'met' if la / lg >= goal else 'NOT met'}"
+                  + (f"  [linegeo --lines {a.linegeo_lines}]" if a.linegeo_lines else ""))
         elif lg and "lineart" in tools and ("lineart", m) in results:
             r = results[("lineart", m)][-1]
             print(f"  {m}: Line Art did not finish ({r['why']}); linegeo {lg:.2f} s")
