@@ -363,7 +363,7 @@ PyObject *lg_curvature(PyObject *self, PyObject *args)
     double *D2 = (double *)bf[7].buf, *DC = (double *)bf[8].buf, *W = (double *)bf[9].buf;
     i64 n = (i64)(bf[0].len / 24), m = (i64)(bf[1].len / 24);
     PyObject *result = NULL;
-    double *form = NULL;
+    double *form = NULL, *second = NULL;
     int bad = 0;
     if (bf[1].len % 24 || bf[2].len / 24 != n || bf[3].len != m || bf[4].len / 8 != n || bf[5].len / 8 != n
         || bf[6].len / 24 != n || bf[7].len / 24 != n || bf[8].len / 32 != n || bf[9].len / 8 != n) {
@@ -371,21 +371,33 @@ PyObject *lg_curvature(PyObject *self, PyObject *args)
                                           "ok one item per face of F");
         goto done;
     }
+    /* Two halves of the faces, each adding into sums of its own, then the
+     * second half's sums added to the first's: the same bits with one
+     * thread or two (as edge_topology's halves). */
     form = (double *)calloc((size_t)(3 * n + 1), sizeof(double));
-    if (!form) { PyErr_NoMemory(); goto done; }
+    second = (double *)calloc((size_t)(8 * n + 1), sizeof(double));  /* W, form, DC of the second half */
+    if (!form || !second) { PyErr_NoMemory(); goto done; }
+    double *W2 = second, *form2 = second + n, *DC2 = second + 4 * n;
+    i64 mid = m / 2;
     Py_BEGIN_ALLOW_THREADS
     for (i64 j = 0; j < 3 * m; j++) if (F[j] < 0 || F[j] >= n) { bad = 1; break; }
     if (!bad) {
         /* 1. the vertices' areas; the tangent frames in d1, d2 */
         memset(W, 0, (size_t)n * sizeof(double));
         memset(DC, 0, (size_t)(4 * n) * sizeof(double));
-        for (i64 f = 0; f < m; f++) {
-            v3 e[3], t, b, nf;
-            double u[3], w[3], A, c[3];
-            if (!ok[f] || !face_frame(V, F, f, e, &t, &b, &nf, u, w, &A)) continue;
-            corner_areas(e, A, c);
-            for (int i = 0; i < 3; i++) if (isfinite(c[i])) W[F[3 * f + i]] += c[i];
+#pragma omp parallel for num_threads(2) schedule(static, 1) if (m > 100000)
+        for (int h = 0; h < 2; h++) {
+            double *Wh = h ? W2 : W;
+            for (i64 f = h ? mid : 0; f < (h ? m : mid); f++) {
+                v3 e[3], t, b, nf;
+                double u[3], w[3], A, c[3];
+                if (!ok[f] || !face_frame(V, F, f, e, &t, &b, &nf, u, w, &A)) continue;
+                corner_areas(e, A, c);
+                for (int i = 0; i < 3; i++) if (isfinite(c[i])) Wh[F[3 * f + i]] += c[i];
+            }
         }
+        for (i64 i = 0; i < n; i++) W[i] += W2[i];
+#pragma omp parallel for schedule(static) if (n > 50000)
         for (i64 i = 0; i < n; i++) {
             v3 pu, pv;
             tangent_frame(at(N, i), &pu, &pv);
@@ -393,7 +405,10 @@ PyObject *lg_curvature(PyObject *self, PyObject *args)
             put(D2, i, pv);
         }
         /* 2. the forms */
-        for (i64 f = 0; f < m; f++) {
+#pragma omp parallel for num_threads(2) schedule(static, 1) if (m > 100000)
+        for (int h = 0; h < 2; h++) {
+          double *fh = h ? form2 : form;
+          for (i64 f = h ? mid : 0; f < (h ? m : mid); f++) {
             v3 e[3], t, b, nf;
             double u[3], w[3], A, c[3], M[9] = {0}, r[3] = {0};
             if (!ok[f] || !face_frame(V, F, f, e, &t, &b, &nf, u, w, &A)) continue;
@@ -414,12 +429,15 @@ PyObject *lg_curvature(PyObject *self, PyObject *args)
                 v3 ru, rv;
                 rotate_into(at(D1, vi), at(D2, vi), nf, &ru, &rv);
                 double u1 = dot(ru, t), v1 = dot(ru, b), u2 = dot(rv, t), v2 = dot(rv, b);
-                form[3 * vi] += wt * (r[0] * u1 * u1 + 2 * r[1] * u1 * v1 + r[2] * v1 * v1);
-                form[3 * vi + 1] += wt * (r[0] * u1 * u2 + r[1] * (u1 * v2 + u2 * v1) + r[2] * v1 * v2);
-                form[3 * vi + 2] += wt * (r[0] * u2 * u2 + 2 * r[1] * u2 * v2 + r[2] * v2 * v2);
+                fh[3 * vi] += wt * (r[0] * u1 * u1 + 2 * r[1] * u1 * v1 + r[2] * v1 * v1);
+                fh[3 * vi + 1] += wt * (r[0] * u1 * u2 + r[1] * (u1 * v2 + u2 * v1) + r[2] * v1 * v2);
+                fh[3 * vi + 2] += wt * (r[0] * u2 * u2 + 2 * r[1] * u2 * v2 + r[2] * v2 * v2);
             }
+          }
         }
+        for (i64 i = 0; i < 3 * n; i++) form[i] += form2[i];
         /* the principal curvatures and directions, |k1| >= |k2| */
+#pragma omp parallel for schedule(static) if (n > 50000)
         for (i64 i = 0; i < n; i++) {
             double ku = form[3 * i], kuv = form[3 * i + 1], kv = form[3 * i + 2];
             double mid = 0.5 * (ku + kv), half = hypot(0.5 * (ku - kv), kuv);
@@ -436,7 +454,10 @@ PyObject *lg_curvature(PyObject *self, PyObject *args)
             put(D2, i, cross(nv, db));
         }
         /* 3. the cubic forms */
-        for (i64 f = 0; f < m; f++) {
+#pragma omp parallel for num_threads(2) schedule(static, 1) if (m > 100000)
+        for (int h = 0; h < 2; h++) {
+          double *Dh = h ? DC2 : DC;
+          for (i64 f = h ? mid : 0; f < (h ? m : mid); f++) {
             v3 e[3], t, b, nf;
             double u[3], w[3], A, c[3], M[16] = {0}, r[4] = {0}, fr[3][4], kf[3][3];
             if (!ok[f] || !face_frame(V, F, f, e, &t, &b, &nf, u, w, &A)) continue;
@@ -468,14 +489,16 @@ PyObject *lg_curvature(PyObject *self, PyObject *args)
                 i64 vi = F[3 * f + i];
                 if (!(W[vi] > 0) || !isfinite(c[i])) continue;
                 double wt = c[i] / W[vi], u1 = fr[i][0], v1 = fr[i][1], u2 = fr[i][2], v2 = fr[i][3];
-                DC[4 * vi] += wt * (a * u1 * u1 * u1 + 3 * bb * u1 * u1 * v1 + 3 * cc * u1 * v1 * v1 + d * v1 * v1 * v1);
-                DC[4 * vi + 1] += wt * (a * u1 * u1 * u2 + bb * (u1 * u1 * v2 + 2 * u2 * u1 * v1)
+                Dh[4 * vi] += wt * (a * u1 * u1 * u1 + 3 * bb * u1 * u1 * v1 + 3 * cc * u1 * v1 * v1 + d * v1 * v1 * v1);
+                Dh[4 * vi + 1] += wt * (a * u1 * u1 * u2 + bb * (u1 * u1 * v2 + 2 * u2 * u1 * v1)
                                         + cc * (u2 * v1 * v1 + 2 * u1 * v1 * v2) + d * v1 * v1 * v2);
-                DC[4 * vi + 2] += wt * (a * u1 * u2 * u2 + bb * (u2 * u2 * v1 + 2 * u1 * u2 * v2)
+                Dh[4 * vi + 2] += wt * (a * u1 * u2 * u2 + bb * (u2 * u2 * v1 + 2 * u1 * u2 * v2)
                                         + cc * (u1 * v2 * v2 + 2 * u2 * v1 * v2) + d * v1 * v2 * v2);
-                DC[4 * vi + 3] += wt * (a * u2 * u2 * u2 + 3 * bb * u2 * u2 * v2 + 3 * cc * u2 * v2 * v2 + d * v2 * v2 * v2);
+                Dh[4 * vi + 3] += wt * (a * u2 * u2 * u2 + 3 * bb * u2 * u2 * v2 + 3 * cc * u2 * v2 * v2 + d * v2 * v2 * v2);
             }
+          }
         }
+        for (i64 i = 0; i < 4 * n; i++) DC[i] += DC2[i];
     }
     Py_END_ALLOW_THREADS
     if (bad) {
@@ -486,6 +509,7 @@ PyObject *lg_curvature(PyObject *self, PyObject *args)
     Py_INCREF(result);
 done:
     free(form);
+    free(second);
     release_buffers(bf, NB);
     return result;
 }
