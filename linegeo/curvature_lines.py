@@ -73,6 +73,12 @@ def view_vectors(model: Model, camera: Camera) -> np.ndarray:
     return np.divide(d, n, out=np.zeros_like(d), where=n > 0)
 
 
+def _every_corner(flags):
+    """``(m, 3) bool`` -> ``(m,)``: all three (numpy's ``all(axis=1)`` over
+    rows of three is several times slower than this)."""
+    return flags[:, 0] & flags[:, 1] & flags[:, 2]
+
+
 def _usable_faces(model: Model, c, faces):
     return c.usable if faces is None else c.usable & np.asarray(faces, bool)
 
@@ -173,11 +179,11 @@ def ridges_valleys(model: Model, threshold: float = THRESHOLDS["ridge"], smooth=
     # at an umbilic (|k1| = |k2|: a sphere's every point) d1 is any direction,
     # and so no extreme along it is defined
     distinct = np.abs(c.k1) - np.abs(c.k2) > UMBILIC * np.abs(c.k1)
-    usable = _usable_faces(model, c, faces) & distinct[model.faces].all(axis=1)
+    usable = _usable_faces(model, c, faces) & _every_corner(distinct[model.faces])
     k1 = c.k1[model.faces]
     parts = []
     for kind, sign in ((Kind.RIDGE, 1.0), (Kind.VALLEY, -1.0)):
-        cand = usable & (sign * k1 > 0).all(axis=1)
+        cand = usable & _every_corner(sign * k1 > 0)
         # the direction in which |k1| grows: C(d1, d1, d1) d1 (the sign of d1 cancels)
         grow = sign * c.dcurv[:, 0]
         parts.append(_extremes(model, cand, grow, c.d1, np.abs(c.k1), threshold / c.feature_size, kind,
@@ -247,7 +253,8 @@ def apparent_ridges(model: Model, camera: Camera, threshold: float = THRESHOLDS[
     c = curvature(model, smooth)
     q1, t1, dq = view_dependent_curvature(model, camera, smooth)
     thr = threshold / c.feature_size ** 2
-    cand = _usable_faces(model, c, faces) & (q1[model.faces] > thr).any(axis=1)
+    strong = q1[model.faces] > thr
+    cand = _usable_faces(model, c, faces) & (strong[:, 0] | strong[:, 1] | strong[:, 2])
     return _extremes(model, cand, dq, t1, q1, thr, Kind.APPARENT_RIDGE, c.feature_size ** 2, maximum=True)
 
 

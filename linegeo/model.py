@@ -444,7 +444,9 @@ def _object_ranges(F, face_objects, n):
     ids = face_objects[runs]
     if len(np.unique(ids)) < len(ids):  # an object in several runs
         return None
-    lo, hi = np.minimum.reduceat(F.min(axis=1), runs), np.maximum.reduceat(F.max(axis=1), runs)
+    a, b, c = F[:, 0], F[:, 1], F[:, 2]  # (elementwise: numpy's reductions along rows of 3 are slow)
+    lo = np.minimum.reduceat(np.minimum(np.minimum(a, b), c), runs)
+    hi = np.maximum.reduceat(np.maximum(np.maximum(a, b), c), runs)
     order = np.argsort(lo, kind="stable")
     if (lo[order][1:] <= hi[order][:-1]).any():  # two ranges overlap
         return None
