@@ -121,7 +121,8 @@ def main(argv=None):
     linegeo.curvature(model)
     light = Light.directional((0.4, -0.5, 0.8))
     rows = {"contour_ids (C contour pass)": [], "silhouette_edges": [], "suggestive_contours": [],
-            "isophotes (3 levels + terminator)": [], "isophotes as draw takes them (made once per light)": []}
+            "isophotes (3 levels + terminator)": [], "isophotes as draw takes them (made once per light)": [],
+            "apparent_ridges": []}
     from linegeo.sources import SOURCES, View
     from linegeo.sources.base import SurfaceOptions
 
@@ -140,6 +141,9 @@ def main(argv=None):
         source.segments(view)  # (the first view makes them)
         rows["isophotes as draw takes them (made once per light)"].append(
             median_time(lambda: source.segments(view), a.repeat))
+        from linegeo.curvature_lines import apparent_ridges as _ar
+
+        rows["apparent_ridges"].append(median_time(lambda: _ar(model, cam), a.repeat))
         counts["suggestive"].append(len(suggestive_contours(model, cam)))
         counts["isophote"].append(len(isophotes(model, light, (0.0, 0.2, 0.4, 0.5), faces=front)))
     base = statistics.median(rows["contour_ids (C contour pass)"])
@@ -159,7 +163,9 @@ def main(argv=None):
     from linegeo.curvature_lines import apparent_ridges, ridges_valleys
 
     cam = cameras(1)[0]
+    t = time.perf_counter()
     rv = ridges_valleys(model)
+    print(f"\nridges and valleys (once per model, then kept): {1e3 * (time.perf_counter() - t):.0f} ms")
     auto = linegeo.curvature(model).smooth
     print(f"\n3. lines with the default thresholds on the noisy mesh (segments; first view); the default "
           f"smoothing (\"auto\") chose {auto} passes\n")

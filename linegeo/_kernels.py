@@ -9,7 +9,8 @@ self_crossings), ``pieces.c`` (pieces, merge_pieces), ``svg.c``
 (order_paths, path_elements), ``obj.c`` (read_obj), ``intersect.c``
 (face_tree, triangle_intersections, segment_pierces), ``instances.c``
 (place_instances), ``isolines.c`` (isolines) and ``curvature.c``
-(vertex_normals, smooth_normals, radial_curvature, curvature).
+(vertex_normals, smooth_normals, radial_curvature, view_curvature,
+curvature).
 
 Each wrapper allocates the outputs at their upper bound, calls the kernel and
 returns trimmed arrays.  Nothing else in linegeo imports ``linegeo._core``.
@@ -300,6 +301,18 @@ def radial_curvature(vertices, normals, d1, d2, k1, k2, dcurv, view, perspective
     _core.radial_curvature(f(vertices), f(normals), f(d1), f(d2), f(k1), f(k2), f(dcurv), f(view),
                            bool(perspective), kr, num, nd)
     return kr, num, nd
+
+
+def view_curvature(vertices, faces, normals, d1, d2, k1, k2, view, perspective: bool):
+    """Per vertex ``(q1, t1, dq)``: Judd et al.'s view-dependent curvature,
+    its direction ``(n, 3)`` and its derivative along it
+    (``curvature_lines.view_dependent_curvature``)."""
+    f = (lambda a: np.ascontiguousarray(a, np.float64).reshape(-1))
+    n = len(vertices)
+    q1, t1, dq = np.empty(n), np.empty((n, 3)), np.empty(n)
+    _core.view_curvature(f(vertices), _i64(faces).reshape(-1), f(normals), f(d1), f(d2), f(k1), f(k2), f(view),
+                         bool(perspective), q1, t1.reshape(-1), dq)
+    return q1, t1, dq
 
 
 def curvature(vertices, faces, normals, ok):

@@ -62,17 +62,6 @@ def check_threshold(name: str, value) -> float:
     return t
 
 
-def view_vectors(model: Model, camera: Camera) -> np.ndarray:
-    """``(n, 3)`` unit vectors from every vertex towards the eye (the view
-    direction reversed for an orthographic camera)."""
-    V = model.vertices
-    if not camera.perspective:
-        return np.broadcast_to(-np.asarray(camera.forward, np.float64), V.shape)
-    d = camera.eye - V
-    n = np.linalg.norm(d, axis=1, keepdims=True)
-    return np.divide(d, n, out=np.zeros_like(d), where=n > 0)
-
-
 def _every_corner(flags):
     """``(m, 3) bool`` -> ``(m,)``: all three (numpy's ``all(axis=1)`` over
     rows of three is several times slower than this)."""
@@ -181,13 +170,15 @@ def ridges_valleys(model: Model, threshold: float = THRESHOLDS["ridge"], smooth=
     distinct = np.abs(c.k1) - np.abs(c.k2) > UMBILIC * np.abs(c.k1)
     usable = _usable_faces(model, c, faces) & _every_corner(distinct[model.faces])
     k1 = c.k1[model.faces]
+    thr = threshold / c.feature_size
     parts = []
     for kind, sign in ((Kind.RIDGE, 1.0), (Kind.VALLEY, -1.0)):
-        cand = usable & _every_corner(sign * k1 > 0)
+        # (a segment's ends interpolate its corners: none above the threshold, no segment)
+        above = np.abs(k1) > thr
+        cand = usable & _every_corner(sign * k1 > 0) & (above[:, 0] | above[:, 1] | above[:, 2])
         # the direction in which |k1| grows: C(d1, d1, d1) d1 (the sign of d1 cancels)
         grow = sign * c.dcurv[:, 0]
-        parts.append(_extremes(model, cand, grow, c.d1, np.abs(c.k1), threshold / c.feature_size, kind,
-                               c.feature_size, flavour=True))
+        parts.append(_extremes(model, cand, grow, c.d1, np.abs(c.k1), thr, kind, c.feature_size, flavour=True))
     return SurfaceLines.join(parts)
 
 
@@ -196,43 +187,11 @@ def view_dependent_curvature(model: Model, camera: Camera, smooth="auto"):
     largest singular value of the shape operator seen through the
     projection, squared), its unit direction ``t1`` ``(n, 3)``, and the
     derivative of ``q1`` along ``t1`` (from the faces around each vertex, as
-    rtsc estimates it)."""
+    rtsc estimates it; in C, ``_ext/curvature.c``)."""
     c = curvature(model, smooth)
-    v = view_vectors(model, camera)
-    ndotv = np.einsum("ij,ij->i", c.normals, v)
-    u, w = np.einsum("ij,ij->i", v, c.d1), np.einsum("ij,ij->i", v, c.d2)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        s2 = u * u + w * w
-        U, W = np.where(s2 > 0, u / np.sqrt(s2), 1.0), np.where(s2 > 0, w / np.sqrt(s2), 0.0)
-        s = 1.0 / np.abs(ndotv) - 1.0  # sec(theta) - 1
-    s = np.where(np.isfinite(s), s, 0.0)
-    q11, q12 = c.k1 * (1 + s * U * U), c.k1 * s * U * W
-    q21, q22 = c.k2 * s * U * W, c.k2 * (1 + s * W * W)
-    m1, m12, m2 = q11 * q11 + q21 * q21, q11 * q12 + q21 * q22, q12 * q12 + q22 * q22
-    q1 = 0.5 * (m1 + m2) + np.sqrt(m12 * m12 + 0.25 * (m2 - m1) ** 2)
-    tx, ty = m2 - q1, -m12
-    norm = np.hypot(tx, ty)
-    tx, ty = np.where(norm > 0, tx / np.where(norm > 0, norm, 1), 0.0), np.where(norm > 0, ty / np.where(norm > 0, norm, 1), 1.0)
-    t1 = tx[:, None] * c.d1 + ty[:, None] * c.d2
-    # the derivative along t1: across each face around a vertex, from the
-    # vertex to where the line along t1 meets the opposite side
-    V, F = model.vertices, model.faces
-    t2 = np.cross(c.normals, t1)
-    acc, count = np.zeros(len(V)), np.zeros(len(V))
-    for i in range(3):
-        i0, i1, i2 = F[:, i], F[:, (i + 1) % 3], F[:, (i + 2) % 3]
-        p0, p1, p2 = V[i0], V[i1], V[i2]
-        T1, T2 = t1[i0], t2[i0]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            a = np.einsum("ij,ij->i", p2 - p0, T2) / np.einsum("ij,ij->i", p2 - p1, T2)
-            P = a[:, None] * p1 + (1 - a)[:, None] * p2
-            dist = np.einsum("ij,ij->i", P - p0, T1) * np.abs(ndotv[i0])
-            est = (a * q1[i1] + (1 - a) * q1[i2] - q1[i0]) / dist
-        ok = (a >= 0) & (a < 1) & np.isfinite(est)
-        acc += np.bincount(i0[ok], weights=est[ok], minlength=len(V))
-        count += np.bincount(i0[ok], minlength=len(V))
-    dq = acc / np.maximum(count, 1)
-    return q1, t1, dq
+    view = camera.eye if camera.perspective else camera.forward
+    return _kernels.view_curvature(model.vertices, model.faces, c.normals, c.d1, c.d2, c.k1, c.k2, view,
+                                   camera.perspective)
 
 
 def apparent_ridges(model: Model, camera: Camera, threshold: float = THRESHOLDS["apparent-ridge"],
@@ -272,22 +231,28 @@ def _extremes(model: Model, cand, grow, dirs, value, thr, kind, unit, flavour=Fa
     f = np.flatnonzero(cand)
     if not len(f):
         return None
-    T = grow[F[f]][:, :, None] * dirs[F[f]]  # (k, 3 corners, 3)
-    P = V[F[f]]
-    cross = np.zeros((len(f), 3), bool)
-    for s in range(3):  # side s: corner s -> corner s + 1
-        i, j = s, (s + 1) % 3
-        ti, tj = T[:, i], T[:, j]
-        z = np.einsum("ij,ij->i", ti, tj) <= 0
-        if flavour:
-            d = P[:, j] - P[:, i]
-            z &= (np.einsum("ij,ij->i", ti, d) >= 0) | (np.einsum("ij,ij->i", tj, d) <= 0)
-        cross[:, s] = z
-    n = cross.sum(axis=1)
+    # which edges the vectors turn round on: a test of the edge's two
+    # vertices alone (the flavour's too, either way along it), so made once
+    # per edge rather than per side of every face
+    Tv = grow[:, None] * dirs
+    fe = t.face_edges[f]
+    asked = np.zeros(len(t.edges), bool)
+    asked[fe.reshape(-1)] = True
+    ask = np.flatnonzero(asked)  # the candidates' edges
+    E = t.edges[ask]
+    ta, tb = Tv[E[:, 0]], Tv[E[:, 1]]
+    on = np.einsum("ij,ij->i", ta, tb) <= 0
+    if flavour:
+        d = V[E[:, 1]] - V[E[:, 0]]
+        on &= (np.einsum("ij,ij->i", ta, d) >= 0) | (np.einsum("ij,ij->i", tb, d) <= 0)
+    turns = np.zeros(len(t.edges), bool)
+    turns[ask] = on
+    cross = turns[fe]  # (k, 3): side s runs corner s -> corner s + 1
+    n = cross[:, 0].astype(np.int64) + cross[:, 1] + cross[:, 2]
     two, three = n == 2, n == 3
     keep = two | three
     f, cross, n, two, three = f[keep], cross[keep], n[keep], two[keep], three[keep]
-    T = T[keep]
+    T = Tv[F[f]]  # (k, 3 corners, 3)
     # a point on every crossed side, shared through the model edge
     side_edges = t.face_edges[f]
     edges = np.unique(side_edges[cross])

@@ -930,6 +930,26 @@ def build_radial_curvature(data):
                                          C, view, persp, *outs], "ddddddddpDDD", check)
 
 
+@entry("view_curvature")
+def build_view_curvature(data):
+    V, F = small_mesh(data)
+    n = len(V)
+    N = normals_oracle(V, F)
+    d1 = points(data, n)
+    d2 = points(data, n)
+    k1, k2 = (np.array(data.draw(st.lists(coord, min_size=n, max_size=n))) for _ in range(2))
+    view = points(data, 1).reshape(-1)
+    persp = data.draw(st.booleans())
+    q1, t1, dq = np.empty(n), np.empty(3 * n), np.empty(n)
+
+    def check(_):
+        assert np.isfinite(q1).all() and (q1 >= -1e-12).all() and np.isfinite(dq).all()
+        assert np.isfinite(t1).all()
+
+    return Case(_core.view_curvature, [V.reshape(-1), F.reshape(-1), N.reshape(-1), d1.reshape(-1), d2.reshape(-1),
+                                       k1, k2, view, persp, q1, t1, dq], "dqddddddpDDD", check)
+
+
 @entry("isolines")
 def build_isolines(data):
     V, F = small_mesh(data)
@@ -1671,6 +1691,7 @@ WRAPPERS = {
     "smooth_normals": lambda d: _kernels.smooth_normals(any_array(d), any_array(d), d.draw(st.integers(-1, 3))),
     "radial_curvature": lambda d: _kernels.radial_curvature(*(any_array(d) for _ in range(8)), d.draw(st.booleans())),
     "isolines": lambda d: _kernels.isolines(*(any_array(d) for _ in range(6)), any_array(d)),
+    "view_curvature": lambda d: _kernels.view_curvature(*(any_array(d) for _ in range(8)), d.draw(st.booleans())),
 }
 
 

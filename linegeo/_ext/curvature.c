@@ -5,6 +5,7 @@
  *   vertex_normals  unit normals with Max's (1999) weights
  *   smooth_normals  passes of averaging with the neighbours (noisy scans)
  *   radial_curvature  a view's radial curvature and rtsc's suggestive test
+ *   view_curvature  a view's view-dependent curvature (apparent ridges)
  *   curvature       principal curvatures, directions and the derivative of
  *                   curvature (Rusinkiewicz 2004)
  *
@@ -337,6 +338,102 @@ PyObject *lg_radial_curvature(PyObject *self, PyObject *args)
     result = Py_None;
     Py_INCREF(result);
 done:
+    release_buffers(b, NB);
+    return result;
+}
+
+/* view_curvature(V, F, N, d1, d2, k1, k2, view, perspective, q1, t1, dq) -> None
+ *
+ * Judd et al.'s view-dependent curvature per vertex for the eye at view
+ * (or looking along it): q1, the squared largest singular value of the
+ * shape operator seen through the projection (Q = S P^-1, P the
+ * foreshortening along the projected view direction, by sec theta), its
+ * unit direction t1 (3n), and dq, q1's derivative along t1: from each
+ * face around a vertex that the line along t1 crosses, the difference to
+ * where it meets the opposite side, over the distance there foreshortened
+ * by |n . v| (rtsc's estimate), averaged. */
+PyObject *lg_view_curvature(PyObject *self, PyObject *args)
+{
+    LG_UNUSED(self);
+    enum { NB = 11 };
+    PyObject *o[NB];
+    int persp;
+    if (!PyArg_ParseTuple(args, "OOOOOOOOpOOO", &o[0], &o[1], &o[2], &o[3], &o[4], &o[5], &o[6], &o[7], &persp,
+                          &o[8], &o[9], &o[10]))
+        return NULL;
+    static const char *const names[NB] = {"V", "F", "N", "d1", "d2", "k1", "k2", "view", "q1", "t1", "dq"};
+    Py_buffer b[NB];
+    if (get_buffers(o, b, NB, "dqdddddd" "DDD", 0, names) < 0) return NULL;
+    const double *V = (const double *)b[0].buf, *N = (const double *)b[2].buf, *D1 = (const double *)b[3].buf;
+    const double *D2 = (const double *)b[4].buf, *K1 = (const double *)b[5].buf, *K2 = (const double *)b[6].buf;
+    const double *view = (const double *)b[7].buf;
+    const i64 *F = (const i64 *)b[1].buf;
+    double *Q1 = (double *)b[8].buf, *T1 = (double *)b[9].buf, *DQ = (double *)b[10].buf, *nd = NULL, *cnt = NULL;
+    i64 n = (i64)(b[0].len / 24), m = (i64)(b[1].len / 24);
+    PyObject *result = NULL;
+    int bad = 0;
+    if (b[0].len % 24 || b[1].len % 24 || b[2].len != b[0].len || b[3].len != b[0].len || b[4].len != b[0].len
+        || b[5].len / 8 != n || b[6].len / 8 != n || b[7].len / 8 != 3 || b[8].len / 8 != n || b[9].len != b[0].len
+        || b[10].len / 8 != n) {
+        PyErr_SetString(PyExc_ValueError, "view_curvature: one row per vertex in every array, F 3 ids per face, "
+                                          "view 3 numbers");
+        goto done;
+    }
+    nd = (double *)malloc((size_t)(n + 1) * sizeof(double));
+    cnt = (double *)calloc((size_t)(n + 1), sizeof(double));
+    if (!nd || !cnt) { PyErr_NoMemory(); goto done; }
+    Py_BEGIN_ALLOW_THREADS
+    for (i64 j = 0; j < 3 * m; j++) if (F[j] < 0 || F[j] >= n) { bad = 1; break; }
+    if (!bad) {
+        v3 eye = at(view, 0);
+#pragma omp parallel for schedule(static) if (n > 50000)
+        for (i64 i = 0; i < n; i++) {
+            v3 v = persp ? sub(eye, at(V, i)) : mul(eye, -1.0);
+            double l = sqrt(dot(v, v));
+            v = l > 0 ? mul(v, 1.0 / l) : v;
+            double ndv = dot(at(N, i), v), u = dot(v, at(D1, i)), w = dot(v, at(D2, i)), s2 = u * u + w * w;
+            double U = s2 > 0 ? u / sqrt(s2) : 1.0, W = s2 > 0 ? w / sqrt(s2) : 0.0;
+            double sec = 1.0 / fabs(ndv) - 1.0;
+            if (!isfinite(sec)) sec = 0.0;
+            double k1 = K1[i], k2 = K2[i];
+            double q11 = k1 * (1 + sec * U * U), q12 = k1 * sec * U * W, q21 = k2 * sec * U * W;
+            double q22 = k2 * (1 + sec * W * W);
+            double m1 = q11 * q11 + q21 * q21, m12 = q11 * q12 + q21 * q22, m2 = q12 * q12 + q22 * q22;
+            double q = 0.5 * (m1 + m2) + sqrt(m12 * m12 + 0.25 * (m2 - m1) * (m2 - m1));
+            double tx = m2 - q, ty = -m12, tn = hypot(tx, ty);
+            if (tn > 0) { tx /= tn; ty /= tn; } else { tx = 0.0; ty = 1.0; }
+            Q1[i] = q;
+            put(T1, i, add(mul(at(D1, i), tx), mul(at(D2, i), ty)));
+            nd[i] = ndv;
+            DQ[i] = 0.0;
+        }
+        for (i64 f = 0; f < m; f++)
+            for (int c = 0; c < 3; c++) {
+                i64 i0 = F[3 * f + c], i1 = F[3 * f + (c + 1) % 3], i2 = F[3 * f + (c + 2) % 3];
+                v3 p0 = at(V, i0), p1 = at(V, i1), p2 = at(V, i2), t1 = at(T1, i0), t2 = cross(at(N, i0), t1);
+                double den = dot(sub(p2, p1), t2);
+                if (den == 0) continue;
+                double a = dot(sub(p2, p0), t2) / den;
+                if (!(a >= 0 && a < 1)) continue;
+                v3 P = add(mul(p1, a), mul(p2, 1 - a));
+                double dist = dot(sub(P, p0), t1) * fabs(nd[i0]);
+                double est = (a * Q1[i1] + (1 - a) * Q1[i2] - Q1[i0]) / dist;
+                if (!isfinite(est)) continue;
+                DQ[i0] += est;
+                cnt[i0] += 1;
+            }
+        for (i64 i = 0; i < n; i++) if (cnt[i] > 0) DQ[i] /= cnt[i];
+    }
+    Py_END_ALLOW_THREADS
+    if (bad) {
+        PyErr_SetString(PyExc_ValueError, "view_curvature: F holds a vertex id outside V");
+        goto done;
+    }
+    result = Py_None;
+    Py_INCREF(result);
+done:
+    free(nd);
+    free(cnt);
     release_buffers(b, NB);
     return result;
 }

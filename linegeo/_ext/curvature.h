@@ -7,6 +7,7 @@
 PyObject *lg_vertex_normals(PyObject *self, PyObject *args);
 PyObject *lg_smooth_normals(PyObject *self, PyObject *args);
 PyObject *lg_radial_curvature(PyObject *self, PyObject *args);
+PyObject *lg_view_curvature(PyObject *self, PyObject *args);
 PyObject *lg_curvature(PyObject *self, PyObject *args);
 
 #endif

@@ -20,7 +20,7 @@
  *   isolines.c   isolines: level sets of vertex values across faces
  *                (isolines.py)
  *   curvature.c  vertex_normals, smooth_normals, radial_curvature,
- *                curvature: principal curvatures,
+ *                view_curvature, curvature: principal curvatures,
  *                directions and their derivative per vertex (model.py,
  *                curvature.py)
  *
@@ -79,6 +79,7 @@ static PyMethodDef methods[] = {
     {"vertex_normals", lg_vertex_normals, METH_VARARGS, "Unit vertex normals with Max's weights."},
     {"smooth_normals", lg_smooth_normals, METH_VARARGS, "Vertex normals averaged with their neighbours'."},
     {"radial_curvature", lg_radial_curvature, METH_VARARGS, "A view's radial curvature and suggestive test."},
+    {"view_curvature", lg_view_curvature, METH_VARARGS, "A view's view-dependent curvature, its direction and slope."},
     {"curvature", lg_curvature, METH_VARARGS, "Principal curvatures, directions and their derivative per vertex."},
     {"isolines", lg_isolines, METH_VARARGS, "Level sets of a vertex function as segments across faces."},
     {"place_instances", lg_place_instances, METH_VARARGS, "A scene's mesh instances moved to world coordinates."},
