@@ -384,9 +384,12 @@ def main(argv=None):
         lg, la = med(results.get(("linegeo", m), []), "wall_s"), med(results.get(("lineart", m), []), "wall_s")
         if lg and la:
             goal = 3 if a.linegeo_lines else 5  # issue 17: with its suggestive contours, 3x; else issue 5's 5x
+            mode = ("baking its strokes: the peer script's default, as issue 16's 6.1 s was measured" if a.lineart_bake
+                    else "reading its evaluated strokes, not baked: the cheaper path; --lineart-bake for the "
+                         "script's default")
             print(f"  {m}: linegeo {lg:.2f} s vs Line Art {la:.2f} s = {la / lg:.2f}x faster "
                   f"(goal >= {goal}x): {'met' if la / lg >= goal else 'NOT met'}"
-                  + (f"  [linegeo --lines {a.linegeo_lines}]" if a.linegeo_lines else ""))
+                  + (f"  [linegeo --lines {a.linegeo_lines}]" if a.linegeo_lines else "") + f"  [Line Art {mode}]")
         elif lg and "lineart" in tools and ("lineart", m) in results:
             r = results[("lineart", m)][-1]
             print(f"  {m}: Line Art did not finish ({r['why']}); linegeo {lg:.2f} s")
