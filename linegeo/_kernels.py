@@ -9,8 +9,8 @@ self_crossings), ``pieces.c`` (pieces, merge_pieces), ``svg.c``
 (order_paths, path_elements), ``obj.c`` (read_obj), ``intersect.c``
 (face_tree, triangle_intersections, segment_pierces), ``instances.c``
 (place_instances), ``isolines.c`` (isolines) and ``curvature.c``
-(vertex_normals, smooth_normals, radial_curvature, view_curvature,
-curvature).
+(vertex_normals, vertex_neighbours, smooth_normals, radial_curvature,
+view_curvature, curvature).
 
 Each wrapper allocates the outputs at their upper bound, calls the kernel and
 returns trimmed arrays.  Nothing else in linegeo imports ``linegeo._core``.
@@ -281,12 +281,22 @@ def vertex_normals(vertices, faces):
     return N
 
 
-def smooth_normals(edges, normals, passes: int):
-    """``normals`` averaged ``passes`` times with their neighbours' along
-    ``edges`` (``curvature.smoothed_normals``)."""
+def vertex_neighbours(edges, n: int):
+    """``(start (n + 1,), nbr (2k,))``: the neighbours of vertex ``v`` along
+    ``edges`` are ``nbr[start[v]:start[v + 1]]``."""
+    E = _i64(edges).reshape(-1)
+    start, nbr = np.empty(int(n) + 1, np.int64), np.empty(len(E), np.int64)
+    _core.vertex_neighbours(E, int(n), start, nbr)
+    return start, nbr
+
+
+def smooth_normals(neighbours, normals, passes: int):
+    """``normals`` averaged ``passes`` times with their neighbours' (the CSR
+    ``(start, nbr)`` of ``vertex_neighbours``; ``curvature.smoothed_normals``)."""
+    start, nbr = neighbours
     N = np.ascontiguousarray(normals, np.float64)
     out = np.empty_like(N)
-    _core.smooth_normals(_i64(edges).reshape(-1), N.reshape(-1), int(passes), out.reshape(-1))
+    _core.smooth_normals(_i64(start), _i64(nbr), N.reshape(-1), int(passes), out.reshape(-1))
     return out
 
 

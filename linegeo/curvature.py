@@ -144,7 +144,7 @@ def smoothed_normals(model: Model, passes: int) -> np.ndarray:
     auto = model.cache.curvature.get("auto")
     if auto is not None and auto[0] == passes:
         return auto[1]
-    return _kernels.smooth_normals(model.topology.edges, N, passes)
+    return _kernels.smooth_normals(model.topology.vertex_neighbours, N, passes)
 
 
 def auto_smoothing(model: Model) -> int:
@@ -174,7 +174,7 @@ def auto_smoothing(model: Model) -> int:
     prev = rate(N)
     while passes < AUTO_MAX and prev > 0:
         more = max(1, passes)
-        M = _kernels.smooth_normals(E, N, more)
+        M = _kernels.smooth_normals(model.topology.vertex_neighbours, N, more)
         r = rate(M)
         if r > (1.0 - AUTO_DROP) * prev:
             if passes:  # one doubling past the knee: the derivative of curvature amplifies what is left

@@ -61,6 +61,13 @@ class Topology:
         (made on first use: feature edges never need it)."""
         return face_edges_of(self.edge_halfedges, self.edge_face_offsets, len(self.faces))
 
+    @cached_property
+    def vertex_neighbours(self) -> tuple:
+        """``(start (n + 1,), nbr)``: the neighbours of vertex ``v`` along
+        the edges are ``nbr[start[v]:start[v + 1]]`` (made on first use:
+        the normal smoothing of the curvature lines needs it)."""
+        return _kernels.vertex_neighbours(self.edges, len(self.vertices))
+
     def made(self, name: str):
         """The cached property ``name`` (``"edge_cos"``, ``"dihedral"``, ...)
         if something has made it, else None: a pass that can make the few

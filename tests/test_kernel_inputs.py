@@ -902,7 +902,23 @@ def build_smooth_normals(data):
             want = np.where(deg[:, None] > 0, np.divide(x, norm, out=np.zeros_like(x), where=norm > 0), want)
         np.testing.assert_allclose(out.reshape(-1, 3), want, atol=1e-9)
 
-    return Case(_core.smooth_normals, [E.reshape(-1), N.reshape(-1), passes, out], "qdnD", check)
+    start, nbr = _kernels.vertex_neighbours(E, len(V))
+    return Case(_core.smooth_normals, [start, nbr, N.reshape(-1), passes, out], "qqdnD", check)
+
+
+@entry("vertex_neighbours")
+def build_vertex_neighbours(data):
+    V, F = small_mesh(data)
+    E = mesh_tables(V, F).edges
+    n = len(V)
+    start, nbr = np.empty(n + 1, np.int64), np.empty(2 * len(E), np.int64)
+
+    def check(_):
+        for v in range(n):
+            want = sorted([int(b) for a, b in E if a == v] + [int(a) for a, b in E if b == v])
+            assert sorted(nbr[start[v]:start[v + 1]].tolist()) == want
+
+    return Case(_core.vertex_neighbours, [E.reshape(-1), n, start, nbr], "qnQQ", check)
 
 
 @entry("radial_curvature")
@@ -1688,7 +1704,9 @@ WRAPPERS = {
                                                           any_array(d), any_array(d), any_array(d)),
     "vertex_normals": lambda d: _kernels.vertex_normals(any_array(d), any_array(d)),
     "curvature": lambda d: _kernels.curvature(any_array(d), any_array(d), any_array(d), any_array(d)),
-    "smooth_normals": lambda d: _kernels.smooth_normals(any_array(d), any_array(d), d.draw(st.integers(-1, 3))),
+    "smooth_normals": lambda d: _kernels.smooth_normals((any_array(d), any_array(d)), any_array(d),
+                                                        d.draw(st.integers(-1, 3))),
+    "vertex_neighbours": lambda d: _kernels.vertex_neighbours(any_array(d), d.draw(st.integers(-1, 30))),
     "radial_curvature": lambda d: _kernels.radial_curvature(*(any_array(d) for _ in range(8)), d.draw(st.booleans())),
     "isolines": lambda d: _kernels.isolines(*(any_array(d) for _ in range(6)), any_array(d)),
     "view_curvature": lambda d: _kernels.view_curvature(*(any_array(d) for _ in range(8)), d.draw(st.booleans())),

@@ -3,6 +3,7 @@
  * linegeo/curvature.py:
  *
  *   vertex_normals  unit normals with Max's (1999) weights
+ *   vertex_neighbours  every vertex's neighbours (CSR)
  *   smooth_normals  passes of averaging with the neighbours (noisy scans)
  *   radial_curvature  a view's radial curvature and rtsc's suggestive test
  *   view_curvature  a view's view-dependent curvature (apparent ridges)
@@ -206,47 +207,90 @@ done:
     return result;
 }
 
-/* smooth_normals(E, N, passes, out) -> None
+/* vertex_neighbours(E, n, start, nbr) -> None
  *
- * E (2k) edges, N (3n) unit normals; out (3n): N averaged `passes` times
- * with the neighbours' (each pass: the vertex's normal plus the mean of its
- * neighbours', made unit; a vertex with no edge keeps its own). */
-PyObject *lg_smooth_normals(PyObject *self, PyObject *args)
+ * The neighbours of every vertex of edges E (2k) among n: those of vertex v
+ * are nbr[start[v] : start[v + 1]] (start n + 1, nbr 2k), in edge order (a
+ * counting sort of the edges' ends). */
+PyObject *lg_vertex_neighbours(PyObject *self, PyObject *args)
 {
     LG_UNUSED(self);
     PyObject *o[3];
-    Py_ssize_t passes;
-    if (!PyArg_ParseTuple(args, "OOnO", &o[0], &o[1], &passes, &o[2])) return NULL;
-    static const char *const names[3] = {"E", "N", "out"};
+    Py_ssize_t n;
+    if (!PyArg_ParseTuple(args, "OnOO", &o[0], &n, &o[1], &o[2])) return NULL;
+    static const char *const names[3] = {"E", "start", "nbr"};
     Py_buffer bf[3];
-    if (get_buffers(o, bf, 3, "qdD", 0, names) < 0) return NULL;
+    if (get_buffers(o, bf, 3, "qQQ", 0, names) < 0) return NULL;
     const i64 *E = (const i64 *)bf[0].buf;
-    const double *N0 = (const double *)bf[1].buf;
-    double *out = (double *)bf[2].buf, *tmp = NULL;
-    i64 k = (i64)(bf[0].len / 16), n = (i64)(bf[1].len / 24);
-    i64 *start = NULL, *nbr = NULL;
+    i64 *start = (i64 *)bf[1].buf, *nbr = (i64 *)bf[2].buf, *at = NULL;
+    i64 k = (i64)(bf[0].len / 16);
     PyObject *result = NULL;
     int bad = 0;
-    if (bf[0].len % 16 || bf[1].len % 24 || bf[2].len != bf[1].len || passes < 0 || passes > 100000) {
-        PyErr_SetString(PyExc_ValueError, "smooth_normals: E needs 2 ids per edge, N and out 3 items per vertex, "
-                                          "passes 0 to 100000");
+    if (n < 0 || bf[0].len % 16 || bf[1].len / 8 != n + 1 || bf[2].len / 8 != 2 * k) {
+        PyErr_SetString(PyExc_ValueError, "vertex_neighbours: E needs 2 ids per edge, start n + 1 items, nbr 2 per edge");
         goto done;
     }
-    tmp = (double *)malloc((size_t)(3 * n + 1) * sizeof(double));
-    start = (i64 *)calloc((size_t)(n + 2), sizeof(i64));
-    nbr = (i64 *)malloc((size_t)(2 * k + 1) * sizeof(i64));
-    if (!tmp || !start || !nbr) { PyErr_NoMemory(); goto done; }
+    at = (i64 *)malloc((size_t)(n + 1) * sizeof(i64));
+    if (!at) { PyErr_NoMemory(); goto done; }
     Py_BEGIN_ALLOW_THREADS
     for (i64 j = 0; j < 2 * k; j++) if (E[j] < 0 || E[j] >= n) { bad = 1; break; }
     if (!bad) {
-        /* every vertex's neighbours (a counting sort of the edges' ends):
-         * each pass is then a gather per vertex, in parallel, no scatter */
-        for (i64 e = 0; e < k; e++) { start[E[2 * e] + 2]++; start[E[2 * e + 1] + 2]++; }
-        for (i64 v = 0; v < n; v++) start[v + 2] += start[v + 1];
+        memset(start, 0, (size_t)(n + 1) * sizeof(i64));
+        for (i64 j = 0; j < 2 * k; j++) start[E[j] + 1]++;
+        for (i64 v = 0; v < n; v++) start[v + 1] += start[v];
+        memcpy(at, start, (size_t)n * sizeof(i64));
         for (i64 e = 0; e < k; e++) {
-            nbr[start[E[2 * e] + 1]++] = E[2 * e + 1];
-            nbr[start[E[2 * e + 1] + 1]++] = E[2 * e];
+            nbr[at[E[2 * e]]++] = E[2 * e + 1];
+            nbr[at[E[2 * e + 1]]++] = E[2 * e];
         }
+    }
+    Py_END_ALLOW_THREADS
+    if (bad) {
+        PyErr_SetString(PyExc_ValueError, "vertex_neighbours: E holds a vertex id outside range(n)");
+        goto done;
+    }
+    result = Py_None;
+    Py_INCREF(result);
+done:
+    free(at);
+    release_buffers(bf, 3);
+    return result;
+}
+
+/* smooth_normals(start, nbr, N, passes, out) -> None
+ *
+ * N (3n) unit normals, the neighbours in CSR (vertex_neighbours); out
+ * (3n): N averaged `passes` times with the neighbours' (each pass: the
+ * vertex's normal plus the mean of its neighbours', made unit; a vertex
+ * with no neighbour keeps its own).  Each pass is a gather per vertex, in
+ * parallel. */
+PyObject *lg_smooth_normals(PyObject *self, PyObject *args)
+{
+    LG_UNUSED(self);
+    PyObject *o[4];
+    Py_ssize_t passes;
+    if (!PyArg_ParseTuple(args, "OOOnO", &o[0], &o[1], &o[2], &passes, &o[3])) return NULL;
+    static const char *const names[4] = {"start", "nbr", "N", "out"};
+    Py_buffer bf[4];
+    if (get_buffers(o, bf, 4, "qqdD", 0, names) < 0) return NULL;
+    const i64 *start = (const i64 *)bf[0].buf, *nbr = (const i64 *)bf[1].buf;
+    const double *N0 = (const double *)bf[2].buf;
+    double *out = (double *)bf[3].buf, *tmp = NULL;
+    i64 n = (i64)(bf[2].len / 24), K = (i64)(bf[1].len / 8);
+    PyObject *result = NULL;
+    int bad = 0;
+    if (bf[2].len % 24 || bf[3].len != bf[2].len || bf[0].len / 8 != n + 1 || passes < 0 || passes > 100000) {
+        PyErr_SetString(PyExc_ValueError, "smooth_normals: N and out need 3 items per vertex, start one more than "
+                                          "the vertices, passes 0 to 100000");
+        goto done;
+    }
+    tmp = (double *)malloc((size_t)(3 * n + 1) * sizeof(double));
+    if (!tmp) { PyErr_NoMemory(); goto done; }
+    Py_BEGIN_ALLOW_THREADS
+    bad = n >= 0 && start[0] != 0;
+    for (i64 v = 0; v < n && !bad; v++) bad = start[v + 1] < start[v] || start[v + 1] > K;
+    for (i64 q = 0; q < K && !bad; q++) bad = nbr[q] < 0 || nbr[q] >= n;
+    if (!bad) {
         memcpy(out, N0, (size_t)(3 * n) * sizeof(double));
         double *src = out, *dst = tmp;
         for (Py_ssize_t p = 0; p < passes; p++) {
@@ -270,16 +314,14 @@ PyObject *lg_smooth_normals(PyObject *self, PyObject *args)
     }
     Py_END_ALLOW_THREADS
     if (bad) {
-        PyErr_SetString(PyExc_ValueError, "smooth_normals: E holds a vertex id outside N");
+        PyErr_SetString(PyExc_ValueError, "smooth_normals: start and nbr are not a CSR of neighbours of N's vertices");
         goto done;
     }
     result = Py_None;
     Py_INCREF(result);
 done:
     free(tmp);
-    free(start);
-    free(nbr);
-    release_buffers(bf, 3);
+    release_buffers(bf, 4);
     return result;
 }
 

@@ -5,6 +5,7 @@
 
 /* (described at its definition in curvature.c) */
 PyObject *lg_vertex_normals(PyObject *self, PyObject *args);
+PyObject *lg_vertex_neighbours(PyObject *self, PyObject *args);
 PyObject *lg_smooth_normals(PyObject *self, PyObject *args);
 PyObject *lg_radial_curvature(PyObject *self, PyObject *args);
 PyObject *lg_view_curvature(PyObject *self, PyObject *args);

@@ -19,7 +19,7 @@
  *                (reading.py)
  *   isolines.c   isolines: level sets of vertex values across faces
  *                (isolines.py)
- *   curvature.c  vertex_normals, smooth_normals, radial_curvature,
+ *   curvature.c  vertex_normals, vertex_neighbours, smooth_normals, radial_curvature,
  *                view_curvature, curvature: principal curvatures,
  *                directions and their derivative per vertex (model.py,
  *                curvature.py)
@@ -77,6 +77,7 @@ static PyMethodDef methods[] = {
      "Segments where faces of different objects (or of one) cross, exactly, with end keys."},
     {"segment_pierces", lg_segment_pierces, METH_VARARGS, "Where segments pass through faces, exactly."},
     {"vertex_normals", lg_vertex_normals, METH_VARARGS, "Unit vertex normals with Max's weights."},
+    {"vertex_neighbours", lg_vertex_neighbours, METH_VARARGS, "Every vertex's neighbours along edges (CSR)."},
     {"smooth_normals", lg_smooth_normals, METH_VARARGS, "Vertex normals averaged with their neighbours'."},
     {"radial_curvature", lg_radial_curvature, METH_VARARGS, "A view's radial curvature and suggestive test."},
     {"view_curvature", lg_view_curvature, METH_VARARGS, "A view's view-dependent curvature, its direction and slope."},
