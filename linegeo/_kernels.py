@@ -2,7 +2,7 @@
 
 The kernels live in ``linegeo/_ext/``, one file per concern (``module.c``
 lists them): ``topology.c`` (edge_topology, components, face_geometry,
-edge_cos, bounds, count_flags, edge_rows, repeated_corners), ``weld.c``,
+edge_cos, bounds, count_flags, edge_rows, repeated_corners, face_edges), ``weld.c``,
 ``chain.c`` (chain_segments), ``contours.c`` (project, plane_offsets,
 contour_edges), ``crossings.c`` (crossing_grid, crossings,
 self_crossings), ``pieces.c`` (pieces, merge_pieces), ``svg.c``
@@ -444,6 +444,14 @@ def edge_rows(ids, want_bend, topology, values=None, valley_tol=0.0):
                     pairs.reshape(-1), faces.reshape(-1), cos, bend, _i64(t.edge_face_count),
                     np.ascontiguousarray(t.degenerate), float(valley_tol))
     return pairs, faces, cos, bend
+
+
+def face_edges(halfedges, offsets, m: int):
+    """``(m, 3)``: the edge of every side of every face, from the CSR
+    grouping of ``edge_topology`` (``topology.face_edges_of``)."""
+    out = np.empty(3 * int(m), np.int64)
+    _core.face_edges(_i64(halfedges).reshape(-1), _i64(offsets).reshape(-1), out)
+    return out.reshape(-1, 3)
 
 
 def repeated_corners(faces):

@@ -149,10 +149,9 @@ class WindingFix:
 
 
 def face_edges_of(halfedges: np.ndarray, offsets: np.ndarray, m: int) -> np.ndarray:
-    """``(m, 3)`` edge id of every half-edge, from the CSR grouping."""
-    out = np.empty(3 * m, np.int64)
-    out[halfedges] = np.repeat(np.arange(len(offsets) - 1), np.diff(offsets))
-    return out.reshape(m, 3)
+    """``(m, 3)`` edge id of every half-edge, from the CSR grouping (one C
+    scatter)."""
+    return _kernels.face_edges(halfedges, offsets, m)
 
 
 def build_topology(V: np.ndarray, F: np.ndarray, scale: float) -> tuple[Topology, WindingFix]:

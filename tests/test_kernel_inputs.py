@@ -906,6 +906,18 @@ def build_smooth_normals(data):
     return Case(_core.smooth_normals, [start, nbr, N.reshape(-1), passes, out], "qqdnD", check)
 
 
+@entry("face_edges")
+def build_face_edges(data):
+    V, F = small_mesh(data)
+    _, want, off, perm, *_ = _kernels.edge_topology(F, len(V))
+    out = np.empty(3 * len(F), np.int64)
+
+    def check(_):
+        np.testing.assert_array_equal(out.reshape(-1, 3), want)
+
+    return Case(_core.face_edges, [perm, off, out], "qqQ", check)
+
+
 @entry("vertex_neighbours")
 def build_vertex_neighbours(data):
     V, F = small_mesh(data)
@@ -1707,6 +1719,7 @@ WRAPPERS = {
     "smooth_normals": lambda d: _kernels.smooth_normals((any_array(d), any_array(d)), any_array(d),
                                                         d.draw(st.integers(-1, 3))),
     "vertex_neighbours": lambda d: _kernels.vertex_neighbours(any_array(d), d.draw(st.integers(-1, 30))),
+    "face_edges": lambda d: _kernels.face_edges(any_array(d), any_array(d), d.draw(st.integers(-1, 30))),
     "radial_curvature": lambda d: _kernels.radial_curvature(*(any_array(d) for _ in range(8)), d.draw(st.booleans())),
     "isolines": lambda d: _kernels.isolines(*(any_array(d) for _ in range(6)), any_array(d)),
     "view_curvature": lambda d: _kernels.view_curvature(*(any_array(d) for _ in range(8)), d.draw(st.booleans())),

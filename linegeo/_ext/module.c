@@ -3,7 +3,8 @@
  * its module: the method table and the init.  The kernels, by file, as the
  * Python modules they serve:
  *   topology.c   per-mesh tables: edge_topology, components, face_geometry,
- *                edge_cos, bounds, count_flags, edge_rows, repeated_corners
+ *                edge_cos, bounds, count_flags, edge_rows, repeated_corners,
+ *                face_edges
  *                (topology.py, features.py, model.py, hull.py)
  *   weld.c       weld (model.py, hull.py)
  *   chain.c      chain (chain.py)
@@ -54,6 +55,7 @@ static PyMethodDef methods[] = {
     {"weld", lg_weld, METH_VARARGS, "Merge vertices in the same grid cell (hash), first-seen order."},
     {"face_geometry", lg_face_geometry, METH_VARARGS, "Face normals, areas, degenerate flags; component volumes."},
     {"repeated_corners", lg_repeated_corners, METH_VARARGS, "Triangles that use a vertex twice."},
+    {"face_edges", lg_face_edges, METH_VARARGS, "The edge of every half-edge, from the CSR grouping."},
     {"merge_pieces", lg_merge_pieces, METH_VARARGS, "Runs of consecutive pieces with one QI."},
     {"pieces", lg_pieces, METH_VARARGS, "Chains cut where visibility can change, with a ray point per piece."},
     {"plane_offsets", lg_plane_offsets, METH_VARARGS, "Plane offset n . v0 of every face."},

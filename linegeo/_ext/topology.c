@@ -667,3 +667,45 @@ PyObject *lg_repeated_corners(PyObject *self, PyObject *args)
     release_buffers(b, 2);
     return PyLong_FromLongLong(count);
 }
+
+
+/* face_edges(halfedges, offsets, out) -> None: out (3m,) the edge of every
+ * half-edge h = 3 f + i, from the CSR grouping of edge_topology (the
+ * half-edges of edge e are halfedges[offsets[e] : offsets[e + 1]]).  One
+ * scatter; numpy's repeat of the edge ids took 0.2 s on 1.31M faces. */
+PyObject *lg_face_edges(PyObject *self, PyObject *args)
+{
+    LG_UNUSED(self);
+    PyObject *o[3];
+    if (!PyArg_ParseTuple(args, "OOO", &o[0], &o[1], &o[2])) return NULL;
+    static const char *const names[3] = {"halfedges", "offsets", "out"};
+    Py_buffer b[3];
+    if (get_buffers(o, b, 3, "qqQ", 0, names) < 0) return NULL;
+    const i64 *he = (const i64 *)b[0].buf, *off = (const i64 *)b[1].buf;
+    i64 *out = (i64 *)b[2].buf;
+    i64 H = (i64)(b[0].len / 8), E = (i64)(b[1].len / 8) - 1, bad = 0;
+    PyObject *result = NULL;
+    if (E < 0 || b[2].len / 8 != H) {
+        PyErr_SetString(PyExc_ValueError, "face_edges: offsets needs one more item than the edges, out one per half-edge");
+        goto done;
+    }
+    Py_BEGIN_ALLOW_THREADS
+    bad = off[0] != 0 || off[E] != H;
+    for (i64 e = 0; e < E && !bad; e++) bad = off[e + 1] < off[e];
+    for (i64 j = 0; j < H && !bad; j++) bad = he[j] < 0 || he[j] >= H;
+    if (!bad) {
+        for (i64 j = 0; j < H; j++) out[j] = -1;
+        for (i64 e = 0; e < E; e++)
+            for (i64 j = off[e]; j < off[e + 1]; j++) out[he[j]] = e;
+    }
+    Py_END_ALLOW_THREADS
+    if (bad) {
+        PyErr_SetString(PyExc_ValueError, "face_edges: offsets and halfedges are not a grouping of the half-edges");
+        goto done;
+    }
+    result = Py_None;
+    Py_INCREF(result);
+done:
+    release_buffers(b, 3);
+    return result;
+}

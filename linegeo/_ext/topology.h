@@ -12,5 +12,6 @@ PyObject *lg_bounds(PyObject *self, PyObject *args);
 PyObject *lg_count_flags(PyObject *self, PyObject *args);
 PyObject *lg_edge_rows(PyObject *self, PyObject *args);
 PyObject *lg_repeated_corners(PyObject *self, PyObject *args);
+PyObject *lg_face_edges(PyObject *self, PyObject *args);
 
 #endif
