@@ -63,13 +63,16 @@ class Drawing(PieceArrays):
         The object of each piece (``Model.objects`` of the face it lies
         on; an intersection line's first face), into ``object_names``.
     object_names : tuple of str
-    strength : (P,) float32
+    strength : (P,) float32 or None
         For the segment from each point to the next: how strong the line
         is there (``lines.SurfaceLines.strength``: the lines on the surface;
-        1 on the others), for fading and later thresholds.
-    bands : (P, 2) int8
+        1 on the others), for fading and later thresholds.  None where no
+        line of the drawing has a strength (every one is 1; a drawing of
+        millions of points does not carry a column of ones).
+    bands : (P, 2) int8 or None
         For the same segments: on isophotes, the toon band on the darker
-        and on the lighter side; -1 elsewhere.
+        and on the lighter side; -1 elsewhere.  None where there are no
+        isophotes.
     """
 
     exclude: np.ndarray = None
@@ -89,10 +92,6 @@ class Drawing(PieceArrays):
             object.__setattr__(self, "objects", np.zeros(len(self), np.int64))
         if self.outline is None:
             object.__setattr__(self, "outline", np.zeros(len(self), bool))
-        if self.strength is None:
-            object.__setattr__(self, "strength", np.ones(len(self.points), np.float32))
-        if self.bands is None:
-            object.__setattr__(self, "bands", np.full((len(self.points), 2), -1, np.int8))
 
     @property
     def near(self) -> np.ndarray:
@@ -109,7 +108,8 @@ class Drawing(PieceArrays):
                        offsets, self.kinds[mask], self.qi[mask], self.closed[mask], self.chain[mask],
                        np.take(self.exclude, rows, axis=0), self.min_dist[rows], self.camera, self.model_name,
                        dict(self.timings), None, self.objects[mask], self.object_names, self.outline[mask],
-                       self.strength[rows], np.take(self.bands, rows, axis=0))
+                       None if self.strength is None else self.strength[rows],
+                       None if self.bands is None else np.take(self.bands, rows, axis=0))
 
     def summary(self) -> dict:
         """Per kind: pieces, chains, segments, visible and hidden length in
@@ -140,7 +140,9 @@ class Drawing(PieceArrays):
         return {"points": self.points, "pixels": self.pixels, "depth": self.depth, "offsets": self.offsets,
                 "kinds": self.kinds, "qi": self.qi, "closed": self.closed, "chain": self.chain,
                 "objects": self.objects, "object_names": np.asarray(self.object_names, dtype=str),
-                "outline": self.outline, "strength": self.strength, "bands": self.bands}
+                "outline": self.outline,
+                **({} if self.strength is None else {"strength": self.strength}),
+                **({} if self.bands is None else {"bands": self.bands})}
 
 
 def default_kinds(model: Model, self_intersections: bool = False) -> tuple:
@@ -179,10 +181,8 @@ def _columns(pieces, chains: int, batch, segments, left_out: list, face_objects)
     c["exclude"] = ex
     c["near"] = np.zeros(len(seg), np.float32) if near is None else near[seg].astype(np.float32)
     src = batch.source[seg] if len(seg) else np.zeros(0, np.int64)
-    c["strength"] = (np.ones(len(seg), np.float32) if segments.strength is None
-                     else segments.strength[src].astype(np.float32))
-    c["bands"] = (np.full((len(seg), 2), -1, np.int8) if segments.bands is None
-                  else np.take(segments.bands, src, axis=0).astype(np.int8))
+    c["strength"] = None if segments.strength is None else segments.strength[src].astype(np.float32)
+    c["bands"] = None if segments.bands is None else np.take(segments.bands, src, axis=0).astype(np.int8)
     c["objects"] = face_objects[np.maximum(ex[pieces.offsets[:-1], 0], 0)] if len(seg) else np.zeros(0, np.int64)
     return c
 
@@ -195,6 +195,7 @@ def _concat(cols, left_out, hidden, camera, model, timings) -> Drawing:
     little more than once (the rough benchmark mesh keeps 10M points).
     """
     p0 = chain_base = 0
+    sizes = [len(c["points"]) for c in cols]
     for i, c in enumerate(cols):  # batch-local point and chain ids to global ones
         c["offsets"] = c["offsets"][1:] + p0
         p0 += len(c["points"])
@@ -214,7 +215,14 @@ def _concat(cols, left_out, hidden, camera, model, timings) -> Drawing:
     kinds, qi = join("kinds", np.zeros(0, np.int8)), join("qi", np.zeros(0, np.int64))
     closed, chains = join("closed", np.zeros(0, bool)), join("chain", np.zeros(0, np.int64))
     objects = join("objects", np.zeros(0, np.int64))
-    strength, bands = join("strength", np.zeros(0, np.float32)), join("bands", np.zeros((0, 2), np.int8))
+    def join_optional(key, fill, shape, dtype):  # None where no batch has it; else each batch's own, or its fill
+        arrays = [c.pop(key) for c in cols]
+        if all(a is None for a in arrays):
+            return None
+        return np.concatenate([np.full((k, *shape), fill, dtype) if a is None else a for a, k in zip(arrays, sizes)])
+
+    strength = join_optional("strength", 1, (), np.float32)
+    bands = join_optional("bands", -1, (2,), np.int8)
     omitted = None if hidden else HiddenSummary.concat(left_out)
     return Drawing(points, pixels, depth, offsets, kinds, qi, closed, chains, exclude, near, camera, model.name,
                    timings, omitted, objects, model.object_names, None, strength, bands)
