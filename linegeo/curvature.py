@@ -170,7 +170,7 @@ def auto_smoothing(model: Model) -> int:
     def rate(N):
         return float(np.median(np.linalg.norm(N[S[:, 1]] - N[S[:, 0]], axis=1) / length)) if len(S) else 0.0
 
-    passes, N, prev = 0, model.vertex_normals, None
+    passes, N = 0, model.vertex_normals
     prev = rate(N)
     while passes < AUTO_MAX and prev > 0:
         more = max(1, passes)
@@ -183,11 +183,6 @@ def auto_smoothing(model: Model) -> int:
         passes, N, prev = passes + more, M, r
     model.cache.curvature["auto"] = (passes, N)  # (the normals too: the estimate starts from them)
     return passes
-
-
-def _unit(a):
-    norm = np.linalg.norm(a, axis=1, keepdims=True)
-    return np.divide(a, norm, out=np.zeros_like(a), where=norm > 0)
 
 
 def _feature_size(model: Model, k1, k2, reliable) -> float:
