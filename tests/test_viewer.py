@@ -504,3 +504,22 @@ def test_controller_cycle_and_orbit(character):
     assert np.allclose(c.camera().eye, cam.eye) and np.allclose(c.camera().forward, cam.forward)
     c.scroll(2)
     assert np.linalg.norm(c.camera().eye - c.target) < np.linalg.norm(cam.eye - c.target)
+
+
+def test_the_viewer_draws_the_curvature_lines_of_linegeo_draw(tmp_path, character):
+    """Suggestive contours and ridges in the viewer's object-space lines are
+    ``linegeo draw``'s; the light's lines are refused (they would have to
+    follow the moving light)."""
+    svg, png = tmp_path / "d.svg", tmp_path / "d.png"
+    kinds = "suggestive,ridge"
+    assert linegeo.cli.main(["draw", "-o", str(svg), "--png", str(png), "--size", "256x256", "--lines", kinds]) == 0
+    out = tmp_path / "v.png"
+    assert view_main(["--headless", "--out", str(out), "--size", "256x256", "--outline", "lines", "--lines", kinds,
+                      "--outline-color", "#ff00ff", "--line-width", "1", "--no-light-cube"]) == 0
+    ours = colour_mask(np.asarray(Image.open(out).convert("RGB")), MAGENTA)
+    svg_px = np.asarray(Image.open(png).convert("RGB")).min(-1) < 200
+    assert svg_px.sum() > 50
+    m = match(ours, svg_px, 1.5)
+    assert m.precision > 0.9 and m.recall > 0.9, m
+    with pytest.raises(ViewerError, match="isophote"):
+        load_settings(None, {"line_kinds": ["isophote"]})

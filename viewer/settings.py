@@ -34,7 +34,10 @@ HULL_UNITS = ("px", "world")
 HIDDEN = ("omit", "dashed")
 DETECTORS = ("depth", "normal", "label")
 OPERATORS = ("sobel", "roberts")
-LINE_KINDS = ("silhouette", "boundary", "crease", "material", "nonmanifold", "intersection")
+#: the object-space kinds the viewer draws: every kind but the light's (the
+#: isophotes and the terminator would have to follow the moving light)
+LINE_KINDS = ("silhouette", "boundary", "crease", "material", "nonmanifold", "intersection", "suggestive", "ridge",
+              "valley", "apparent-ridge")
 
 #: most bands the shader holds (uniform arrays are fixed size)
 MAX_BANDS = 16
