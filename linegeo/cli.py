@@ -341,8 +341,11 @@ def script() -> None:
     code = main(argv)
     words = [a for a in argv if not a.startswith("-")]
     if words[:1] != ["batch"]:
-        sys.stdout.flush()
-        sys.stderr.flush()
+        for stream in (sys.stdout, sys.stderr):
+            try:
+                stream.flush()
+            except (OSError, ValueError):  # (a closed pipe: what could be said is said)
+                pass
         os._exit(code)
     sys.exit(code)
 
