@@ -34,13 +34,14 @@ or non-manifold edge: ``Curvature.reliable``) gives no line.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from . import _kernels
 from .camera import Camera
 from .curvature import curvature
 from .errors import LinegeoError
-from .isolines import isolines
 from .lines import Kind, SurfaceLines
 from .model import Model
 
@@ -102,17 +103,88 @@ def suggestive_contours(model: Model, camera: Camera, threshold: float = THRESHO
     """
     threshold = check_threshold("suggestive", threshold)
     c = curvature(model, smooth)
-    kr, num, ndotv = radial_curvature(model, camera, smooth)
+    return _suggestive(model, camera, threshold, c, _saddle_region(model, c), faces)
+
+
+def _suggestive(model: Model, camera: Camera, threshold: float, c, region, faces) -> SurfaceLines:
+    """The suggestive contours on ``region`` (a ``_Region`` of the model's
+    faces, with its vertices' curvature gathered)."""
+    view = camera.eye if camera.perspective else camera.forward
+    kr, num, ndotv = _kernels.radial_curvature(region.vertices, region.normals, region.d1, region.d2, region.k1,
+                                               region.k2, region.dcurv, view, camera.perspective)
     test = num - threshold / c.feature_size ** 2 * ndotv  # > 0 with ndotv > 0: the test passes
-    iso = isolines(model, kr, (0.0,), _usable_faces(model, c, faces), corners=ndotv > 0)
-    if not len(iso):
+    mask = region.usable if faces is None else region.usable & np.asarray(faces, bool)[region.faces]
+    pe, _, w, pairs, sf, _ = _kernels.isolines(region.edges, region.faces_local, region.face_edges, kr, (0.0,), mask,
+                                               ndotv > 0)
+    if not len(pairs):
         return SurfaceLines.empty()
-    x, d = iso.interpolate(model, test), iso.interpolate(model, ndotv)
-    points, point_edges, pairs, keep, strength = _clip(iso.points, iso.point_edges, iso.pairs, x, d)
+    E = region.edges[pe]  # (local vertex ids)
+    P = region.vertices[E[:, 0]] + w[:, None] * (region.vertices[E[:, 1]] - region.vertices[E[:, 0]])
+    x = test[E[:, 0]] + w * (test[E[:, 1]] - test[E[:, 0]])
+    d = ndotv[E[:, 0]] + w * (ndotv[E[:, 1]] - ndotv[E[:, 0]])
+    points, point_edges, pairs, keep, strength = _clip(P, region.edge_ids[pe], pairs, x, d)
     strength = strength * c.feature_size ** 2 + threshold  # back to tan(theta) D_w kappa_r, in fz units
     n = len(pairs)
-    return SurfaceLines(points, point_edges, pairs, iso.faces[keep], np.full(n, int(Kind.SUGGESTIVE), np.int8),
+    return SurfaceLines(points, point_edges, pairs, region.faces[sf][keep], np.full(n, int(Kind.SUGGESTIVE), np.int8),
                         strength, np.full((n, 2), -1, np.int8))
+
+
+@dataclass(frozen=True, eq=False)
+class _Region:
+    """Some of a model's faces as a mesh of their own, with their
+    vertices' curvature gathered (what a view of them reads)."""
+
+    faces: np.ndarray  # (r,) model face ids
+    faces_local: np.ndarray  # (r, 3) local vertex ids
+    face_edges: np.ndarray  # (r, 3) local edge ids
+    edges: np.ndarray  # (e, 2) local vertex ids
+    edge_ids: np.ndarray  # (e,) model edge ids
+    usable: np.ndarray  # (r,) bool
+    vertices: np.ndarray
+    normals: np.ndarray
+    d1: np.ndarray
+    d2: np.ndarray
+    k1: np.ndarray
+    k2: np.ndarray
+    dcurv: np.ndarray
+
+
+def _region(model: Model, c, faces) -> _Region:
+    """The faces ``faces`` (ids) of ``model`` as a ``_Region``."""
+    F, t = model.faces, model.topology
+    used = np.zeros(len(model.vertices), bool)
+    used[F[faces].reshape(-1)] = True
+    vid = np.flatnonzero(used)
+    local = np.full(len(model.vertices), -1, np.int64)
+    local[vid] = np.arange(len(vid))
+    fe = t.face_edges[faces]
+    has = np.zeros(len(t.edges), bool)
+    has[fe.reshape(-1)] = True
+    eid = np.flatnonzero(has)
+    elocal = np.full(len(t.edges), -1, np.int64)
+    elocal[eid] = np.arange(len(eid))
+    return _Region(faces, local[F[faces]], elocal[fe], local[t.edges[eid]], eid, c.usable[faces], model.vertices[vid],
+                   c.normals[vid], c.d1[vid], c.d2[vid], c.k1[vid], c.k2[vid], c.dcurv[vid])
+
+
+def _saddle_region(model: Model, c) -> _Region:
+    """Where suggestive contours can be, for any view: faces with a corner
+    that is not elliptic, or corners of both signs.  At an elliptic vertex
+    (``k1``, ``k2`` of one sign) the radial curvature has that sign from
+    every direction, so a face whose corners are all convex, or all
+    concave, holds no zero of it.  (A concave corner seen exactly along
+    its normal has ``kr = 0``, which counts as above; rtsc's test is 0
+    there, below any threshold, so no segment is lost.)  Made once per
+    curvature and kept: on a smoothed scan of a convex shape it is a few
+    faces in a thousand, on a character about half."""
+    key = ("saddle", c.smooth)
+    found = model.cache.curvature.get(key)
+    if found is None:
+        convex, concave = (c.k1 > 0) & (c.k2 > 0), (c.k1 < 0) & (c.k2 < 0)
+        F = model.faces
+        fixed = _every_corner(convex[F]) | _every_corner(concave[F])
+        found = model.cache.curvature[key] = _region(model, c, np.flatnonzero(~fixed))
+    return found
 
 
 def _clip(points, point_edges, pairs, x, d):

@@ -291,3 +291,24 @@ def test_open_and_nonmanifold_meshes_draw_no_curvature_lines_at_their_rims():
                   apparent_ridges(model, camera(VIEWS[0]), 0.0)):
         on = model.faces[lines.faces]
         assert not rim[on].any()
+
+
+@pytest.mark.parametrize("name", ["torus", "fluted", "character"])
+def test_suggestive_contours_are_searched_only_where_they_can_be(name):
+    """A face whose corners are all convex, or all concave, holds no zero of
+    the radial curvature from any view: searching the rest gives the same
+    segments as searching every face."""
+    from linegeo.cli import BUNDLED
+    from linegeo.curvature_lines import _region, _saddle_region, _suggestive
+
+    model = {"torus": lambda: linegeo.load(meshes.torus(R, r, 96, 48)), "fluted": lambda: fluted(4),
+             "character": lambda: linegeo.load(BUNDLED)}[name]()
+    c = curvature(model)
+    part, whole = _saddle_region(model, c), _region(model, c, np.arange(len(model.faces)))
+    assert len(part.faces) < len(model.faces)
+    for eye in VIEWS:
+        cam = camera(np.asarray(eye) * (2.0 if name == "character" else 1.0))
+        a, b = _suggestive(model, cam, 0.0, c, part, None), _suggestive(model, cam, 0.0, c, whole, None)
+        key = (lambda s: sorted(map(tuple, np.round(s.points[s.pairs].reshape(len(s), 6), 9))))  # (same orientation)
+        assert len(a) == len(b) and key(a) == key(b)
+        np.testing.assert_allclose(np.sort(a.strength), np.sort(b.strength))
