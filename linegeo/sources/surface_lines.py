@@ -19,18 +19,18 @@ from ..lines import Kind, SurfaceLines
 from .base import LineSource, Segments, View
 
 
-def segments_of(view: View, lines: SurfaceLines) -> Segments | None:
-    """``Segments`` of a ``SurfaceLines`` record, only of the kinds asked."""
-    lines = lines.select(np.isin(lines.kinds, [int(k) for k in view.kinds]))
+def segments_of(view: View, lines: SurfaceLines, exclude=None) -> Segments | None:
+    """``Segments`` of a ``SurfaceLines`` record, of the kinds asked
+    (``exclude``: its ``surface_exclude``, where made already)."""
+    wanted = np.isin(lines.kinds, [int(k) for k in view.kinds])
+    if not wanted.all():
+        lines = lines.select(wanted)
+        exclude = None if exclude is None else exclude[wanted]
     if not len(lines):
         return None
     t = view.model.topology
-    ef = t.edge_faces[np.maximum(lines.point_edges, 0)]  # (P, 2)
-    own = lines.point_edges < 0
-    ends = ef[lines.pairs]  # (S, 2 ends, 2 faces)
-    lone = own[lines.pairs]  # an end inside the face: only the face itself
-    ends[lone] = np.column_stack([np.repeat(lines.faces, 2).reshape(-1, 2)[lone], np.full(lone.sum(), -1)])
-    exclude = ends.reshape(len(lines), 4)
+    if exclude is None:
+        exclude = surface_exclude(view.model, lines)
     # a line that crosses an occluding contour or boundary edge (from a
     # face turned to the eye to one turned away) changes visibility there:
     # at its point on that edge, not at a crossing in the image
@@ -39,6 +39,17 @@ def segments_of(view: View, lines: SurfaceLines) -> Segments | None:
     cut = occluding[np.where(lines.point_edges >= 0, lines.point_edges, len(t.edges))]
     return Segments(lines.points, lines.pairs, lines.kinds, exclude, cut=cut, strength=lines.strength,
                     bands=lines.bands)
+
+
+def surface_exclude(model, lines: SurfaceLines) -> np.ndarray:
+    """``(S, 4)``: the faces each segment's rays do not count: its face and
+    the faces across the edges its two ends lie on."""
+    ef = model.topology.edge_faces[np.maximum(lines.point_edges, 0)]  # (P, 2)
+    own = lines.point_edges < 0
+    ends = ef[lines.pairs]  # (S, 2 ends, 2 faces)
+    lone = own[lines.pairs]  # an end inside the face: only the face itself
+    ends[lone] = np.column_stack([np.repeat(lines.faces, 2).reshape(-1, 2)[lone], np.full(lone.sum(), -1)])
+    return ends.reshape(len(lines), 4)
 
 
 class Isophotes(LineSource):
@@ -56,8 +67,11 @@ class Isophotes(LineSource):
         key = (light.key, tuple(sorted(levels)))
         found = model.cache.isophotes.get(key)
         if found is None:
-            found = model.cache.isophotes[key] = isophotes(model, light, sorted(levels))
-        return segments_of(view, found.select(view.front[found.faces]))
+            lines = isophotes(model, light, sorted(levels))
+            found = model.cache.isophotes[key] = (lines, surface_exclude(model, lines))
+        lines, exclude = found
+        front = view.front[lines.faces]
+        return segments_of(view, lines.select(front), exclude[front])
 
 
 class CurvatureLines(LineSource):
