@@ -28,17 +28,21 @@ def segments_of(view: View, lines: SurfaceLines, exclude=None) -> Segments | Non
         exclude = None if exclude is None else exclude[wanted]
     if not len(lines):
         return None
-    t = view.model.topology
     if exclude is None:
         exclude = surface_exclude(view.model, lines)
-    # a line that crosses an occluding contour or boundary edge (from a
-    # face turned to the eye to one turned away) changes visibility there:
-    # at its point on that edge, not at a crossing in the image
-    occluding = np.zeros(len(t.edges) + 1, bool)
+    return Segments(lines.points, lines.pairs, lines.kinds, exclude, cut=_occluding_points(view, lines.point_edges),
+                    strength=lines.strength, bands=lines.bands)
+
+
+def _occluding_points(view: View, point_edges) -> np.ndarray:
+    """The points on occluding contour or boundary edges: a line that
+    crosses one (from a face turned to the eye to one turned away) changes
+    visibility there, at its point on the edge, not at a crossing in the
+    image."""
+    n = len(view.model.topology.edges)
+    occluding = np.zeros(n + 1, bool)
     occluding[view.occluder_edges] = True
-    cut = occluding[np.where(lines.point_edges >= 0, lines.point_edges, len(t.edges))]
-    return Segments(lines.points, lines.pairs, lines.kinds, exclude, cut=cut, strength=lines.strength,
-                    bands=lines.bands)
+    return occluding[np.where(point_edges >= 0, point_edges, n)]
 
 
 def surface_exclude(model, lines: SurfaceLines) -> np.ndarray:
@@ -69,9 +73,13 @@ class Isophotes(LineSource):
         if found is None:
             lines = isophotes(model, light, sorted(levels))
             found = model.cache.isophotes[key] = (lines, surface_exclude(model, lines))
-        lines, exclude = found
-        front = view.front[lines.faces]
-        return segments_of(view, lines.select(front), exclude[front])
+        lines, exclude = found  # (of exactly the kinds asked: the levels came from them)
+        front = np.flatnonzero(view.front[lines.faces])
+        if not len(front):
+            return None
+        return Segments(lines.points, lines.pairs[front], lines.kinds[front], exclude[front],
+                        cut=_occluding_points(view, lines.point_edges), strength=lines.strength[front],
+                        bands=lines.bands[front])
 
 
 class CurvatureLines(LineSource):
