@@ -7,7 +7,7 @@ own frame); each vertex takes the forms of its faces, turned into its
 tangent plane and weighted by its Voronoi share of each face (Meyer et
 al. 2003).  The derivative of curvature, the symmetric cubic form ``C``
 that suggestive contours and ridges need, comes the same way a second
-time, from how the vertex forms change along each edge (three passes over
+time, from how the vertex forms change along each edge (two passes over
 the faces in C: ``_ext/curvature.c``).
 
 Conventions (as rtsc's): ``k1`` is the principal curvature of larger

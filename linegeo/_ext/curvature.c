@@ -16,15 +16,17 @@
  *
  * Why compiled: the whole-array numpy form of the same estimate took 7-9 s
  * on the 1.31M-face noisy sphere, slower than one igl.principal_curvature
- * (benchmarks/bench_curvature.py); here it is three passes over the faces.
+ * (benchmarks/bench_curvature.py); here it is two passes over the faces.
  *
  * The estimate (curvature.py's docstring says what it is):
- *  1. every corner's mixed Voronoi area (Meyer et al. 2003), summed per
- *     vertex: a corner's weight is its share of its vertex's area;
- *  2. every face fits the form (e, f, g) in its frame (t along its first
- *     side, b = n x t) to the normal differences along its sides (least
- *     squares: II (u, v) = dn); the form turned into each corner's vertex
- *     frame is added, weighted; each vertex's sum is diagonalised;
+ *  1. every vertex a tangent frame;
+ *  2. every corner's mixed Voronoi area (Meyer et al. 2003), summed per
+ *     vertex: a corner's weight is its share of its vertex's area; and in
+ *     the same pass every face fits the form (e, f, g) in its frame (t
+ *     along its first side, b = n x t) to the normal differences along its
+ *     sides (least squares: II (u, v) = dn); the form turned into each
+ *     corner's vertex frame is added, weighted; each vertex's sum is
+ *     diagonalised;
  *  3. every face fits the cubic form (a, b, c, d) to the differences of
  *     its corners' forms along its sides (the off-diagonal entry's
  *     equation weighted twice, as it stands for two entries); turned into
@@ -521,21 +523,9 @@ PyObject *lg_curvature(PyObject *self, PyObject *args)
     Py_BEGIN_ALLOW_THREADS
     for (i64 j = 0; j < 3 * m; j++) if (F[j] < 0 || F[j] >= n) { bad = 1; break; }
     if (!bad) {
-        /* 1. the vertices' areas; the tangent frames in d1, d2 */
+        /* 1. the tangent frames in d1, d2 */
         memset(W, 0, (size_t)n * sizeof(double));
         memset(DC, 0, (size_t)(4 * n) * sizeof(double));
-#pragma omp parallel for num_threads(2) schedule(static, 1) if (m > 100000)
-        for (int h = 0; h < 2; h++) {
-            double *Wh = h ? W2 : W;
-            for (i64 f = h ? mid : 0; f < (h ? m : mid); f++) {
-                v3 e[3], t, b, nf;
-                double u[3], w[3], A, c[3];
-                if (!ok[f] || !face_frame(V, F, f, e, &t, &b, &nf, u, w, &A)) continue;
-                corner_areas(e, A, c);
-                for (int i = 0; i < 3; i++) if (isfinite(c[i])) Wh[F[3 * f + i]] += c[i];
-            }
-        }
-        for (i64 i = 0; i < n; i++) W[i] += W2[i];
 #pragma omp parallel for schedule(static) if (n > 50000)
         for (i64 i = 0; i < n; i++) {
             v3 pu, pv;
@@ -543,14 +533,19 @@ PyObject *lg_curvature(PyObject *self, PyObject *args)
             put(D1, i, pu);
             put(D2, i, pv);
         }
-        /* 2. the forms */
+        /* 2. the vertices' areas and the forms, in one pass: each corner's
+         * form is added times its area, and each vertex's sum divided by
+         * its whole area after (a face whose fit fails still counts in the
+         * area, as it would in a pass of its own) */
 #pragma omp parallel for num_threads(2) schedule(static, 1) if (m > 100000)
         for (int h = 0; h < 2; h++) {
-          double *fh = h ? form2 : form;
+          double *fh = h ? form2 : form, *Wh = h ? W2 : W;
           for (i64 f = h ? mid : 0; f < (h ? m : mid); f++) {
             v3 e[3], t, b, nf;
             double u[3], w[3], A, c[3], M[9] = {0}, r[3] = {0};
             if (!ok[f] || !face_frame(V, F, f, e, &t, &b, &nf, u, w, &A)) continue;
+            corner_areas(e, A, c);
+            for (int i = 0; i < 3; i++) if (isfinite(c[i])) Wh[F[3 * f + i]] += c[i];
             for (int j = 0; j < 3; j++) {
                 v3 dn = sub(at(N, F[3 * f + (j + 2) % 3]), at(N, F[3 * f + (j + 1) % 3]));
                 double dnu = dot(dn, t), dnv = dot(dn, b);
@@ -560,11 +555,10 @@ PyObject *lg_curvature(PyObject *self, PyObject *args)
             }
             M[3] = M[1]; M[7] = M[5];
             if (!solve_sym(M, r, 3)) continue;
-            corner_areas(e, A, c);
             for (int i = 0; i < 3; i++) {
                 i64 vi = F[3 * f + i];
-                if (!(W[vi] > 0) || !isfinite(c[i])) continue;
-                double wt = c[i] / W[vi];
+                if (!isfinite(c[i])) continue;
+                double wt = c[i];
                 v3 ru, rv;
                 rotate_into(at(D1, vi), at(D2, vi), nf, &ru, &rv);
                 double u1 = dot(ru, t), v1 = dot(ru, b), u2 = dot(rv, t), v2 = dot(rv, b);
@@ -574,7 +568,14 @@ PyObject *lg_curvature(PyObject *self, PyObject *args)
             }
           }
         }
-        for (i64 i = 0; i < 3 * n; i++) form[i] += form2[i];
+        for (i64 i = 0; i < n; i++) {
+            W[i] += W2[i];
+            for (int j = 0; j < 3; j++) {
+                form[3 * i + j] += form2[3 * i + j];
+                if (W[i] > 0) form[3 * i + j] /= W[i];
+                else form[3 * i + j] = 0.0;
+            }
+        }
         /* the principal curvatures and directions, |k1| >= |k2| */
 #pragma omp parallel for schedule(static) if (n > 50000)
         for (i64 i = 0; i < n; i++) {
