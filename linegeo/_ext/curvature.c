@@ -327,6 +327,13 @@ done:
     return result;
 }
 
+/* The unit vector from p towards the eye at `view` (perspective), or
+ * against the view direction `view` (orthographic). */
+static inline v3 to_eye(v3 view, v3 p, int persp)
+{
+    return unit(persp ? sub(view, p) : mul(view, -1.0));
+}
+
 /* radial_curvature(V, N, d1, d2, k1, k2, dcurv, view, perspective, kr, num, ndotv) -> None
  *
  * Per vertex, for the eye at view[0:3] (perspective) or looking along
@@ -362,9 +369,7 @@ PyObject *lg_radial_curvature(PyObject *self, PyObject *args)
     Py_BEGIN_ALLOW_THREADS
     v3 eye = at(view, 0);
     for (i64 i = 0; i < n; i++) {
-        v3 v = persp ? sub(eye, at(V, i)) : mul(eye, -1.0);
-        double l = sqrt(dot(v, v));
-        v = l > 0 ? mul(v, 1.0 / l) : v;
+        v3 v = to_eye(eye, at(V, i), persp);
         double nd = dot(at(N, i), v), u = dot(v, at(D1, i)), w = dot(v, at(D2, i));
         double u2 = u * u, w2 = w * w, s2 = u2 + w2, k1 = K1[i], k2 = K2[i];
         const double *c = C + 4 * i;
@@ -432,9 +437,7 @@ PyObject *lg_view_curvature(PyObject *self, PyObject *args)
         v3 eye = at(view, 0);
 #pragma omp parallel for schedule(static) if (n > 50000)
         for (i64 i = 0; i < n; i++) {
-            v3 v = persp ? sub(eye, at(V, i)) : mul(eye, -1.0);
-            double l = sqrt(dot(v, v));
-            v = l > 0 ? mul(v, 1.0 / l) : v;
+            v3 v = to_eye(eye, at(V, i), persp);
             double ndv = dot(at(N, i), v), u = dot(v, at(D1, i)), w = dot(v, at(D2, i)), s2 = u * u + w * w;
             double U = s2 > 0 ? u / sqrt(s2) : 1.0, W = s2 > 0 ? w / sqrt(s2) : 0.0;
             double sec = 1.0 / fabs(ndv) - 1.0;
