@@ -35,8 +35,8 @@ class Isolines:
     point_edges : (P,) int64
         The model edge ``(a, b)`` (``a < b``) each point lies on...
     weights : (P,) float64
-        ...at ``V[a] + w (V[b] - V[a])``: ``interpolate`` gives any other
-        vertex quantity there.
+        ...at ``V[a] + w (V[b] - V[a])`` (any other vertex quantity there
+        is ``f[a] + w (f[b] - f[a])``).
     pairs : (S, 2) int64
         Point ids of each segment, the side above the level on the left.
     faces : (S,) int64
@@ -54,19 +54,6 @@ class Isolines:
 
     def __len__(self) -> int:
         return len(self.pairs)
-
-    def interpolate(self, model: Model, values: np.ndarray) -> np.ndarray:
-        """``values`` (per vertex, ``(n,)`` or ``(n, k)``) at every point."""
-        E = model.topology.edges[self.point_edges]
-        a, b = values[E[:, 0]], values[E[:, 1]]
-        w = self.weights if np.ndim(values) == 1 else self.weights[:, None]
-        return a + w * (b - a)
-
-    def select(self, mask) -> "Isolines":
-        """The segments where ``mask`` holds (the points stay)."""
-        mask = np.asarray(mask, bool)
-        return Isolines(self.points, self.point_edges, self.weights, self.pairs[mask], self.faces[mask],
-                        self.levels[mask])
 
 
 def isolines(model: Model, g, levels=(0.0,), faces=None, corners=None) -> Isolines:

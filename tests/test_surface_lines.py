@@ -50,11 +50,10 @@ def test_sphere_isophotes_are_circles_converging_quadratically():
     errors = []
     for s in (2, 3, 4, 5):
         lines = isophotes(linegeo.load(meshes.icosphere(s)), Light.directional(L), levels=(0.0, 0.2, 0.5))
-        levels = np.where(lines.kinds == Kind.TERMINATOR, 0.0, 0.0)
         P = lines.points[lines.pairs]  # (S, 2, 3)
         mid = P.mean(axis=1)
         c = np.array([0.0, 0.2, 0.5])[np.argmin(np.abs((mid @ L)[:, None] - [0.0, 0.2, 0.5]), axis=1)]
-        assert ((lines.kinds == Kind.TERMINATOR) == (c == 0.0)).all() and levels.shape == c.shape
+        assert ((lines.kinds == Kind.TERMINATOR) == (c == 0.0)).all()
         errors.append(max(circle_distance(P[:, 0], c).max(), circle_distance(P[:, 1], c).max()))
         for k, cc in enumerate((0.0, 0.2, 0.5)):  # each closes round its circle: length 2 pi sin
             length = lines.lengths()[c == cc].sum()
@@ -70,10 +69,8 @@ def test_terminator_is_the_great_circle_and_bands_are_recorded():
     assert (t.bands == 0).all()  # inside the darkest band
     iso = isophotes(model, Light.directional(L))
     c = iso.points[iso.pairs].mean(axis=1) @ L
-    band = np.searchsorted(TOON_THRESHOLDS, c)  # the level nearest each segment
-    want = np.argmin(np.abs(c[:, None] - np.asarray(TOON_THRESHOLDS)), axis=1)
+    want = np.argmin(np.abs(c[:, None] - np.asarray(TOON_THRESHOLDS)), axis=1)  # the level nearest each segment
     np.testing.assert_array_equal(iso.bands, np.column_stack([want, want + 1]))
-    assert band.shape == want.shape
 
 
 def test_isophote_segments_have_the_lighter_side_on_their_left():
@@ -136,8 +133,11 @@ def test_suggestive_contours_pass_the_rtsc_test_and_thresholds_only_remove():
     loose, strict = suggestive_contours(model, cam, 0.0), suggestive_contours(model, cam, 0.01)
     assert strict.lengths().sum() < loose.lengths().sum()
     assert (strict.strength >= 0.01 - 1e-9).all() and (loose.strength >= -1e-9).all()
+    assert (loose.kinds == Kind.SUGGESTIVE).all()
+    # the radial curvature (times sin^2 theta) they follow is the exact torus's at the vertices
     kr, num, ndotv = radial_curvature(model, cam)
-    assert (np.abs(loose.kinds - int(Kind.SUGGESTIVE)) == 0).all() and kr.shape == num.shape == ndotv.shape
+    want, _ = torus_kr(model.vertices, cam.eye)
+    assert np.abs(kr - want).max() < 0.002 / r and np.isfinite(num).all() and np.abs(ndotv).max() <= 1 + 1e-12
 
 
 def test_cylinder_has_no_suggestive_contours_and_straight_isophotes():

@@ -201,6 +201,14 @@ class View:
         return view_occluders(self)
 
     @cached_property
+    def occluding(self) -> np.ndarray:
+        """``(E + 1,) bool``: the occluding edges (``occluder_edges``), and a
+        last False for "no edge" (index -1 of a point inside a face)."""
+        out = np.zeros(len(self.model.topology.edges) + 1, bool)
+        out[self.occluder_edges] = True
+        return out
+
+    @cached_property
     def on_occluder(self) -> np.ndarray:
         """``(n,) bool``: the vertices of occluding edges.  Lines are cut
         there (contour ends, T-junctions and cusps sit on such vertices)."""

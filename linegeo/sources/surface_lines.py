@@ -39,10 +39,7 @@ def _occluding_points(view: View, point_edges) -> np.ndarray:
     crosses one (from a face turned to the eye to one turned away) changes
     visibility there, at its point on the edge, not at a crossing in the
     image."""
-    n = len(view.model.topology.edges)
-    occluding = np.zeros(n + 1, bool)
-    occluding[view.occluder_edges] = True
-    return occluding[np.where(point_edges >= 0, point_edges, n)]
+    return view.occluding[point_edges]  # (-1, a point inside a face: the last, False)
 
 
 def surface_exclude(model, lines: SurfaceLines) -> np.ndarray:
