@@ -27,6 +27,7 @@ The whole public API::
                            self_intersections=False,
                            light=None, levels=None, thresholds=None,
                            curvature_smooth="auto")           # Drawing: pieces with kind, QI, object, outline
+    pm = linegeo.planar_map(drawing, model)                   # PlanarMap: vertices, edges, faces (regions)
     linegeo.write_svg(drawing, "drawing.svg", hidden="omit")  # plotter-ready SVG (svg_to_png for PNG)
     hull = linegeo.inverted_hull(model, thickness=0.02)       # trimesh.Trimesh outline shell
 
@@ -53,6 +54,7 @@ from .isophotes import isophotes, terminator
 from .lights import TOON_THRESHOLDS, Light
 from .drawing import DRAW_KINDS, Drawing, draw
 from .hull import inverted_hull
+from .planar_map import PlanarMap, VertexType, planar_map
 from .svg import svg_to_png, write_svg
 from .errors import CameraError, LabelError, LinegeoError, MeshError
 from .features import STATIC_KINDS, feature_edges
@@ -79,7 +81,7 @@ __all__ = [
     "Camera", "silhouette_edges", "smooth_contours", "ContourSegments",
     "curvature", "Curvature", "suggestive_contours", "ridges_valleys", "apparent_ridges",
     "isophotes", "terminator", "Light", "TOON_THRESHOLDS", "SurfaceLines",
-    "draw", "Drawing", "DRAW_KINDS", "write_svg", "svg_to_png", "inverted_hull",
+    "draw", "Drawing", "DRAW_KINDS", "planar_map", "PlanarMap", "VertexType", "write_svg", "svg_to_png", "inverted_hull",
     "Edges", "Polylines", "Kind", "PRIORITY",
     "LinegeoError", "MeshError", "LabelError", "CameraError",
     "screen", "compare", "batch", "sources", "axes", "roles",

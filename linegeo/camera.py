@@ -345,6 +345,21 @@ class Camera:
         # pinhole: a drawing projects millions of points per view.
         return _kernels.project(points, self)
 
+    def rays(self, pixels) -> tuple[np.ndarray, np.ndarray]:
+        """The rays through pixel positions ``(N, 2)``: origins (the eye,
+        or the point on the eye's plane) and unit directions, ``(N, 3)``
+        each; ``project`` takes any point on a ray back to its pixel."""
+        px = np.asarray(pixels, np.float64).reshape(-1, 2)
+        x = (px[:, 0] - 0.5 * self.width) / self.focal
+        y = (0.5 * self.height - px[:, 1]) / self.focal
+        right, up, forward = self.rotation
+        if self.perspective:
+            d = x[:, None] * right + y[:, None] * up + forward
+            d /= np.linalg.norm(d, axis=1, keepdims=True)
+            return np.broadcast_to(self.eye, d.shape).copy(), d
+        o = self.eye + x[:, None] * right + y[:, None] * up
+        return o, np.broadcast_to(forward, o.shape).copy()
+
     def view_vectors(self, points) -> np.ndarray:
         """Unit directions from points ``(N, 3)`` to the eye (for an
         orthographic camera, minus the view direction everywhere)."""

@@ -86,6 +86,7 @@ class Drawing(PieceArrays):
     outline: np.ndarray = None
     strength: np.ndarray = None
     bands: np.ndarray = None
+    light: object = None
 
     def __post_init__(self):
         if self.objects is None:
@@ -109,7 +110,7 @@ class Drawing(PieceArrays):
                        np.take(self.exclude, rows, axis=0), self.min_dist[rows], self.camera, self.model_name,
                        dict(self.timings), None, self.objects[mask], self.object_names, self.outline[mask],
                        None if self.strength is None else self.strength[rows],
-                       None if self.bands is None else np.take(self.bands, rows, axis=0))
+                       None if self.bands is None else np.take(self.bands, rows, axis=0), self.light)
 
     def summary(self) -> dict:
         """Per kind: pieces, chains, segments, visible and hidden length in
@@ -333,6 +334,8 @@ def draw(model: Model, camera: Camera, lines=None, crease_angle: float = 30.0,
     drawing = _concat(cols, left_out, view.keep_hidden, camera, model, timings)
     t2 = time.perf_counter()
     object.__setattr__(drawing, "outline", outline(view, drawing))
+    object.__setattr__(drawing, "light", surface.light if surface.light is not None
+                       else None if light is None else light_of(model, light))
     timings["outline"] = time.perf_counter() - t2
     return drawing
 

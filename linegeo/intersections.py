@@ -127,6 +127,13 @@ def edge_ids(model: Model, pairs) -> np.ndarray:
     return np.where(code[at] == want, at, -1)
 
 
+def _with_neighbours(model: Model, faces) -> np.ndarray:
+    """``faces`` and the faces sharing an edge with one, ascending."""
+    topo = model.topology
+    near = np.take(topo.edge_faces, np.take(topo.face_edges, faces, axis=0).reshape(-1), axis=0).reshape(-1)
+    return np.unique(np.concatenate([faces, near[near >= 0]]))
+
+
 def cut_at_pierces(segments, model: Model, found: Crossings):
     """``segments`` split where they pass through a face of the model,
     the new points marked as cut points (visibility may change there).
@@ -146,8 +153,13 @@ def cut_at_pierces(segments, model: Model, found: Crossings):
     ask = np.flatnonzero(on.any(axis=1))
     if not len(ask):
         return segments
-    # the crossing faces as a mesh of their own; the segments' faces in its ids
-    sub = found.crossing_faces
+    # the crossing faces and their neighbours as a mesh of their own; the
+    # segments' faces in its ids.  The neighbours: a line through a vertex
+    # or an edge of a surface pierces whichever face the pierce test's tie
+    # rule gives the point to, and the crossing search's perturbation may
+    # have found that face touching, not crossing (a sphere's edge lying in
+    # a box's face)
+    sub = _with_neighbours(model, found.crossing_faces)
     local = np.full(found.n_faces + 1, -1, np.int64)
     local[sub] = np.arange(len(sub))
     own = local[np.where(ex[ask, :2] >= 0, ex[ask, :2], found.n_faces)]

@@ -40,6 +40,7 @@ static struct {
     __typeof__(rtcCommitScene) *commitScene;
     __typeof__(rtcReleaseScene) *releaseScene;
     __typeof__(rtcOccluded1) *occluded1;
+    __typeof__(rtcIntersect1) *intersect1;
 } E;
 
 static RTCDevice device = NULL;
@@ -78,6 +79,7 @@ static PyObject *load(PyObject *self, PyObject *args)
     SYM(commitScene, "rtcCommitScene")
     SYM(releaseScene, "rtcReleaseScene")
     SYM(occluded1, "rtcOccluded1")
+    SYM(intersect1, "rtcIntersect1")
 #undef SYM
     device = E.newDevice(NULL);
     if (!device) {
@@ -412,10 +414,87 @@ static PyObject *occluders(PyObject *self, PyObject *args)
     Py_RETURN_NONE;
 }
 
+/* first_hits(scene, origins (3R,) f64, directions (3R,) f64, cx, cy, cz, scale, face out (R,) i64, t out (R,) f64)
+ *
+ * The first face each ray meets (model face id; -1 for none) and its
+ * distance along the ray (model units, in the directions' units; inf for
+ * none).  The planar map asks what each image region shows with these: a
+ * few rays a view, so no filter and no threads.
+ */
+static PyObject *first_hits(PyObject *self, PyObject *args)
+{
+    LG_UNUSED(self);
+    enum { NB = 4 };
+    PyObject *so, *o[NB];
+    double cx, cy, cz, s;
+    if (!PyArg_ParseTuple(args, "OOOddddOO", &so, &o[0], &o[1], &cx, &cy, &cz, &s, &o[2], &o[3]))
+        return NULL;
+    const scene_t *st = (const scene_t *)PyCapsule_GetPointer(so, "linegeo.embree");
+    if (!st)
+        return NULL;
+    static const char *const names[NB] = {"origins", "directions", "face", "t"};
+    Py_buffer b[NB];
+    if (get_buffers(o, b, NB, "ddQD", 0, names) < 0)
+        return NULL;
+    const double *P = (const double *)b[0].buf, *D = (const double *)b[1].buf;
+    i64 *face = (i64 *)b[2].buf;
+    double *tout = (double *)b[3].buf;
+    i64 R = b[2].len / 8;
+    if (b[0].len / 24 < R || b[1].len / 24 < R || b[3].len / 8 < R) {
+        PyErr_SetString(PyExc_ValueError, "first_hits: buffers too small");
+        release_buffers(b, NB);
+        return NULL;
+    }
+    if (!(isfinite(cx) && isfinite(cy) && isfinite(cz) && isfinite(s) && s > 0)) {
+        PyErr_SetString(PyExc_ValueError, "first_hits: the scene's centre and scale must be finite, the scale > 0");
+        release_buffers(b, NB);
+        return NULL;
+    }
+    Py_BEGIN_ALLOW_THREADS
+    struct RTCIntersectArguments ia;
+    rtcInitIntersectArguments(&ia);
+    for (i64 r = 0; r < R; r++) {
+        const double *p = P + 3 * r, *d = D + 3 * r;
+        double n = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        struct RTCRayHit rh;
+        rh.ray.org_x = (float)((p[0] - cx) * s);
+        rh.ray.org_y = (float)((p[1] - cy) * s);
+        rh.ray.org_z = (float)((p[2] - cz) * s);
+        rh.ray.dir_x = (float)(d[0] / n);
+        rh.ray.dir_y = (float)(d[1] / n);
+        rh.ray.dir_z = (float)(d[2] / n);
+        face[r] = -1;
+        tout[r] = INFINITY;
+        /* Embree wants finite rays with a direction: others meet nothing */
+        if (!(n > 0) || !isfinite(rh.ray.org_x) || !isfinite(rh.ray.org_y) || !isfinite(rh.ray.org_z)
+            || !isfinite(rh.ray.dir_x) || !isfinite(rh.ray.dir_y) || !isfinite(rh.ray.dir_z))
+            continue;
+        rh.ray.tnear = 0.0f;
+        rh.ray.tfar = INFINITY;
+        rh.ray.time = 0.0f;
+        rh.ray.mask = 0xFFFFFFFFu;
+        rh.ray.id = 0;
+        rh.ray.flags = 0;
+        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+        E.intersect1(st->scene, &rh, &ia);
+        if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID)
+            continue;
+        i64 prim = (i64)rh.hit.primID;
+        face[r] = st->ids ? st->ids[prim] : prim;
+        tout[r] = (double)rh.ray.tfar / s;
+    }
+    Py_END_ALLOW_THREADS
+    release_buffers(b, NB);
+    Py_RETURN_NONE;
+}
+
 static PyMethodDef methods[] = {
     {"load", load, METH_VARARGS, "Open the Embree library at a path and create the device."},
     {"scene", scene, METH_VARARGS, "Build an Embree scene of a triangle mesh."},
     {"occluders", occluders, METH_VARARGS, "Count the faces between points and the eye."},
+    {"first_hits", first_hits, METH_VARARGS, "The first face each ray meets, and its distance."},
     {NULL, NULL, 0, NULL},
 };
 
