@@ -1175,6 +1175,27 @@ def build_occluders(data):
     return Case(_rays.occluders, args, "sdqnddpffffnfffQ", check)
 
 
+@entry("first_hits")
+def build_first_hits(data):
+    if not HAVE_EMBREE:
+        return None
+    V, F = tri_scene()
+    sc = _rays.scene(V.reshape(-1), F.reshape(-1), None, 0.5, 0.5, 0.5, 0.5, 0, 0)
+    R = data.draw(st.integers(0, 4))
+    x = np.array(data.draw(st.lists(st.sampled_from([0.25, 2.0]), min_size=R, max_size=R)))
+    origins = np.stack([x, np.full(R, 0.25), np.full(R, 5.0)], 1)
+    directions = np.tile([0.0, 0.0, -1.0], (R, 1))
+    face = np.empty(R, np.int64)
+    t = np.empty(R, np.float64)
+
+    def check(res):  # (the upper triangle, at z = 1, 4 below the origins; nothing at x = 2)
+        np.testing.assert_array_equal(face, np.where(x < 1, 1, -1))
+        np.testing.assert_allclose(t, np.where(x < 1, 4.0, np.inf), rtol=1e-6)
+
+    return Case(_rays.first_hits, [sc, origins.reshape(-1), directions.reshape(-1), 0.5, 0.5, 0.5, 0.5, face, t],
+                "sddffffQD", check)
+
+
 def o3d(a, b, c, d):
     """orient3d in Python integers (exact): det[a - d; b - d; c - d]."""
     u, v, w = [[x[k] - d[k] for k in range(3)] for x in (a, b, c)]
