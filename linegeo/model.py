@@ -100,6 +100,8 @@ class ModelCache:
         Ridges and valleys (view-independent), by thresholds and smoothing.
     isophotes : dict
         Isophotes over every face (view-independent), by light and levels.
+    colors : dict
+        The labels' material colours (``materials.model_colors``), by overrides.
     """
 
     embree: object = None
@@ -110,6 +112,7 @@ class ModelCache:
     curvature: dict = field(default_factory=dict)
     ridges: dict = field(default_factory=dict)
     isophotes: dict = field(default_factory=dict)
+    colors: dict = field(default_factory=dict)
 
 
 @dataclass(frozen=True, eq=False)
@@ -147,6 +150,9 @@ class Model:
         independent of the labels (see ``load``).  Welding never joins
         vertices of different objects.
     object_names : tuple of str
+    source : str or None
+        The file the model was read from (its material colours are read
+        from there when asked: ``materials.model_colors``); None otherwise.
     cache : ModelCache
         What later stages build once and keep while the model is viewed
         (the Embree scene, ...); not part of the model's value.  What
@@ -167,6 +173,7 @@ class Model:
     up: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
     objects: np.ndarray = None
     object_names: tuple = ("mesh",)
+    source: str | None = None
     cache: "ModelCache" = field(default_factory=lambda: ModelCache(), repr=False)
 
     def __post_init__(self):
@@ -219,7 +226,7 @@ class Model:
             self.cache.without[key] = dataclasses.replace(
                 sub, labels=self.labels[keep], label_names=self.label_names, objects=self.objects[keep],
                 object_names=self.object_names, face_map=self.face_map[keep], vertex_colors=self.vertex_colors,
-                vertex_map=self.vertex_map)
+                vertex_map=self.vertex_map, source=self.source)
         return self.cache.without[key]
 
     def to_trimesh(self):
@@ -396,6 +403,7 @@ def load(source, labels=None, weld=True, name=None, up=None, objects=None) -> Mo
         vertices=V, faces=topo.faces, labels=face_labels, label_names=tuple(label_names),
         vertex_map=vertex_map, face_map=face_map, topology=topo, report=report, scale=scale,
         vertex_colors=colors, name=name, up=up, objects=face_objects, object_names=tuple(raw.object_names),
+        source=str(source) if isinstance(source, (str, Path)) else None,
     )
     if len(V) == n_in:  # no vertex merged: the box is the input's (cached as the property would)
         model.__dict__["bounds"] = bounds

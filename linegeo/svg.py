@@ -219,8 +219,56 @@ def _order(pt, poff, closed, pixels, start=(0.0, 0.0)):
     return order, rev, before, after
 
 
+def region_layers(drawing: Drawing, fill=None, palette=None, hatch=None, regions=None, model=None,
+                  report: SvgReport = None, order=True) -> list:
+    """The SVG layers of the regions (``fills``): the fill under the lines,
+    then a numbered layer of hatching per band, label or object."""
+    from . import fills
+    from .planar_map import PlanarMap, planar_map
+
+    if fill is None and hatch is None:
+        if palette is not None:
+            raise LinegeoError("a palette colours a fill: give fill='object', 'label' or 'band' with it")
+        return []
+    if regions is None:
+        if model is None:
+            raise LinegeoError("fill and hatch need the regions: give model= (the model drawn) or regions= "
+                               "(its planar map)")
+        regions = planar_map(drawing, model)
+    elif not isinstance(regions, PlanarMap):
+        raise LinegeoError(f"regions must be a PlanarMap (linegeo.planar_map), got {type(regions).__name__}")
+    body = []
+    if fill is not None:
+        fills.check_fill(fill, regions)
+        body += fills.fill_layer(regions, fills.face_colors(regions, model, fill, palette))
+    if hatch is not None:
+        runs, h = fills.hatch_lines(regions, hatch)
+        names = fills._value_names(regions, h["by"])
+        pen = np.zeros(2)
+        for v, (xy, off) in sorted(runs.items()):
+            number = fills.HATCH_LAYER + int(v)
+            label = f"{number} hatch {h['by']} {xml_attribute(names[v])}"
+            pt = np.arange(len(xy), dtype=np.int64)
+            closed = np.zeros(len(off) - 1, bool)
+            if order:
+                idx, rev, before, after = _order(pt, off, closed, xy, pen)
+                report.penup_before += before
+                report.penup_after += after
+                pt, off = _take_paths(pt, off, idx, rev)
+                pen = xy[pt[-1]]
+            body.append(f'  <g inkscape:groupmode="layer" inkscape:label="{label}" id="layer{number}" fill="none" '
+                        f'stroke="#000000" stroke-width="0.5" stroke-linecap="round">')
+            body.append(_kernels.path_elements(xy, pt, off, closed, np.zeros(len(closed), np.int64),
+                                               '    <path data-kind="hatch" data-qi="'))
+            body.append("  </g>")
+            report.layers[label] = len(off) - 1
+            report.paths += len(off) - 1
+    return body
+
+
 def svg_document(drawing: Drawing, style=None, hidden="omit", mm_per_px=0.25, join=None, order=True,
-                 metadata=None) -> tuple[str, SvgReport]:
+                 metadata=None, fill=None, palette=None, hatch=None, regions=None,
+                 model=None) -> tuple[str, SvgReport]:
     """The SVG text of ``drawing`` and a report (see ``write_svg``)."""
     if hidden not in HIDDEN_MODES:
         raise LinegeoError(f"hidden must be one of {', '.join(HIDDEN_MODES)}, got {hidden!r}")
@@ -232,6 +280,7 @@ def svg_document(drawing: Drawing, style=None, hidden="omit", mm_per_px=0.25, jo
     cam = drawing.camera
     W, H = cam.width, cam.height
     report = SvgReport()
+    regions_body = region_layers(drawing, fill, palette, hatch, regions, model, report, order)
 
     sel = np.ones(len(drawing), bool) if hidden != "omit" else drawing.visible
     finite = np.isfinite(drawing.pixels).all(axis=1)
@@ -330,11 +379,11 @@ def svg_document(drawing: Drawing, style=None, hidden="omit", mm_per_px=0.25, jo
         f'  <metadata><linegeo:drawing xmlns:linegeo="https://linegeo.invalid/ns">'
         f'{html.escape(json.dumps(meta))}</linegeo:drawing></metadata>',
     ]
-    return "\n".join(head + body + ["</svg>", ""]), report
+    return "\n".join(head + regions_body + body + ["</svg>", ""]), report
 
 
 def write_svg(drawing: Drawing, path, style=None, hidden="omit", mm_per_px=0.25, join=None, order=True,
-              metadata=None) -> SvgReport:
+              metadata=None, fill=None, palette=None, hatch=None, regions=None, model=None) -> SvgReport:
     """Write ``drawing`` as an SVG file.
 
     Parameters
@@ -354,12 +403,37 @@ def write_svg(drawing: Drawing, path, style=None, hidden="omit", mm_per_px=0.25,
         Join paths of a layer that meet end to end within this many px.
     order : bool
         Order each layer's paths greedily to cut pen-up travel.
+    metadata : dict, optional
+        More entries for the file's metadata.
+    fill : {"object", "label", "band"}, optional
+        Fill the image regions (the planar map's faces) under the lines
+        with the colour of what each shows: its object, its material, or
+        its toon band (``lights.TOON_LEVELS`` times the material colour:
+        vector toon shading; needs a drawing made with a light).  The fill
+        is the documentation layer ``% fill``, which plotters skip.
+    palette : dict, optional
+        Name -> colour (``"#rrggbb"`` or three numbers in 0..1) of the
+        objects (``fill="object"``) or labels; ``"background"`` fills the
+        background too.  Every name shown must have one.
+    hatch : dict, optional
+        Hatch the regions for a plotter (``fills.check_hatch``): ``by``
+        ("band", "label" or "object"), ``spacing`` (px), ``angle``
+        (degrees), ``cross``, ``margin`` (px kept clear of every line) and
+        ``values`` (per band, label or object: its own settings, or None).
+        Each value is a layer of its own, numbered 40 + its index.
+    regions : PlanarMap, optional
+        The planar map to fill (``linegeo.planar_map``); else made from
+        ``drawing`` and ``model``.
+    model : Model, optional
+        The model drawn: what the regions are made from, and the material
+        colours.
 
     Returns
     -------
     SvgReport
     """
-    text, report = svg_document(drawing, style, hidden, mm_per_px, join, order, metadata)
+    text, report = svg_document(drawing, style, hidden, mm_per_px, join, order, metadata, fill, palette, hatch,
+                                regions, model)
     Path(path).write_text(text, encoding="utf-8")
     return report
 
