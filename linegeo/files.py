@@ -1,4 +1,4 @@
-"""Writing output files whole or not at all.
+"""Files: output written whole or not at all, and settings tables read.
 
 Every command writes each file under a temporary name in its folder and
 renames them all only once every one is complete, so an error or an
@@ -13,6 +13,37 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+
+from .errors import LinegeoError
+
+
+def read_table(path, what: str = "settings") -> dict:
+    """The table of a ``.json`` or ``.toml`` file (a style, the viewer's
+    settings), as a dict; a clear error for a missing file, another suffix,
+    bad syntax or a file that is not a table."""
+    import json
+
+    path = Path(path)
+    if not path.is_file():
+        raise LinegeoError(f"no such {what} file: {path}")
+    text = path.read_text(encoding="utf-8", errors="replace")
+    suffix = path.suffix.lower()
+    if suffix not in (".json", ".toml"):
+        raise LinegeoError(f"{what} file {path} must end in .json or .toml")
+    try:
+        if suffix == ".json":
+            data = json.loads(text)
+        else:
+            try:
+                import tomllib
+            except ModuleNotFoundError:  # Python 3.10: the same parser, as a package
+                import tomli as tomllib
+            data = tomllib.loads(text)
+    except ValueError as exc:  # (json's and tomllib's decode errors are ValueErrors)
+        raise LinegeoError(f"cannot read {what} file {path}: {' '.join(str(exc).split())}") from None
+    if not isinstance(data, dict):
+        raise LinegeoError(f"{what} file {path} must hold a table")
+    return data
 
 
 def write_all(outputs):

@@ -26,8 +26,9 @@ FILL_MODES = ("object", "label", "band")
 #: the keys of a ``hatch`` dict
 HATCH_KEYS = ("by", "spacing", "angle", "cross", "margin", "values")
 
-#: hatch layers are numbered from here: 40 + band, label or object index
-HATCH_LAYER = 40
+#: hatch layers are numbered from here: 100 + band, label or object index
+#: (past the hidden lines' layers, 21 to 92 by level)
+HATCH_LAYER = 100
 
 #: by band, the default spacing of each band (times ``spacing``), and
 #: cross-hatching of the darkest; the lit band is left white

@@ -32,33 +32,20 @@ import numpy as np
 
 from . import _kernels
 from .drawing import Drawing
+from .strokes import outline_elements, path_widths, resample
 from .errors import LinegeoError
 from .lines import Kind, segment_counts, segment_rows
 
-#: default stroke colour and width (px) per kind
-DEFAULT_STYLE = {
-    "silhouette": {"stroke": "#000000", "width": 2.0},
-    "boundary": {"stroke": "#000000", "width": 2.0},
-    "crease": {"stroke": "#1f3a93", "width": 1.2},
-    "material": {"stroke": "#b03a2e", "width": 1.2},
-    "nonmanifold": {"stroke": "#7d3c98", "width": 1.2},
-    "intersection": {"stroke": "#000000", "width": 1.6},
-    "suggestive": {"stroke": "#202020", "width": 1.2},
-    "ridge": {"stroke": "#8a4b08", "width": 1.0},
-    "valley": {"stroke": "#0b5d75", "width": 1.0},
-    "apparent-ridge": {"stroke": "#3b3b3b", "width": 1.0},
-    "isophote": {"stroke": "#7f7f7f", "width": 0.8},
-    "terminator": {"stroke": "#404040", "width": 1.2},
-    "hidden": {"dash": "4 3", "width_scale": 0.5, "opacity": 0.6},
-}
-
-#: the style of a kind with no entry of its own (a kind a new line source adds)
-OTHER_KIND_STYLE = {"stroke": "#000000", "width": 1.2}
+from .styles import DEFAULT_STYLE, OTHER_KIND_STYLE, check_style, varies  # noqa: F401  (the viewer's colours)
 
 HIDDEN_MODES = ("omit", "dashed", "thin")
 
-#: a hidden kind's layer number is its kind code plus this (visible: the code)
+#: a hidden kind's layer number is its kind code plus this (visible: the
+#: code); with ``hidden.levels`` in the style, plus this times its QI level
 HIDDEN_LAYER = 20
+
+#: with hidden levels, QI from this up share the last level's layers
+MAX_LEVEL = 4
 
 
 @dataclass
@@ -85,15 +72,6 @@ def xml_attribute(text) -> str:
     references (an object's name is whatever its file says)."""
     text = _NOT_XML.sub("\ufffd", str(text))
     return html.escape(text, quote=True).encode("ascii", "xmlcharrefreplace").decode("ascii")
-
-
-def _style(style):
-    out = {k: dict(v) for k, v in DEFAULT_STYLE.items()}
-    for k, v in (style or {}).items():
-        if k not in out:
-            raise LinegeoError(f"unknown style key {k!r}; expected one of {', '.join(out)}")
-        out[k].update(v)
-    return out
 
 
 def _first_of_each(lo, hi):
@@ -276,7 +254,7 @@ def svg_document(drawing: Drawing, style=None, hidden="omit", mm_per_px=0.25, jo
         raise LinegeoError(f"mm_per_px must be positive, got {mm_per_px!r}")
     if join is not None and not (np.isfinite(join) and join >= 0):
         raise LinegeoError(f"join must be a distance in px >= 0, got {join!r}")
-    st = _style(style)
+    st = check_style(style)
     cam = drawing.camera
     W, H = cam.width, cam.height
     report = SvgReport()
@@ -295,8 +273,12 @@ def svg_document(drawing: Drawing, style=None, hidden="omit", mm_per_px=0.25, jo
 
     # Layers: visible ones first, then by kind number; paths keep their order.
     qi, kinds = d.qi[src], d.kinds[src].astype(np.int64)
-    layer = np.where(qi == 0, 0, HIDDEN_LAYER) + kinds
+    level = np.minimum(qi, MAX_LEVEL) if st["hidden"]["levels"] else np.minimum(qi, 1)
+    layer = level * HIDDEN_LAYER + kinds
     by_layer = np.argsort(layer, kind="stable")
+    variable = varies(st)
+    seen = d.depth[np.isfinite(d.depth) & np.repeat(d.visible, np.diff(d.offsets))]
+    depth_range = (float(seen.min()), float(seen.max())) if len(seen) else (0.0, 1.0)
     body = []
     pen = np.zeros(2)
     many = len(d.object_names) > 1
@@ -304,21 +286,29 @@ def svg_document(drawing: Drawing, style=None, hidden="omit", mm_per_px=0.25, jo
     rim = d.outline[src]
     for key in np.unique(layer).tolist():
         in_layer = by_layer[layer[by_layer] == key]
-        vis, kind = key < HIDDEN_LAYER, Kind(key % HIDDEN_LAYER)
+        q, kind = key // HIDDEN_LAYER, Kind(key % HIDDEN_LAYER)
+        vis = q == 0
         s = st.get(kind.label, OTHER_KIND_STYLE)
         width = float(s["width"])
-        number = int(kind) + (0 if vis else HIDDEN_LAYER)
-        label = f"{number} {'' if vis else 'hidden '}{kind.label}"
+        number = key
+        named = "hidden " if q == 1 and not st["hidden"]["levels"] else f"hidden {q}{'+' if q == MAX_LEVEL else ''} "
+        label = f"{number} {'' if vis else named}{kind.label}"
         attrs = f'stroke="{s["stroke"]}" stroke-width="{width:g}"'
         if not vis:
             h = st["hidden"]
             if hidden == "dashed":
-                attrs += f' stroke-dasharray="{h["dash"]}" stroke-opacity="{h["opacity"]:g}"'
+                dash = " ".join(f"{float(x) / q:g}" for x in h["dash"].split())  # deeper: finer dashes
+                attrs += f' stroke-dasharray="{dash}" stroke-opacity="{h["opacity"]:g}"'
             else:
-                attrs = f'stroke="{s["stroke"]}" stroke-width="{width * float(h["width_scale"]):g}" ' \
-                        f'stroke-opacity="{h["opacity"]:g}"'
-        body.append(f'  <g inkscape:groupmode="layer" inkscape:label="{label}" id="layer{number}" '
-                    f'fill="none" {attrs} stroke-linecap="round" stroke-linejoin="round">')
+                width *= float(h["width_scale"]) ** q
+                attrs = f'stroke="{s["stroke"]}" stroke-width="{width:g}" stroke-opacity="{h["opacity"]:g}"'
+        outlined = variable and vis
+        if outlined:  # filled outlines: the pen colour fills, nothing strokes
+            attrs = f'fill="{s["stroke"]}" stroke="none" fill-rule="nonzero"'
+            body.append(f'  <g inkscape:groupmode="layer" inkscape:label="{label}" id="layer{number}" {attrs}>')
+        else:
+            body.append(f'  <g inkscape:groupmode="layer" inkscape:label="{label}" id="layer{number}" '
+                        f'fill="none" {attrs} stroke-linecap="round" stroke-linejoin="round">')
         # One group per object in a drawing of several: paths join and are
         # ordered within their object, so each group is its object's lines.
         groups = [(None, in_layer)] if not many else [(o, in_layer[obj[in_layer] == o])
@@ -327,18 +317,19 @@ def svg_document(drawing: Drawing, style=None, hidden="omit", mm_per_px=0.25, jo
         groups = [(o, part, flag) for o, sel in groups for flag in (True, False)
                   for part in [sel[rim[sel] == flag]] if len(part)]
         npaths = 0
+        rim_scale = float(st["outline"]["width_scale"])
         for o, sel, on_rim in groups:
             lpt, loff = _take_paths(pt, poff, sel)
             cs, qs = closed[sel], qi[sel]
             if join is not None:  # only paths of the same QI join, so data-qi stays true
                 lists, cl, ql = [], [], []
-                for q in np.unique(qs).tolist():
-                    g = np.flatnonzero(qs == q)
+                for qv in np.unique(qs).tolist():
+                    g = np.flatnonzero(qs == qv)
                     gpt, goff = _take_paths(lpt, loff, g)
                     gp, gc, nj = _join(np.split(gpt, goff[1:-1]), cs[g].tolist(), d.pixels, float(join))
                     lists += gp
                     cl += gc
-                    ql += [q] * len(gp)
+                    ql += [qv] * len(gp)
                     report.joined += nj
                 lens = np.fromiter((len(p) for p in lists), np.int64, len(lists))
                 lpt = np.concatenate(lists) if lists else np.zeros(0, np.int64)
@@ -356,12 +347,24 @@ def svg_document(drawing: Drawing, style=None, hidden="omit", mm_per_px=0.25, jo
                 group.append(f'data-object="{xml_attribute(d.object_names[o])}"')
             if on_rim:
                 group.append('data-outline="true"')
-            if group:
-                body.append(f'   <g {" ".join(group)}>')
+            if on_rim and rim_scale != 1.0 and not outlined:  # the outline's heavier pen
+                group_attrs = [*group, f'stroke-width="{width * rim_scale:g}"']
+            else:
+                group_attrs = group
+            if group_attrs:
+                body.append(f'   <g {" ".join(group_attrs)}>')
             if len(loff) > 1:
                 head = " ".join([f'    <path data-kind="{kind.label}"', *group, 'data-qi="'])
-                body.append(_kernels.path_elements(d.pixels, lpt, loff, cs, qs, head))
-            if group:
+                if outlined:
+                    taper = st["taper"]["length"]
+                    xy, z, off = d.pixels[lpt], d.depth[lpt], loff
+                    if taper > 0:
+                        xy, z, off = resample(xy, z, loff, cs, taper / 4)
+                    w = path_widths(xy, z, off, cs, width * (rim_scale if on_rim else 1.0), st, depth_range)
+                    body.append(outline_elements(xy, off, cs, w, head + '0"'))
+                else:
+                    body.append(_kernels.path_elements(d.pixels, lpt, loff, cs, qs, head))
+            if group_attrs:
                 body.append("   </g>")
             npaths += len(loff) - 1
             report.segments += int(np.diff(loff).sum()) - (len(loff) - 1) + int(cs.sum())
@@ -420,7 +423,7 @@ def write_svg(drawing: Drawing, path, style=None, hidden="omit", mm_per_px=0.25,
         ("band", "label" or "object"), ``spacing`` (px), ``angle``
         (degrees), ``cross``, ``margin`` (px kept clear of every line) and
         ``values`` (per band, label or object: its own settings, or None).
-        Each value is a layer of its own, numbered 40 + its index.
+        Each value is a layer of its own, numbered 100 + its index.
     regions : PlanarMap, optional
         The planar map to fill (``linegeo.planar_map``); else made from
         ``drawing`` and ``model``.

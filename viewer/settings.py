@@ -19,7 +19,6 @@ the key and the value, which the command prints as one line.
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -338,30 +337,13 @@ def _names(name, value, options=None, allow_none=False):
 # -- config files --------------------------------------------------------------
 def read_config(path) -> dict:
     """The settings of a ``.json`` or ``.toml`` file, as a dict."""
-    path = Path(path)
-    if not path.is_file():
-        raise ViewerError(f"no such config file: {path}")
-    text = path.read_text(encoding="utf-8")
-    suffix = path.suffix.lower()
-    try:
-        if suffix == ".json":
-            data = json.loads(text)
-        elif suffix == ".toml":
-            try:
-                import tomllib
-            except ModuleNotFoundError:  # Python 3.10: the same parser, as a package
-                import tomli as tomllib
+    from linegeo.errors import LinegeoError
+    from linegeo.files import read_table
 
-            data = tomllib.loads(text)
-        else:
-            raise ViewerError(f"config file {path} must end in .json or .toml")
-    except (ValueError, json.JSONDecodeError) as exc:  # tomllib.TOMLDecodeError is a ValueError
-        if isinstance(exc, ViewerError):
-            raise
-        raise ViewerError(f"cannot read config file {path}: {exc}") from None
-    if not isinstance(data, dict):
-        raise ViewerError(f"config file {path} must hold a table of settings")
-    return data
+    try:
+        return read_table(path, "config")
+    except LinegeoError as exc:
+        raise ViewerError(str(exc)) from None
 
 
 def load_settings(config=None, overrides=None) -> Settings:
