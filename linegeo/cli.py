@@ -140,15 +140,29 @@ def cmd_draw(args) -> int:
     # cheapest ray count), and the hidden pieces need not be kept; drawn,
     # they keep their full QI in data-qi.
     omit = args.hidden == "omit"
-    drawing = draw(model, camera, lines=args.lines, crease_angle=args.crease_angle, smooth=args.smooth,
-                   max_qi=1 if omit else None, hidden=not omit, roles=dict(args.role or ()),
+    style = _style_of(args)
+    lines, bounds_only = _lines_for_fill(args, model)
+    levels = style["hidden"]["levels"] and not omit  # each QI level its own layer: count them all
+    drawing = draw(model, camera, lines=lines, crease_angle=args.crease_angle, smooth=args.smooth,
+                   max_qi=1 if omit or not levels else None, hidden=not omit, roles=dict(args.role or ()),
                    objects=args.objects, self_intersections=args.self_intersections, **surface_options(args))
     timings.update({f"draw_{k}": v for k, v in drawing.timings.items()})
     timings["draw"] = time.perf_counter() - t
+    regions = None
+    if args.fill or args.hatch is not None:
+        from .planar_map import planar_map
+
+        t = time.perf_counter()
+        regions = planar_map(drawing, model)
+        timings["planar_map"] = time.perf_counter() - t
+        if bounds_only:  # the bands' boundaries were drawn for the regions only, not to be stroked
+            drawing = drawing.select(~np.isin(drawing.kinds, bounds_only))
     progress.step("svg")
     t = time.perf_counter()
-    text, report = svg_document(drawing, hidden=args.hidden, join=args.join,
-                                metadata={"crease_angle": args.crease_angle, "smooth": args.smooth})
+    text, report = svg_document(drawing, style=style, hidden=args.hidden, join=args.join,
+                                metadata={"crease_angle": args.crease_angle, "smooth": args.smooth},
+                                fill=args.fill, palette=_palette_of(args), hatch=_hatch_of(args), regions=regions,
+                                model=model)
     timings["svg"] = time.perf_counter() - t
     outputs = [(Path(args.output), lambda p: Path(p).write_text(text, encoding="utf-8"))]
     if args.png:
@@ -163,6 +177,8 @@ def cmd_draw(args) -> int:
                 "penup_px_after": report.penup_after},
         "seconds": timings,
     }
+    if regions is not None:
+        summary["planar_map"] = regions.summary()
     if args.json:
         outputs.append((Path(args.json), lambda p: Path(p).write_text(json.dumps(summary, indent=2))))
     progress.step("writing files")
@@ -180,6 +196,63 @@ def cmd_draw(args) -> int:
     print(f"wrote {', '.join(str(p) for p, _ in outputs)} ({report.paths} paths; pen-up travel "
           f"{report.penup_before:.0f} -> {report.penup_after:.0f} px)")
     return 0
+
+
+def _style_of(args) -> dict:
+    """The style of ``--style FILE``, one width per layer with ``--plotter``."""
+    from .styles import check_style
+
+    style = check_style(args.style)
+    if args.plotter:
+        style["output"]["variable"] = "stroke"
+    return style
+
+
+def _lines_for_fill(args, model):
+    """The kinds to draw, and those added only to bound the regions: a fill
+    or hatching by band needs the isophotes (the bands' boundaries) in the
+    planar map, but they are not stroked unless ``--lines`` asks."""
+    from .drawing import check_kinds, default_kinds
+    from .lines import Kind
+
+    hatch = _hatch_of(args)
+    lit = args.light is not None or args.light_direction is not None
+    # hatching with no "by" goes by band where there is a light
+    by_band = args.fill == "band" or (hatch is not None and hatch.get("by", "band" if lit else "label") == "band")
+    if not by_band:
+        return args.lines, ()
+    wanted = check_kinds(default_kinds(model, args.self_intersections) if args.lines is None else args.lines)
+    if Kind.ISOPHOTE in wanted:
+        return args.lines, ()
+    return sorted(k.label for k in wanted | {Kind.ISOPHOTE}), (int(Kind.ISOPHOTE),)
+
+
+def _palette_of(args):
+    from .files import read_table
+
+    return None if args.palette is None else read_table(args.palette, "palette")
+
+
+def _hatch_of(args):
+    """``--hatch``: nothing (the defaults), ``key=value,...`` or a .toml / .json file."""
+    from .errors import LinegeoError
+    from .files import read_table
+
+    spec = args.hatch
+    if spec is None:
+        return None
+    if spec.lower().endswith((".toml", ".json")):
+        return read_table(spec, "hatch")
+    out = {}
+    for item in filter(None, (x.strip() for x in spec.split(","))):
+        key, eq, value = item.partition("=")
+        if key == "cross" and not eq:
+            out["cross"] = True
+        elif not eq:
+            raise LinegeoError(f"--hatch takes key=value items (spacing, angle, margin, by) and cross, got {item!r}")
+        else:
+            out[key] = value if key == "by" else value.strip()
+    return out
 
 
 def cmd_hull(args) -> int:
@@ -285,6 +358,18 @@ def build_parser(argv=None) -> argparse.ArgumentParser:
     d.add_argument("--self-intersections", action="store_true",
                    help="intersection lines (and cuts) also where an object crosses itself")
     d.add_argument("--json", metavar="FILE", help="write a summary (sizes, lengths, timings) as JSON")
+    g = d.add_argument_group("regions and styles")
+    g.add_argument("--fill", choices=("object", "label", "band"),
+                   help="fill the image regions under the lines with the colour of their object, material, or toon "
+                        "band (vector toon shading; the light is --light, default the viewer's)")
+    g.add_argument("--palette", metavar="FILE", help="name -> colour table (.toml or .json) for --fill")
+    g.add_argument("--hatch", nargs="?", const="", metavar="SPEC",
+                   help="hatch the regions for a plotter, a layer per band or label: optionally "
+                        "spacing=PX,angle=DEG,margin=PX,by=band|label|object,cross, or a .toml/.json file")
+    g.add_argument("--style", metavar="FILE", help="stroke styles (.toml or .json): widths and colours per kind, "
+                                                   "hidden levels, outline, depth, taper")
+    g.add_argument("--plotter", action="store_true",
+                   help="one stroke width per layer (no widths varying along a line), as a pen plotter draws")
     d.set_defaults(func=cmd_draw)
 
     h = sub.add_parser("hull", help="the inverted hull (outline shell) of a mesh")

@@ -87,6 +87,7 @@ class Drawing(PieceArrays):
     strength: np.ndarray = None
     bands: np.ndarray = None
     light: object = None
+    crease_angle: float = 30.0
 
     def __post_init__(self):
         if self.objects is None:
@@ -110,7 +111,8 @@ class Drawing(PieceArrays):
                        np.take(self.exclude, rows, axis=0), self.min_dist[rows], self.camera, self.model_name,
                        dict(self.timings), None, self.objects[mask], self.object_names, self.outline[mask],
                        None if self.strength is None else self.strength[rows],
-                       None if self.bands is None else np.take(self.bands, rows, axis=0), self.light)
+                       None if self.bands is None else np.take(self.bands, rows, axis=0), self.light,
+                       self.crease_angle)
 
     def summary(self) -> dict:
         """Per kind: pieces, chains, segments, visible and hidden length in
@@ -336,6 +338,7 @@ def draw(model: Model, camera: Camera, lines=None, crease_angle: float = 30.0,
     object.__setattr__(drawing, "outline", outline(view, drawing))
     object.__setattr__(drawing, "light", surface.light if surface.light is not None
                        else None if light is None else light_of(model, light))
+    object.__setattr__(drawing, "crease_angle", angle)
     timings["outline"] = time.perf_counter() - t2
     return drawing
 

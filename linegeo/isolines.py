@@ -56,7 +56,7 @@ class Isolines:
         return len(self.pairs)
 
 
-def isolines(model: Model, g, levels=(0.0,), faces=None, corners=None) -> Isolines:
+def isolines(model: Model, g, levels=(0.0,), faces=None, corners=None, split=None) -> Isolines:
     """The level sets of ``g`` (one value per vertex) at ``levels``.
 
     Parameters
@@ -68,12 +68,23 @@ def isolines(model: Model, g, levels=(0.0,), faces=None, corners=None) -> Isolin
         Only segments on these faces (the points of their edges all stay).
     corners : (n,) bool, optional
         Only on faces with a corner where this holds.
+    split : normals.SplitMesh, optional
+        ``g`` is given on these split vertices instead (one per smooth
+        group of faces around a vertex): the lines break where ``g`` jumps
+        across a crease.  ``point_edges`` are still the model's edges.
     """
     V, t = model.vertices, model.topology
     c = np.asarray(levels, np.float64).reshape(-1)
     order = np.argsort(c, kind="stable")
-    pe, pk, w, pairs, sf, sk = _kernels.isolines(t.edges, model.faces, t.face_edges, g, c[order], faces,
-                                                  corners)
-    E = t.edges[pe]
+    if split is None:
+        edges, faces_of, face_edges, origin = t.edges, model.faces, t.face_edges, None
+    else:
+        edges, faces_of, face_edges, origin = split.edges, split.faces, split.face_edges, split.origin
+    pe, pk, w, pairs, sf, sk = _kernels.isolines(edges, faces_of, face_edges, g, c[order], faces, corners)
+    E = edges[pe] if origin is None else origin[edges[pe]]
     points = V[E[:, 0]] + w[:, None] * (V[E[:, 1]] - V[E[:, 0]])
+    if origin is not None:  # the model's edges, and the weights along them
+        flip = E[:, 0] > E[:, 1]
+        w = np.where(flip, 1.0 - w, w)
+        pe = split.model_edges[pe]
     return Isolines(points, pe, w, pairs, sf, order[sk])

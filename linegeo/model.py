@@ -102,6 +102,8 @@ class ModelCache:
         Isophotes over every face (view-independent), by light and levels.
     colors : dict
         The labels' material colours (``materials.model_colors``), by overrides.
+    split : dict
+        The vertices split at creases (``normals.split_mesh``), by crease angle.
     """
 
     embree: object = None
@@ -113,6 +115,7 @@ class ModelCache:
     ridges: dict = field(default_factory=dict)
     isophotes: dict = field(default_factory=dict)
     colors: dict = field(default_factory=dict)
+    split: dict = field(default_factory=dict)
 
 
 @dataclass(frozen=True, eq=False)

@@ -34,15 +34,6 @@ from .model import Model
 #: pixels within which a line's end is taken to lie on another line
 EPS = 1e-5
 
-#: pixels across which a region-bounding line's loose end is joined to the
-#: nearest line: where three surfaces meet (two objects crossing a third),
-#: the exact visibility of each line leaves gaps of a pixel or two that
-#: would let one region run into the next
-CLOSE = 2.0
-
-#: the kinds that bound regions: where one surface ends or meets another
-BOUNDING = (int(Kind.SILHOUETTE), int(Kind.BOUNDARY), int(Kind.NONMANIFOLD), int(Kind.INTERSECTION))
-
 #: ``PlanarMap.edge_kinds`` of the image border
 BORDER = -1
 
@@ -165,9 +156,12 @@ class PlanarMap:
         # convention places them
         ids = Image.new("I", (W, H), -1)
         pen = ImageDraw.Draw(ids)
-        # largest first: the faces inside a hole are smaller than the face
-        # around it, so they are drawn over it
-        order = np.argsort(-self.face_areas, kind="stable")
+        # largest shell first: the faces inside a hole have smaller shells
+        # than the face around it, so they are drawn over it
+        import shapely
+
+        shells = shapely.area(shapely.polygons(shapely.get_exterior_ring(self.faces)))
+        order = np.argsort(-shells, kind="stable")
         for f in order:  # (the map's faces, not a mesh's: hundreds)
             ring = np.asarray(self.faces[f].exterior.coords)[:, :2] - 0.5
             pen.polygon([tuple(p) for p in ring], fill=int(f))
@@ -203,13 +197,16 @@ def planar_map(drawing: Drawing, model: Model, light=None) -> PlanarMap:
         raise LinegeoError(f"planar_map needs a linegeo.Drawing (from linegeo.draw), got {type(drawing).__name__}")
     if not isinstance(model, Model):
         raise LinegeoError(f"planar_map needs the linegeo.Model drawn, got {type(model).__name__}")
+    from .rays import build_scene
+
+    build_scene(model)  # (on a thread of its own, while the map is made)
     light = drawing.light if light is None else light
     cam = drawing.camera
-    seg = _bridged(_visible_segments(drawing))
+    seg = _visible_segments(drawing)
     meet = _meetings(seg)
     arr = _arrangement(seg, meet, cam.size)
     faces = _faces(arr, cam.size)
-    shown = _what_faces_show(model, cam, faces["points"], light)
+    shown = _what_faces_show(model, cam, faces["points"], light, drawing.crease_angle)
     return _assemble(drawing, model, seg, arr, faces, shown)
 
 
@@ -265,60 +262,6 @@ def _perspective_param(t, za, zb, perspective: bool):
     return np.where(np.isfinite(s), np.clip(s, 0.0, 1.0), t)
 
 
-def _bridged(seg: dict) -> dict:
-    """``seg`` and a bridge from each loose end of a region-bounding line
-    to the nearest other line within ``CLOSE`` pixels (``piece`` -1)."""
-    import shapely
-
-    a, b = seg["a"], seg["b"]
-    N = len(a)
-    if N < 2:
-        return seg
-    ends = np.concatenate([a, b])
-    _, vid, count = np.unique(ends, axis=0, return_inverse=True, return_counts=True)
-    vid = vid.reshape(-1)
-    bounding = np.isin(seg["kind"], BOUNDING)
-    loose = (count[vid] == 1) & np.tile(bounding, 2) & ~seg["border"].T.reshape(-1)
-    cand = np.flatnonzero(loose)
-    if not len(cand):
-        return seg
-    lines = shapely.linestrings(np.stack([a, b], axis=1))
-    tree = shapely.STRtree(lines)
-    pts = shapely.points(ends[cand])
-    # touching a line already (a T-junction) is not loose
-    q, j = tree.query(pts, predicate="dwithin", distance=CLOSE)
-    own = cand[q] % N
-    other = j != own
-    q, j = q[other], j[other]
-    s, dist = _project(ends[cand[q]], a[j], b[j] - a[j])
-    touching = np.zeros(len(cand), bool)
-    touching[q[dist <= EPS]] = True
-    best = np.full(len(cand), -1, np.int64)
-    o = np.lexsort((dist, q))
-    q, j, s, dist = q[o], j[o], s[o], dist[o]
-    first = np.r_[True, q[1:] != q[:-1]]
-    best[q[first]] = np.flatnonzero(first)
-    use = (best >= 0) & ~touching
-    if not use.any():
-        return seg
-    k = best[use]
-    start = ends[cand[use]]
-    stop = a[j[k]] + s[k, None] * (b[j[k]] - a[j[k]])
-    src = cand[use] % N
-    at_a = cand[use] < N
-    p3 = np.where(at_a[:, None], seg["pa"][src], seg["pb"][src])
-    z = np.where(at_a, seg["za"][src], seg["zb"][src])
-    out = {"a": np.concatenate([a, start]), "b": np.concatenate([b, stop]),
-           "pa": np.concatenate([seg["pa"], p3]), "pb": np.concatenate([seg["pb"], p3]),
-           "za": np.concatenate([seg["za"], z]), "zb": np.concatenate([seg["zb"], z]),
-           "piece": np.concatenate([seg["piece"], np.full(len(src), -1)]),
-           "kind": np.concatenate([seg["kind"], seg["kind"][src]]),
-           "object": np.concatenate([seg["object"], seg["object"][src]]),
-           "border": np.concatenate([seg["border"], np.zeros((len(src), 2), bool)]),
-           "rows": np.concatenate([seg["rows"], np.full((len(src), 2), -1)])}
-    return out
-
-
 # -- 2. where they meet --------------------------------------------------------
 
 def _meetings(seg: dict) -> dict:
@@ -332,9 +275,9 @@ def _meetings(seg: dict) -> dict:
     if N < 2:
         z = np.zeros(0, np.int64)
         return {"i": z, "j": z, "t": np.zeros(0), "u": np.zeros(0)}
-    lines = shapely.linestrings(np.stack([a, b], axis=1))
-    tree = shapely.STRtree(lines)
-    i, j = tree.query(lines, predicate="dwithin", distance=EPS)
+    lo, hi = np.minimum(a, b), np.maximum(a, b)
+    # boxes within EPS; the segments' exact meeting is decided below
+    i, j = shapely.STRtree(_boxes(lo, hi, 0.0)).query(_boxes(lo, hi, EPS))
     keep = i < j
     i, j = i[keep], j[keep]
     d1, d2 = b[i] - a[i], b[j] - a[j]
@@ -368,6 +311,29 @@ def _meetings(seg: dict) -> dict:
     return {"i": i, "j": j, "t": t, "u": u}
 
 
+def _row_groups(a):
+    """``(inverse, counts, first)`` of the distinct rows of ``a (N, 2)``:
+    one lexsort (``np.unique(axis=0)`` sorts rows as structured values,
+    several times slower)."""
+    n = len(a)
+    if n == 0:
+        z = np.zeros(0, np.int64)
+        return z, z, z
+    o = np.lexsort((a[:, 1], a[:, 0]))
+    b = a[o]
+    new = np.r_[True, (b[1:, 0] != b[:-1, 0]) | (b[1:, 1] != b[:-1, 1])]
+    group = np.cumsum(new) - 1
+    inverse = np.empty(n, np.int64)
+    inverse[o] = group
+    return inverse, np.bincount(group), o[new]
+
+
+def _boxes(lo, hi, pad):
+    import shapely
+
+    return shapely.box(lo[:, 0] - pad, lo[:, 1] - pad, hi[:, 0] + pad, hi[:, 1] + pad)
+
+
 def _cross(p, q):
     return p[:, 0] * q[:, 1] - p[:, 1] * q[:, 0]
 
@@ -391,8 +357,7 @@ def _arrangement(seg: dict, meet: dict, size) -> dict:
     N = len(a)
     W, H = size
     ends = np.concatenate([a, b])
-    _, end_vertex = np.unique(ends, axis=0, return_inverse=True)
-    end_vertex = end_vertex.reshape(-1)
+    end_vertex, _, _ = _row_groups(ends)
     nv = int(end_vertex.max(initial=-1)) + 1
     pos = np.zeros((nv, 2))
     pos[end_vertex] = ends
@@ -444,8 +409,8 @@ def _arrangement(seg: dict, meet: dict, size) -> dict:
     t1 = np.concatenate([t1, np.ones(len(bp))])
     # one edge per pair of vertices (lines first, so that one along the border keeps its kind)
     key = np.sort(pairs, axis=1)
-    _, once = np.unique(key, axis=0, return_index=True)
-    once = np.sort(once)
+    # (the first of each pair: lexsort is stable, so lines before the border)
+    once = np.sort(_row_groups(key)[2])
     keep = (pairs[once, 0] != pairs[once, 1])
     once = once[keep]
     border_vertex = np.zeros(len(pos), bool)
@@ -461,9 +426,6 @@ def _trace(pairs, dirs, n_vertices):
     ``e``, ``2e + 1`` back; the cycle of each half-edge (its face on the
     left in the image as seen), the cycles' half-edges in order, and
     ``next``."""
-    from scipy.sparse import csr_matrix
-    from scipy.sparse.csgraph import connected_components
-
     E = len(pairs)
     origin = np.column_stack([pairs[:, 0], pairs[:, 1]]).reshape(-1)
     d = np.stack([dirs, -dirs], axis=1).reshape(-1, 2)
@@ -480,10 +442,24 @@ def _trace(pairs, dirs, n_vertices):
     v = origin[tw]
     k = rank[tw] - start[v]
     nxt = order[start[v] + (k - 1) % count[v]]
-    H = 2 * E
-    graph = csr_matrix((np.ones(H, np.int8), (np.arange(H), nxt)), shape=(H, H))
-    n, cycle = connected_components(graph, directed=True, connection="weak")
-    return cycle, n, nxt, origin
+    heads, cycle = np.unique(_cycle_minimum(nxt), return_inverse=True)
+    return cycle.reshape(-1), len(heads), nxt, origin
+
+
+def _cycle_minimum(nxt) -> np.ndarray:
+    """The smallest member of each element's cycle of the permutation
+    ``nxt``, by doubling: after k rounds each holds the minimum of its next
+    2^k; once a round changes nothing the windows of one cycle all hold
+    its minimum (scipy's graph components cost a fifth of a second to
+    import)."""
+    low = np.arange(len(nxt))
+    jump = nxt.copy()
+    while True:
+        new = np.minimum(low, low[jump])
+        if np.array_equal(new, low):
+            return low
+        low = new
+        jump = jump[jump]
 
 
 def _cycle_order(cycle, n, nxt):
@@ -533,21 +509,18 @@ def _faces(arr: dict, size) -> dict:
     ring_of = cycle[order]
     rings = _rings(coords, ring_of, n)
     shells = shapely.polygons(rings[shell])
-    tree = shapely.STRtree(shells)
     # a hole's face: the smallest shell around one of its vertices
     first_vertex = np.full(n, -1, np.int64)
     first_vertex[ring_of[::-1]] = origin[order][::-1]
-    probe = shapely.points(pos[first_vertex[holes]]) if len(holes) else np.zeros(0, object)
-    hole_face = _smallest_around(tree, probe, shapely.area(shells))
+    hole_face = _smallest_around(shells, pos[first_vertex[holes]], shapely.area(shells))
     face_of_cycle[holes] = hole_face
     polys = shapely.polygons(rings[shell]) if len(holes) == 0 else _with_holes(rings, shell, holes, hole_face)
     sides = np.full(2 * len(pairs), -1, np.int64)
     sides[np.column_stack([2 * kept, 2 * kept + 1]).reshape(-1)] = face_of_cycle[cycle]
     inner_edges = np.flatnonzero(inner)
     if len(inner_edges):
-        mid = pos[pairs[inner_edges, 0]] + 0.5 * dirs[inner_edges]
-        ftree = shapely.STRtree(polys)
-        f = _smallest_around(ftree, shapely.points(mid), shapely.area(polys))
+        mid = 0.5 * (pos[pairs[inner_edges, 0]] + pos[pairs[inner_edges, 1]])
+        f = _smallest_around(polys, mid, shapely.area(polys))
         sides[2 * inner_edges] = sides[2 * inner_edges + 1] = f
     points = _interior_points(polys)
     return {"polygons": polys, "sides": sides.reshape(-1, 2), "points": points,
@@ -585,12 +558,17 @@ def _rings(coords, ring_of, n):
     return out
 
 
-def _smallest_around(tree, points, areas):
-    """For each point, the tree's smallest polygon holding it (-1: none)."""
-    out = np.full(len(points), -1, np.int64)
-    if not len(points):
+def _smallest_around(polys, xy, areas):
+    """For each point ``xy (k, 2)``, the smallest of ``polys`` holding it
+    strictly inside (-1: none).  The polygons are the query (shapely
+    prepares each once) and the points the tree: a big face's boundary is
+    not walked again for every point in its box."""
+    import shapely
+
+    out = np.full(len(xy), -1, np.int64)
+    if not len(xy) or not len(polys):
         return out
-    p, f = tree.query(points, predicate="within")
+    f, p = shapely.STRtree(shapely.points(xy)).query(polys, predicate="contains")
     o = np.lexsort((areas[f], p))
     p, f = p[o], f[o]
     firsts = np.r_[True, p[1:] != p[:-1]]
@@ -611,9 +589,10 @@ def _with_holes(rings, shell, holes, hole_face):
 
 # -- 5. what the faces show ----------------------------------------------------
 
-def _what_faces_show(model: Model, cam: Camera, points, light) -> dict:
+def _what_faces_show(model: Model, cam: Camera, points, light, crease_angle) -> dict:
     """The model face hit by the ray through each point, and the toon band
-    there (``n . L`` interpolated as isophotes interpolate it)."""
+    there (``n . L`` interpolated as isophotes interpolate it: on the
+    normals split at creases, ``normals.split_mesh``)."""
     from . import _rays
     from .isophotes import light_values
     from .rays import scene_of
@@ -630,11 +609,13 @@ def _what_faces_show(model: Model, cam: Camera, points, light) -> dict:
     band = np.full(F, -1, np.int8)
     seen = hit >= 0
     if light is not None and seen.any():
-        U = light_values(model, light)
+        from .normals import split_mesh
+
+        U = light_values(model, light, crease_angle)
         corners = model.vertices[model.faces[hit[seen]]]
         p = origins[seen] + dist[seen, None] * directions[seen]
         w = _barycentric(p, corners)
-        u = np.einsum("ij,ij->i", w, U[model.faces[hit[seen]]])
+        u = np.einsum("ij,ij->i", w, U[split_mesh(model, crease_angle).faces[hit[seen]]])
         band[seen] = np.searchsorted(np.asarray(TOON_THRESHOLDS), u, "right")
     return {"hit": hit, "band": band}
 
@@ -762,13 +743,12 @@ def _continues_hidden(drawing, seg, nv, arr, pairs, segment) -> np.ndarray:
     out = np.zeros(nv, bool)
     if not len(seg["piece"]):
         return out
-    real = seg["piece"] >= 0  # (not a bridge)
-    p = np.maximum(seg["piece"], 0)
+    p = seg["piece"]
     rows = seg["rows"]
     off = drawing.offsets
     chain = drawing.chain
     L = len(chain)
-    contour = (seg["kind"] == int(Kind.SILHOUETTE)) & real
+    contour = seg["kind"] == int(Kind.SILHOUETTE)
     prev_same = (p > 0) & (chain[np.maximum(p - 1, 0)] == chain[p])
     next_same = (p + 1 < L) & (chain[np.minimum(p + 1, L - 1)] == chain[p])
     starts = contour & (rows[:, 0] == off[p]) & prev_same & ~seg["border"][:, 0]

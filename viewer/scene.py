@@ -17,6 +17,8 @@ from linegeo import Camera, Model
 from linegeo.axes import up_frame
 from linegeo.bundled import bundled_character
 
+from linegeo.normals import corner_normals  # (the shading normals: isophotes' and the planar map's too)
+
 from .materials import label_colors, mesh_colors
 from .settings import Settings, ViewerError
 
@@ -27,64 +29,6 @@ BUNDLED = bundled_character()
 #: (position, face normal, face id: ``linegeo.screen.triangle_buffer``'s
 #: layout) and the shading pass (position, shading normal, label)
 CORNER_DTYPE = np.dtype([("p", "f4", 3), ("n", "f4", 3), ("f", "i4"), ("s", "f4", 3), ("l", "i4")])
-
-
-def corner_angles(model: Model) -> np.ndarray:
-    """``(m, 3)`` interior angle of every face at each of its corners."""
-    V, F = model.vertices, model.faces
-    out = np.empty(F.shape)
-    for i in range(3):  # three corners, not faces
-        a = V[F[:, (i + 1) % 3]] - V[F[:, i]]
-        b = V[F[:, (i + 2) % 3]] - V[F[:, i]]
-        c = np.einsum("ij,ij->i", a, b) / np.maximum(np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1), 1e-300)
-        out[:, i] = np.arccos(np.clip(c, -1.0, 1.0))
-    return out
-
-
-def corner_normals(model: Model, crease_angle: float = 30.0) -> np.ndarray:
-    """Shading normal of every corner ``(m, 3, 3)``: smooth, except across
-    creases.
-
-    A corner's normal is the angle-weighted mean of the normals of the faces
-    around its vertex that turn less than ``crease_angle`` from its own face
-    (Blender's auto smooth).  Only vertices on a crease edge need that
-    per-corner sum; every other corner takes its vertex's normal.
-    """
-    V, F = model.vertices, model.faces
-    N = model.face_normals
-    m = len(F)
-    w = corner_angles(model)
-    wn = (w[:, :, None] * N[:, None, :]).reshape(-1, 3)  # weighted normal per corner
-    idx = F.ravel()
-    vn = np.stack([np.bincount(idx, weights=wn[:, j], minlength=len(V)) for j in range(3)], axis=1)
-    out = vn[F].reshape(-1, 3)
-
-    topo = model.topology
-    cos_limit = math.cos(math.radians(crease_angle))
-    with np.errstate(invalid="ignore"):
-        crease = topo.edge_cos < cos_limit
-    on_crease = np.zeros(len(V), bool)
-    on_crease[topo.edges[crease].ravel()] = True
-    corners = np.flatnonzero(on_crease[idx])
-    if len(corners):
-        # vertex -> corners CSR, then every (crease corner, corner of the same
-        # vertex) pair: a few per crease vertex
-        order = np.argsort(idx, kind="stable")
-        count = np.bincount(idx, minlength=len(V))
-        start = np.concatenate([[0], np.cumsum(count)])
-        v = idx[corners]
-        k = count[v]
-        c = np.repeat(corners, k)
-        local = np.arange(k.sum()) - np.repeat(np.cumsum(k) - k, k)
-        other = order[start[v].repeat(k) + local]
-        same = np.einsum("ij,ij->i", N[c // 3], N[other // 3]) >= cos_limit
-        c, other = c[same], other[same]
-        sums = np.stack([np.bincount(c, weights=wn[other, j], minlength=3 * m) for j in range(3)], axis=1)
-        out[corners] = sums[corners]
-    norm = np.linalg.norm(out, axis=1, keepdims=True)
-    fallback = np.repeat(N, 3, axis=0)  # isolated or zero-area corners
-    out = np.where(norm > 0, out / np.where(norm > 0, norm, 1.0), fallback)
-    return out.reshape(m, 3, 3)
 
 
 def corner_buffer(model: Model, crease_angle: float = 30.0) -> np.ndarray:

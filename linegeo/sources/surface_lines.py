@@ -65,10 +65,10 @@ class Isophotes(LineSource):
         if Kind.TERMINATOR in view.kinds:
             levels.add(0.0)
         light, model = view.surface.light, view.model
-        key = (light.key, tuple(sorted(levels)))
+        key = (light.key, tuple(sorted(levels)), view.crease_angle)
         found = model.cache.isophotes.get(key)
         if found is None:
-            lines = isophotes(model, light, sorted(levels))
+            lines = isophotes(model, light, sorted(levels), crease_angle=view.crease_angle)
             found = model.cache.isophotes[key] = (lines, surface_exclude(model, lines))
         lines, exclude = found  # (of exactly the kinds asked: the levels came from them)
         front = np.flatnonzero(view.front[lines.faces])
