@@ -142,9 +142,8 @@ def cmd_draw(args) -> int:
     omit = args.hidden == "omit"
     style = _style_of(args)
     lines, bounds_only = _lines_for_fill(args, model)
-    levels = style["hidden"]["levels"] and not omit  # each QI level its own layer: count them all
     drawing = draw(model, camera, lines=lines, crease_angle=args.crease_angle, smooth=args.smooth,
-                   max_qi=1 if omit or not levels else None, hidden=not omit, roles=dict(args.role or ()),
+                   max_qi=1 if omit else None, hidden=not omit, roles=dict(args.role or ()),
                    objects=args.objects, self_intersections=args.self_intersections, **surface_options(args))
     timings.update({f"draw_{k}": v for k, v in drawing.timings.items()})
     timings["draw"] = time.perf_counter() - t

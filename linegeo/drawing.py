@@ -114,6 +114,29 @@ class Drawing(PieceArrays):
                        None if self.bands is None else np.take(self.bands, rows, axis=0), self.light,
                        self.crease_angle)
 
+    def to_vpype(self, hidden: str = "omit", style=None, mm_per_px: float = 0.25):
+        """The drawing as a ``vpype.Document``: a layer per SVG layer, in
+        vpype's units at the SVG's page scale (``plotter.to_vpype``)."""
+        from .plotter import to_vpype
+
+        return to_vpype(self, hidden, style, mm_per_px)
+
+    def to_pyvista(self):
+        """The pieces as 3D polylines (``pyvista.PolyData``) with ``kind``,
+        ``qi``, ``object`` and ``outline`` as cell data, to look at over
+        the mesh (``Model.to_pyvista``) in a notebook."""
+        poly = self.polylines().to_pyvista()
+        poly.cell_data["qi"] = self.qi
+        poly.cell_data["object"] = self.objects
+        poly.cell_data["outline"] = self.outline
+        return poly
+
+    def _repr_svg_(self) -> str:
+        """The SVG (``write_svg``'s defaults): a drawing shows itself in Jupyter."""
+        from .svg import svg_document
+
+        return svg_document(self)[0]
+
     def summary(self) -> dict:
         """Per kind: pieces, chains, segments, visible and hidden length in
         pixels (hidden pieces left out by ``draw`` included)."""

@@ -238,6 +238,17 @@ class Model:
 
         return trimesh.Trimesh(self.vertices, self.faces, process=False)
 
+    def to_pyvista(self):
+        """The mesh as a ``pyvista.PolyData`` with ``label`` and ``object``
+        cell data (to show a ``Drawing.to_pyvista`` over)."""
+        import pyvista as pv
+
+        cells = np.column_stack([np.full(len(self.faces), 3), self.faces]).reshape(-1)
+        poly = pv.PolyData(self.vertices.copy(), cells)
+        poly.cell_data["label"] = self.labels
+        poly.cell_data["object"] = self.objects
+        return poly
+
     def summary(self) -> dict:
         return {
             "name": self.name,

@@ -168,6 +168,13 @@ class PlanarMap:
         out = np.asarray(ids, np.int64)
         return np.where(out >= 0, values[np.maximum(out, 0)], -1)
 
+    def _repr_svg_(self) -> str:
+        """The faces filled by object (the background left white) under
+        the edges: a map shows itself in Jupyter."""
+        from .svg import map_document
+
+        return map_document(self)
+
     def summary(self) -> dict:
         types = np.bincount(self.vertex_types.astype(np.int64), minlength=len(VertexType))
         return {"vertices": {t.label: int(types[t]) for t in VertexType if types[t]},

@@ -244,6 +244,29 @@ def region_layers(drawing: Drawing, fill=None, palette=None, hatch=None, regions
     return body
 
 
+def layered_paths(drawing: Drawing, hidden="omit", style=None):
+    """The paths an SVG of ``drawing`` holds, before joining and ordering:
+    ``(d, pt, poff, closed, src, qi, layer, removed)``: the pieces
+    written, CSR point ids into ``d.pixels``, the closed flag, source
+    piece and QI of each path, its layer number (kind; plus
+    ``HIDDEN_LAYER`` times the hidden level), and the segments dropped
+    as drawn before.  ``write_svg`` and ``Drawing.to_vpype`` share them."""
+    st = style if isinstance(style, dict) and "output" in style else check_style(style)
+    sel = np.ones(len(drawing), bool) if hidden != "omit" else drawing.visible
+    finite = np.isfinite(drawing.pixels).all(axis=1)
+    ok_piece = np.add.reduceat(~finite, drawing.offsets[:-1]) == 0 if len(drawing) else np.zeros(0, bool)
+    sel &= ok_piece
+    d = drawing.select(sel)
+    # Visible lines claim a segment before hidden ones, then by kind number.
+    rank = np.where(d.visible, 0, 100) + d.kinds.astype(np.int64)
+    empty = (np.zeros(0, np.int64), np.zeros(1, np.int64), np.zeros(0, bool), np.zeros(0, np.int64), 0)
+    pt, poff, closed, src, removed = _dedupe(d.pixels, d.offsets, d.closed, rank) if len(d) else empty
+    qi = d.qi[src]
+    level = np.minimum(qi, MAX_LEVEL) if st["hidden"]["levels"] else np.minimum(qi, 1)
+    layer = level * HIDDEN_LAYER + d.kinds[src].astype(np.int64)
+    return d, pt, poff, closed, src, qi, layer, int(removed)
+
+
 def svg_document(drawing: Drawing, style=None, hidden="omit", mm_per_px=0.25, join=None, order=True,
                  metadata=None, fill=None, palette=None, hatch=None, regions=None,
                  model=None) -> tuple[str, SvgReport]:
@@ -260,21 +283,7 @@ def svg_document(drawing: Drawing, style=None, hidden="omit", mm_per_px=0.25, jo
     report = SvgReport()
     regions_body = region_layers(drawing, fill, palette, hatch, regions, model, report, order)
 
-    sel = np.ones(len(drawing), bool) if hidden != "omit" else drawing.visible
-    finite = np.isfinite(drawing.pixels).all(axis=1)
-    ok_piece = np.add.reduceat(~finite, drawing.offsets[:-1]) == 0 if len(drawing) else np.zeros(0, bool)
-    sel &= ok_piece
-    d = drawing.select(sel)
-    # Visible lines claim a segment before hidden ones, then by kind number.
-    rank = np.where(d.visible, 0, 100) + d.kinds.astype(np.int64)
-    empty = (np.zeros(0, np.int64), np.zeros(1, np.int64), np.zeros(0, bool), np.zeros(0, np.int64), 0)
-    pt, poff, closed, src, removed = _dedupe(d.pixels, d.offsets, d.closed, rank) if len(d) else empty
-    report.duplicates_removed = removed
-
-    # Layers: visible ones first, then by kind number; paths keep their order.
-    qi, kinds = d.qi[src], d.kinds[src].astype(np.int64)
-    level = np.minimum(qi, MAX_LEVEL) if st["hidden"]["levels"] else np.minimum(qi, 1)
-    layer = level * HIDDEN_LAYER + kinds
+    d, pt, poff, closed, src, qi, layer, report.duplicates_removed = layered_paths(drawing, hidden, st)
     by_layer = np.argsort(layer, kind="stable")
     variable = varies(st)
     seen = d.depth[np.isfinite(d.depth) & np.repeat(d.visible, np.diff(d.offsets))]
@@ -383,6 +392,31 @@ def svg_document(drawing: Drawing, style=None, hidden="omit", mm_per_px=0.25, jo
         f'{html.escape(json.dumps(meta))}</linegeo:drawing></metadata>',
     ]
     return "\n".join(head + regions_body + body + ["</svg>", ""]), report
+
+
+def map_document(regions, fill: str = "object", palette=None, model=None) -> str:
+    """An SVG of a planar map: its faces filled (by object, label or band;
+    ``fills.face_colors``), and its edges (the image border left out), one
+    path each, in the kind's pen colour."""
+    from . import fills
+
+    W, H = regions.camera.size
+    body = fills.fill_layer(regions, fills.face_colors(regions, model, fill, palette))
+    kinds = regions.edge_kinds
+    for k in np.unique(kinds[kinds >= 0]).tolist():
+        kind = Kind(k)
+        s = DEFAULT_STYLE.get(kind.label, OTHER_KIND_STYLE)
+        e = np.flatnonzero(kinds == k)
+        pt, off = _take_paths(np.arange(len(regions.edge_pixels)), regions.edge_offsets, e)
+        body.append(f'  <g inkscape:label="{k} {kind.label}" fill="none" stroke="{s["stroke"]}" '
+                    f'stroke-width="{float(s["width"]):g}" stroke-linecap="round" stroke-linejoin="round">')
+        body.append(_kernels.path_elements(regions.edge_pixels, pt, off, np.zeros(len(e), bool),
+                                           np.zeros(len(e), np.int64), f'    <path data-kind="{kind.label}" data-qi="'))
+        body.append("  </g>")
+    head = ['<?xml version="1.0" encoding="UTF-8"?>',
+            f'<svg xmlns="http://www.w3.org/2000/svg" xmlns:inkscape="http://www.inkscape.org/namespaces/inkscape" '
+            f'version="1.1" width="{W}" height="{H}" viewBox="0 0 {W} {H}">']
+    return "\n".join(head + body + ["</svg>", ""])
 
 
 def write_svg(drawing: Drawing, path, style=None, hidden="omit", mm_per_px=0.25, join=None, order=True,
