@@ -89,7 +89,7 @@ def face_colors(regions, model, fill: str, palette=None) -> np.ndarray:
                                f"(it needs {', '.join(sorted(wanted))})")
         table = np.array([parse_color(palette[n], f"palette[{n!r}]") if n in palette else (0.0, 0.0, 0.0)
                           for n in names]).reshape(len(names), 3)  # (one row per name: a handful)
-    elif fill == "object":
+    elif fill == "object" or model is None:
         table = np.array([fallback_color(i, n=len(names)) for i in range(len(names))]).reshape(len(names), 3)
     else:
         table = model_colors(model)
@@ -230,7 +230,9 @@ def hatch_lines(regions, hatch: dict):
         sel = line[idx]
         strokes = shapely.linestrings(regions.edge_pixels[sel], indices=idx[sel])
         strokes = strokes[shapely.is_geometry(strokes)]
-        keep_out = shapely.union_all(shapely.buffer(strokes, h["margin"], quad_segs=2))
+        # (a buffer's arcs are chords: grown so the chords keep the margin)
+        grown = h["margin"] / math.cos(math.pi / (4 * 4))
+        keep_out = shapely.union_all(shapely.buffer(strokes, grown, quad_segs=4))
     out = {}
     for v, s in h["per"].items():  # (one per band or label: a handful)
         sel = np.flatnonzero(seen & (value == v))

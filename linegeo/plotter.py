@@ -3,8 +3,8 @@
 One layer per SVG layer, numbered as ``write_svg`` numbers them (the kind;
 hidden lines the kind plus 20, or by QI level with ``hidden.levels``), each
 named and given the layer's pen colour and width.  Coordinates are vpype's
-CSS pixels (1/96 inch) at the SVG's page scale, so the document is what
-``vpype read`` makes of linegeo's SVG.
+CSS pixels (1/96 inch) at the SVG's page scale, cropped to the page, so
+the document is what ``vpype read`` makes of linegeo's SVG.
 """
 
 from __future__ import annotations
@@ -58,6 +58,7 @@ def to_vpype(drawing: Drawing, hidden: str = "omit", style=None, mm_per_px: floa
     lines = np.split(xy[:, 0] + 1j * xy[:, 1], np.cumsum(c)[:-1])  # (vpype's model: an array per line)
     for key in np.unique(layer).tolist():  # (one per layer: a few)
         lc = vpype.LineCollection([lines[i] for i in np.flatnonzero(layer == key).tolist()])
+        lc.crop(0.0, 0.0, *doc.page_size)  # (the page: as the SVG shows, and vpype reads it)
         q, kind = key // HIDDEN_LAYER, Kind(key % HIDDEN_LAYER)
         s = st.get(kind.label, OTHER_KIND_STYLE)
         width = float(s["width"]) * (1.0 if q == 0 else float(st["hidden"]["width_scale"]) ** q

@@ -394,13 +394,17 @@ def svg_document(drawing: Drawing, style=None, hidden="omit", mm_per_px=0.25, jo
     return "\n".join(head + regions_body + body + ["</svg>", ""]), report
 
 
-def map_document(regions, fill: str = "object", palette=None, model=None) -> str:
+def map_document(regions, fill: str = None, palette=None, model=None) -> str:
     """An SVG of a planar map: its faces filled (by object, label or band;
-    ``fills.face_colors``), and its edges (the image border left out), one
-    path each, in the kind's pen colour."""
+    ``fills.face_colors``; default by object where there are several, else
+    by label, in the fallback hues unless ``model`` gives the materials),
+    and its edges (the image border left out), one path each, in the
+    kind's pen colour."""
     from . import fills
 
     W, H = regions.camera.size
+    if fill is None:
+        fill = "object" if len(regions.object_names) > 1 else "label"
     body = fills.fill_layer(regions, fills.face_colors(regions, model, fill, palette))
     kinds = regions.edge_kinds
     for k in np.unique(kinds[kinds >= 0]).tolist():
