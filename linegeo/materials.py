@@ -10,6 +10,7 @@ trimesh finds in other formats (glTF, PLY, ...).
 from __future__ import annotations
 
 import colorsys
+import re
 from pathlib import Path
 
 import numpy as np
@@ -36,12 +37,20 @@ def obj_colors(path) -> dict:
     """Colours of the materials an OBJ file's ``mtllib`` lines name."""
     path = Path(path)
     out = {}
-    for line in path.read_text(encoding="utf-8", errors="replace").splitlines():
-        if line.startswith("mtllib"):
-            for lib in line.split()[1:]:
-                mtl = path.parent / lib
-                if mtl.is_file():
-                    out.update(read_mtl(mtl))
+    # a regular-expression scan of the head, where exporters put mtllib, and
+    # of the whole file only when the head has none (a scanned mesh's OBJ
+    # has millions of lines)
+    with open(path, "rb") as f:
+        text = f.read(1 << 20)
+        found = list(re.finditer(rb"^mtllib[ \t]+([^\r\n]+)", text, re.M))
+        if not found and len(text) == 1 << 20:
+            text += f.read()
+            found = list(re.finditer(rb"^mtllib[ \t]+([^\r\n]+)", text, re.M))
+    for match in found:
+        for lib in match.group(1).decode("utf-8", "replace").split():
+            mtl = path.parent / lib
+            if mtl.is_file():
+                out.update(read_mtl(mtl))
     return out
 
 
@@ -104,6 +113,7 @@ def model_colors(model, overrides=None) -> np.ndarray:
     key = tuple(sorted((overrides or {}).items()))
     cached = model.cache.colors.get(key)
     if cached is None:
-        found = mesh_colors(model.source) if model.source else {}
+        named = model.source and tuple(model.label_names) != ("default",)  # (no materials: nothing to read)
+        found = mesh_colors(model.source) if named else {}
         cached = model.cache.colors[key] = label_colors(model.label_names, found, overrides)
     return cached

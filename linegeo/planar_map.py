@@ -253,7 +253,7 @@ def _visible_segments(drawing: Drawing) -> dict:
     q0 = Q0 + s0[:, None] * (Q1 - Q0)
     q1 = Q0 + s1[:, None] * (Q1 - Q0)
     piece = piece[ok]
-    return {"a": a, "b": b, "pa": q0, "pb": q1, "za": za[ok] + s0 * (zb[ok] - za[ok]),
+    return {"ends": _row_groups(np.concatenate([a, b]))[0], "a": a, "b": b, "pa": q0, "pb": q1, "za": za[ok] + s0 * (zb[ok] - za[ok]),
             "zb": za[ok] + s1 * (zb[ok] - za[ok]), "piece": piece, "kind": drawing.kinds[piece].astype(np.int64),
             "object": drawing.objects[piece], "border": np.column_stack([cut0, cut1]),
             "rows": rows[ok]}
@@ -288,10 +288,16 @@ def _meetings(seg: dict) -> dict:
     keep = i < j
     i, j = i[keep], j[keep]
     d1, d2 = b[i] - a[i], b[j] - a[j]
-    w = a[j] - a[i]
     den = _cross(d1, d2)
     l1, l2 = np.hypot(*d1.T), np.hypot(*d2.T)
     crossing = np.abs(den) > 1e-12 * l1 * l2
+    # two straight segments with an end in common meet only there (most
+    # pairs: the neighbours along a line), unless they lie on one line
+    end = seg["ends"]
+    share = ((end[i] == end[j]) | (end[i] == end[N + j]) | (end[N + i] == end[j]) | (end[N + i] == end[N + j]))
+    keep = ~(share & crossing)
+    i, j, d1, d2, den, l1, l2, crossing = (x[keep] for x in (i, j, d1, d2, den, l1, l2, crossing))
+    w = a[j] - a[i]
     with np.errstate(divide="ignore", invalid="ignore"):
         t = np.where(crossing, _cross(w, d2) / den, np.nan)
         u = np.where(crossing, _cross(w, d1) / den, np.nan)
@@ -364,7 +370,7 @@ def _arrangement(seg: dict, meet: dict, size) -> dict:
     N = len(a)
     W, H = size
     ends = np.concatenate([a, b])
-    end_vertex, _, _ = _row_groups(ends)
+    end_vertex = seg["ends"]
     nv = int(end_vertex.max(initial=-1)) + 1
     pos = np.zeros((nv, 2))
     pos[end_vertex] = ends
@@ -430,9 +436,9 @@ def _arrangement(seg: dict, meet: dict, size) -> dict:
 
 def _trace(pairs, dirs, n_vertices):
     """The face cycles of a planar graph: half-edge ``2e`` runs along edge
-    ``e``, ``2e + 1`` back; the cycle of each half-edge (its face on the
-    left in the image as seen), the cycles' half-edges in order, and
-    ``next``."""
+    ``e``, ``2e + 1`` back.  Returns the cycle of each half-edge (its
+    face on the left in the image as seen), each cycle's smallest
+    half-edge, ``next`` and each half-edge's origin vertex."""
     E = len(pairs)
     origin = np.column_stack([pairs[:, 0], pairs[:, 1]]).reshape(-1)
     d = np.stack([dirs, -dirs], axis=1).reshape(-1, 2)
@@ -450,7 +456,7 @@ def _trace(pairs, dirs, n_vertices):
     k = rank[tw] - start[v]
     nxt = order[start[v] + (k - 1) % count[v]]
     heads, cycle = np.unique(_cycle_minimum(nxt), return_inverse=True)
-    return cycle.reshape(-1), len(heads), nxt, origin
+    return cycle.reshape(-1), heads, nxt, origin
 
 
 def _cycle_minimum(nxt) -> np.ndarray:
@@ -469,12 +475,9 @@ def _cycle_minimum(nxt) -> np.ndarray:
         jump = jump[jump]
 
 
-def _cycle_order(cycle, n, nxt):
-    """The half-edges of each cycle in order (list ranking by pointer
-    doubling: no walk one half-edge at a time)."""
-    H = len(cycle)
-    head = np.full(n, H, np.int64)
-    np.minimum.at(head, cycle, np.arange(H))
+def _cycle_order(cycle, head, nxt):
+    """The half-edges of each cycle in order, from its smallest (``head``)
+    (list ranking by pointer doubling: no walk one half-edge at a time)."""
     succ = nxt.copy()
     is_last = succ == head[cycle]
     succ[is_last] = -1
@@ -495,13 +498,14 @@ def _faces(arr: dict, size) -> dict:
     pairs, dirs, pos = arr["pairs"], arr["dirs"], arr["pos"]
     W, H = size
     nv = len(pos)
-    cycle, n, nxt, origin = _trace(pairs, dirs, nv)
+    cycle, _, nxt, origin = _trace(pairs, dirs, nv)
     # edges with one cycle on both sides (a line that ends inside a face,
     # or joins two of its boundaries) bound no area: out, and traced again
     inner = cycle[0::2] == cycle[1::2]
     kept = np.flatnonzero(~inner)
-    cycle, n, nxt, origin = _trace(pairs[kept], dirs[kept], nv)
-    order = _cycle_order(cycle, n, nxt)
+    cycle, heads, nxt, origin = _trace(pairs[kept], dirs[kept], nv)
+    n = len(heads)
+    order = _cycle_order(cycle, heads, nxt)
     dest = origin ^ 0
     dest[0::2], dest[1::2] = origin[1::2], origin[0::2]
     # shoelace, with rows turned up (faces on the left come out positive)
@@ -672,16 +676,16 @@ def _assemble(drawing, model, seg, arr, faces, shown) -> PlanarMap:
     ends_z = np.column_stack([z0, z1]).reshape(-1)
     ends_q = np.stack([q0, q1], axis=1).reshape(-1, 3)
     finite = np.isfinite(ends_z)
-    zmin = np.full(nv, np.inf)
-    zmax = np.full(nv, -np.inf)
-    np.minimum.at(zmin, ends_v[finite], ends_z[finite])
-    np.maximum.at(zmax, ends_v[finite], ends_z[finite])
-    near = np.full(nv, -1, np.int64)
+    # the ends by vertex, then depth: each vertex's first is its nearest, its last its farthest
     o = np.lexsort((ends_z, ends_v))
     o = o[finite[o]]
-    near[ends_v[o][::-1]] = o[::-1]
+    v_sorted = ends_v[o]
+    near = np.full(nv, -1, np.int64)
+    far = np.full(nv, -1, np.int64)
+    near[v_sorted[::-1]] = o[::-1]
+    far[v_sorted] = o
     vpoints = np.where((near >= 0)[:, None], ends_q[np.maximum(near, 0)], np.nan)
-    gap = (zmax - zmin) > 1e-4 * model.scale
+    gap = (near >= 0) & (ends_z[np.maximum(far, 0)] - ends_z[np.maximum(near, 0)] > 1e-4 * model.scale)
     # a line end that goes on hidden (a contour's cusp)
     continues = _continues_hidden(drawing, seg, nv, arr, pairs, segment)
     types = np.full(nv, -1, np.int8)
