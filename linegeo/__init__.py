@@ -28,7 +28,9 @@ The whole public API::
                            light=None, levels=None, thresholds=None,
                            curvature_smooth="auto")           # Drawing: pieces with kind, QI, object, outline
     pm = linegeo.planar_map(drawing, model)                   # PlanarMap: vertices, edges, faces (regions)
-    linegeo.write_svg(drawing, "drawing.svg", hidden="omit")  # plotter-ready SVG (svg_to_png for PNG)
+    linegeo.write_svg(drawing, "drawing.svg", hidden="omit",  # plotter-ready SVG (svg_to_png for PNG)
+                      style=None, fill=None, palette=None, hatch=None, model=None)  # styles; filled/hatched regions
+    drawing.to_vpype(), drawing.to_pyvista(), drawing._repr_svg_()  # vpype Document; 3D polylines; notebooks
     hull = linegeo.inverted_hull(model, thickness=0.02)       # trimesh.Trimesh outline shell
 
     gb = linegeo.screen.gbuffer(model, camera)                # headless G-buffer (moderngl, EGL)
@@ -39,7 +41,7 @@ The whole public API::
     linegeo.sources.SOURCES                                   # the line sources draw asks (docs/design.md)
 
 Records are plain numpy arrays: ``Model``, ``Edges``, ``Polylines``,
-``SurfaceLines``, ``Curvature``, ``Drawing``; line kinds are ``Kind`` codes.  Every bad input raises a
+``SurfaceLines``, ``Curvature``, ``Drawing``, ``PlanarMap``; line kinds are ``Kind`` codes.  Every bad input raises a
 ``LinegeoError`` (a ``ValueError``) naming the problem.
 """
 

@@ -6,14 +6,21 @@ Blender's).  Lines go in Inkscape layers numbered by kind, which AxiDraw and
 vpype select by number:
 
     1 silhouette   2 boundary   3 crease   4 material   5 nonmanifold   6 intersection
-    11..16         the same kinds, hidden (when ``hidden`` is not "omit")
+    7..12          the lines on the surface (suggestive ... terminator)
+    21..32         the same kinds, hidden (when ``hidden`` is not "omit"); with the
+                   style's ``hidden.levels``, QI 2 in 41..52, 3 in 61..72, 4+ in 81..92
+    100 +          hatching, one layer per band, label or object (``fills``)
+    % fill         the regions' fill, under the lines (a layer plotters skip)
 
 Each path says its kind (``data-kind``) and QI (``data-qi``); in a drawing
 of several objects each also says its object (``data-object``), and a
 layer's paths are grouped by object (``<g data-object="...">``).  The
 silhouette pieces on the outline of the whole figure
 (``Drawing.outline``) are ``data-outline="true"``, in a group of their own
-at the head of their layer (or object group).
+at the head of their layer (or object group), drawn heavier
+(``styles``: ``outline.width_scale``).  Stroke styles, widths that vary
+along a line (written as filled outlines) and the plotters' one width per
+layer are ``styles.py`` and ``strokes.py``.
 
 No segment is drawn twice, closed loops are closed paths (``Z``), and
 optionally chains that meet end to end are joined and the paths ordered to
