@@ -154,8 +154,9 @@ def cmd_draw(args) -> int:
         t = time.perf_counter()
         regions = planar_map(drawing, model)
         timings["planar_map"] = time.perf_counter() - t
-        if bounds_only:  # the bands' boundaries were drawn for the regions only, not to be stroked
-            drawing = drawing.select(~np.isin(drawing.kinds, bounds_only))
+    lines_summary = drawing.summary()  # (the lines made, the regions' own bounds and hidden counts included)
+    if regions is not None and bounds_only:  # the bands' boundaries bound the regions, and are not stroked
+        drawing = drawing.select(~np.isin(drawing.kinds, bounds_only))
     progress.step("svg")
     t = time.perf_counter()
     text, report = svg_document(drawing, style=style, hidden=args.hidden, join=args.join,
@@ -170,7 +171,7 @@ def cmd_draw(args) -> int:
         "mesh": str(_mesh_arg(args.mesh)),
         "model": model.summary(),
         "camera": camera.describe(),
-        "lines": drawing.summary(),
+        "lines": lines_summary,
         "svg": {"paths": report.paths, "layers": report.layers, "duplicates_removed": report.duplicates_removed,
                 "joined": report.joined, "penup_px_before": report.penup_before,
                 "penup_px_after": report.penup_after},
@@ -244,13 +245,16 @@ def _hatch_of(args):
         return read_table(spec, "hatch")
     out = {}
     for item in filter(None, (x.strip() for x in spec.split(","))):
-        key, eq, value = item.partition("=")
-        if key == "cross" and not eq:
-            out["cross"] = True
+        key, eq, value = (x.strip() for x in item.partition("="))
+        if key == "cross":
+            flag = {"": True, "true": True, "yes": True, "1": True, "false": False, "no": False, "0": False}
+            if value.lower() not in flag:
+                raise LinegeoError(f"--hatch cross takes true or false, got {value!r}")
+            out["cross"] = flag[value.lower()]
         elif not eq:
             raise LinegeoError(f"--hatch takes key=value items (spacing, angle, margin, by) and cross, got {item!r}")
         else:
-            out[key] = value if key == "by" else value.strip()
+            out[key] = value
     return out
 
 

@@ -157,7 +157,8 @@ def check_hatch(hatch, regions) -> dict:
     h["spacing"] = _positive(h["spacing"], "hatch spacing")
     h["margin"] = _number(h["margin"], "hatch margin", 0.0)
     h["angle"] = _number(h["angle"], "hatch angle")
-    names = _value_names(regions, h["by"])
+    h["cross"] = _flag(h["cross"], "hatch cross")
+    names = value_names(regions, h["by"])
     given = h.get("values")
     if given is None:
         if h["by"] == "band":
@@ -176,7 +177,7 @@ def check_hatch(hatch, regions) -> dict:
             raise LinegeoError(f"hatch values[{name!r}] must be None or a dict of spacing, angle, cross")
         per[i] = {"spacing": _positive(v.get("spacing", h["spacing"]), f"hatch spacing of {name!r}"),
                   "angle": _number(v.get("angle", h["angle"]), f"hatch angle of {name!r}"),
-                  "cross": bool(v.get("cross", h["cross"]))}
+                  "cross": _flag(v.get("cross", h["cross"]), f"hatch cross of {name!r}")}
     known = set(names) | set(range(len(names))) | {str(i) for i in range(len(names))}
     stray = [k for k in given if k not in known]
     if stray:
@@ -186,10 +187,17 @@ def check_hatch(hatch, regions) -> dict:
     return h
 
 
-def _value_names(regions, by):
+def value_names(regions, by):
+    """The names of the bands (their indices), labels or objects."""
     if by == "band":
         return tuple(range(len(TOON_LEVELS)))
     return regions.object_names if by == "object" else regions.label_names
+
+
+def _flag(value, what):
+    if not isinstance(value, (bool, np.bool_)):
+        raise LinegeoError(f"{what} must be true or false, got {value!r}")
+    return bool(value)
 
 
 def _positive(value, what):
@@ -210,11 +218,12 @@ def _number(value, what, lo=None):
 
 
 def hatch_lines(regions, hatch: dict):
-    """The hatching of each hatched value: ``{index: (points, offsets)}``
-    polylines,
-    parallel lines at one phase across the image (so they run on from face
-    to face), clipped exactly to the faces less a margin around every
-    visible line, including the lines that end inside a face."""
+    """The hatching of each hatched band, label or object, as polylines
+    ``{index: (points (P, 2), offsets (L + 1,))}``: parallel lines at one
+    phase across the image (so they run on from face to face), clipped
+    exactly to the faces less a margin around every visible line, the
+    lines that end inside a face included.  Also returns the checked
+    ``hatch`` (``check_hatch``)."""
     import shapely
 
     h = check_hatch(hatch, regions)
@@ -246,9 +255,10 @@ def hatch_lines(regions, hatch: dict):
         angles = (s["angle"], s["angle"] + 90.0) if s["cross"] else (s["angle"],)
         runs = [_clip(_parallel_lines(area.bounds, s["spacing"], a), area) for a in angles]
         xy = np.concatenate([r[0] for r in runs])
-        offsets = np.concatenate([[0], *[r[1][1:] + sum(len(q[0]) for q in runs[:i]) for i, r in enumerate(runs)]])
+        starts = np.cumsum([0] + [len(r[0]) for r in runs[:-1]])  # (each run's first point in xy)
+        offsets = np.concatenate([[0]] + [r[1][1:] + k for r, k in zip(runs, starts)]).astype(np.int64)
         if len(offsets) > 1:
-            out[v] = (xy, offsets.astype(np.int64))
+            out[v] = (xy, offsets)
     return out, h
 
 

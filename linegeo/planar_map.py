@@ -149,28 +149,27 @@ class PlanarMap:
         -1 for the background."""
         from PIL import Image, ImageDraw
 
-        W, H = self.camera.size
-        values = self.face_of(what)
-        # each face drawn with its holes cut out, then its value looked up:
-        # PIL draws a polygon's interior by the pixel centres, as Camera's
-        # convention places them
-        ids = Image.new("I", (W, H), -1)
-        pen = ImageDraw.Draw(ids)
-        # largest shell first: the faces inside a hole have smaller shells
-        # than the face around it, so they are drawn over it
         import shapely
 
+        W, H = self.camera.size
+        values = self.face_of(what)
+        # Each face's shell is painted with its id, largest shell first: the
+        # faces inside a hole have smaller shells than the face around it,
+        # so they paint over it and the holes come out right.  PIL fills by
+        # pixel centres, at (c + 0.5, r + 0.5) in Camera's convention.
+        ids = Image.new("I", (W, H), -1)
+        pen = ImageDraw.Draw(ids)
         shells = shapely.area(shapely.polygons(shapely.get_exterior_ring(self.faces)))
-        order = np.argsort(-shells, kind="stable")
-        for f in order:  # (the map's faces, not a mesh's: hundreds)
-            ring = np.asarray(self.faces[f].exterior.coords)[:, :2] - 0.5
-            pen.polygon([tuple(p) for p in ring], fill=int(f))
+        for f in np.argsort(-shells, kind="stable").tolist():  # (the map's faces, not a mesh's: hundreds)
+            ring = shapely.get_coordinates(self.faces[f].exterior) - 0.5
+            pen.polygon(ring.ravel().tolist(), fill=int(f))
         out = np.asarray(ids, np.int64)
         return np.where(out >= 0, values[np.maximum(out, 0)], -1)
 
     def _repr_svg_(self) -> str:
-        """The faces filled by object (the background left white) under
-        the edges: a map shows itself in Jupyter."""
+        """The faces filled (by object where there are several, else by
+        label; the background left white) under the edges: a map shows
+        itself in Jupyter."""
         from .svg import map_document
 
         return map_document(self)
@@ -212,7 +211,7 @@ def planar_map(drawing: Drawing, model: Model, light=None) -> PlanarMap:
     seg = _visible_segments(drawing)
     meet = _meetings(seg)
     arr = _arrangement(seg, meet, cam.size)
-    faces = _faces(arr, cam.size)
+    faces = _faces(arr)
     shown = _what_faces_show(model, cam, faces["points"], light, drawing.crease_angle)
     return _assemble(drawing, model, seg, arr, faces, shown)
 
@@ -253,10 +252,11 @@ def _visible_segments(drawing: Drawing) -> dict:
     q0 = Q0 + s0[:, None] * (Q1 - Q0)
     q1 = Q0 + s1[:, None] * (Q1 - Q0)
     piece = piece[ok]
-    return {"ends": _row_groups(np.concatenate([a, b]))[0], "a": a, "b": b, "pa": q0, "pb": q1, "za": za[ok] + s0 * (zb[ok] - za[ok]),
-            "zb": za[ok] + s1 * (zb[ok] - za[ok]), "piece": piece, "kind": drawing.kinds[piece].astype(np.int64),
-            "object": drawing.objects[piece], "border": np.column_stack([cut0, cut1]),
-            "rows": rows[ok]}
+    za, zb = za[ok], zb[ok]
+    return {"a": a, "b": b, "ends": _row_groups(np.concatenate([a, b]))[0],  # (equal ends, one id)
+            "pa": q0, "pb": q1, "za": za + s0 * (zb - za), "zb": za + s1 * (zb - za),
+            "piece": piece, "kind": drawing.kinds[piece].astype(np.int64), "object": drawing.objects[piece],
+            "border": np.column_stack([cut0, cut1]), "rows": rows[ok]}
 
 
 def _perspective_param(t, za, zb, perspective: bool):
@@ -490,13 +490,12 @@ def _cycle_order(cycle, head, nxt):
     return np.lexsort((-dist, cycle))
 
 
-def _faces(arr: dict, size) -> dict:
+def _faces(arr: dict) -> dict:
     """Faces of the arrangement as polygons with holes, and the face on
     each side of every edge."""
     import shapely
 
     pairs, dirs, pos = arr["pairs"], arr["dirs"], arr["pos"]
-    W, H = size
     nv = len(pos)
     cycle, _, nxt, origin = _trace(pairs, dirs, nv)
     # edges with one cycle on both sides (a line that ends inside a face,
@@ -506,7 +505,7 @@ def _faces(arr: dict, size) -> dict:
     cycle, heads, nxt, origin = _trace(pairs[kept], dirs[kept], nv)
     n = len(heads)
     order = _cycle_order(cycle, heads, nxt)
-    dest = origin ^ 0
+    dest = np.empty_like(origin)  # (a half-edge's head: its twin's origin)
     dest[0::2], dest[1::2] = origin[1::2], origin[0::2]
     # shoelace, with rows turned up (faces on the left come out positive)
     x0, y0, x1, y1 = pos[origin, 0], -pos[origin, 1], pos[dest, 0], -pos[dest, 1]
@@ -729,11 +728,7 @@ def _assemble(drawing, model, seg, arr, faces, shown) -> PlanarMap:
     seg_of_point = np.repeat(so[:-1], counts) + np.minimum(
         np.arange(counts.sum()) - np.repeat(offsets[:-1], counts), np.repeat(nseg, counts) - 1)
     sub = segs[seg_of_point]
-    at_start = pairs[sub, 0] == epts
-    last_point = np.zeros(counts.sum(), bool)
-    last_point[offsets[1:] - 1] = True
-    from_start = at_start
-    epoints = np.where(from_start[:, None], q0[sub], q1[sub])
+    epoints = np.where((pairs[sub, 0] == epts)[:, None], q0[sub], q1[sub])
     left = faces["sides"][first_seg, np.where(forward, 0, 1)]
     right = faces["sides"][first_seg, np.where(forward, 1, 0)]
     hit = shown["hit"]

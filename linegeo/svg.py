@@ -228,7 +228,7 @@ def region_layers(drawing: Drawing, fill=None, palette=None, hatch=None, regions
         body += fills.fill_layer(regions, fills.face_colors(regions, model, fill, palette))
     if hatch is not None:
         runs, h = fills.hatch_lines(regions, hatch)
-        names = fills._value_names(regions, h["by"])
+        names = fills.value_names(regions, h["by"])
         pen = np.zeros(2)
         for v, (xy, off) in sorted(runs.items()):
             number = fills.HATCH_LAYER + int(v)
@@ -293,8 +293,10 @@ def svg_document(drawing: Drawing, style=None, hidden="omit", mm_per_px=0.25, jo
     d, pt, poff, closed, src, qi, layer, report.duplicates_removed = layered_paths(drawing, hidden, st)
     by_layer = np.argsort(layer, kind="stable")
     variable = varies(st)
-    seen = d.depth[np.isfinite(d.depth) & np.repeat(d.visible, np.diff(d.offsets))]
-    depth_range = (float(seen.min()), float(seen.max())) if len(seen) else (0.0, 1.0)
+    depth_range = (0.0, 1.0)
+    if variable:  # the visible lines' depths: where the width scale runs from near to far
+        seen = d.depth[np.isfinite(d.depth) & np.repeat(d.visible, np.diff(d.offsets))]
+        depth_range = (float(seen.min()), float(seen.max())) if len(seen) else depth_range
     body = []
     pen = np.zeros(2)
     many = len(d.object_names) > 1
