@@ -893,14 +893,20 @@ def build_smooth_normals(data):
     def check(_):
         want = N.copy()
         deg = np.bincount(E.reshape(-1), minlength=len(V)).astype(float)
+        # where a vertex's sum cancels to about nothing (its neighbours' normals
+        # the opposite of its own), the direction is rounding's: not compared
+        settled = np.ones(len(V), bool)
         for _ in range(passes):
             acc = np.zeros_like(want)
             np.add.at(acc, E[:, 0], want[E[:, 1]])
             np.add.at(acc, E[:, 1], want[E[:, 0]])
             x = np.where(deg[:, None] > 0, want + acc / np.maximum(deg, 1)[:, None], want)
             norm = np.linalg.norm(x, axis=1, keepdims=True)
+            settled &= (norm[:, 0] > 1e-9) | (deg == 0)
+            settled &= np.bincount(E.reshape(-1), weights=np.repeat(~settled[E].all(axis=1), 2),
+                                   minlength=len(V)) == 0  # (and the vertices next to one)
             want = np.where(deg[:, None] > 0, np.divide(x, norm, out=np.zeros_like(x), where=norm > 0), want)
-        np.testing.assert_allclose(out.reshape(-1, 3), want, atol=1e-9)
+        np.testing.assert_allclose(out.reshape(-1, 3)[settled], want[settled], atol=1e-9)
 
     start, nbr = _kernels.vertex_neighbours(E, len(V))
     return Case(_core.smooth_normals, [start, nbr, N.reshape(-1), passes, out], "qqdnD", check)
