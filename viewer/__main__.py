@@ -102,6 +102,9 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--hull-width", type=float, metavar="W", help="hull width (default 2 px, or 0.4%% of the "
                                                                    "diagonal in world units)")
     g.add_argument("--hull-units", choices=HULL_UNITS, help="hull width in px (constant on screen) or world units")
+    g.add_argument("--hull-push", type=float, metavar="PX",
+                   help="px hull pushed back this many pixels' worth of depth, so it does not poke through where "
+                        "parts meet (default: one hull width; 0: as before)")
     g.add_argument("--lines", metavar="KINDS", help=f"object-space kinds (default {','.join(DRAW_KINDS)})")
     g.add_argument("--line-width", type=float, metavar="PX", help="object-space line width (default 2)")
     g.add_argument("--hidden", choices=HIDDEN, help="hidden object-space lines: omit (default) or dashed")
@@ -123,7 +126,7 @@ _DIRECT = {
     "light_height": "light_height", "light_speed": "light_speed", "specular_model": "specular_model",
     "shininess": "shininess", "specular_labels": "specular_labels", "flat_threshold": "flat_threshold",
     "flat_color": "flat_color", "outline": "outlines", "outline_color": "outline_color",
-    "hull_width": "hull_width", "hull_units": "hull_units", "lines": "line_kinds", "line_width": "line_width",
+    "hull_width": "hull_width", "hull_units": "hull_units", "hull_push": "hull_push", "lines": "line_kinds", "line_width": "line_width",
     "hidden": "hidden", "screen_detectors": "screen_detectors", "screen_operator": "screen_operator",
     "depth_threshold": "depth_threshold", "normal_angle": "normal_angle", "screen_width": "screen_width",
     "crease_angle": "crease_angle",

@@ -370,6 +370,7 @@ class Renderer:
             _matrix(p, "view", view)
             _matrix(p, "projection", proj)
             _set(p, "width", float(scene.hull_width(settings)))
+            _set(p, "push", float(scene.hull_push(settings)))
             _set(p, "pixel_units", settings.hull_units == "px")
             _set(p, "viewport", (float(W), float(H)))
             _set(self.p_hull, "color", outline)

@@ -28,6 +28,12 @@ BUNDLED = bundled_character()
 #: one record per un-indexed triangle corner, shared by the G-buffer pass
 #: (position, face normal, face id: ``linegeo.screen.triangle_buffer``'s
 #: layout) and the shading pass (position, shading normal, label)
+#: the pixel-wide hull's push back along the view ray, in hull widths
+#: (``Settings.hull_push``): enough to hide the shell where it pokes through
+#: at concave junctions, little enough to keep the outlines where one part
+#: is in front of another (docs/viewer.md measures both)
+HULL_PUSH = 1.0
+
 CORNER_DTYPE = np.dtype([("p", "f4", 3), ("n", "f4", 3), ("f", "i4"), ("s", "f4", 3), ("l", "i4")])
 
 
@@ -161,6 +167,13 @@ class Scene:
         if settings.hull_width is not None:
             return settings.hull_width
         return 2.0 if settings.hull_units == "px" else 0.004 * self.model.scale
+
+    def hull_push(self, settings: Settings) -> float:
+        """How far back (in pixels' worth of depth) the pixel-wide hull is
+        pushed behind the model's front faces (``hull.vert.glsl``)."""
+        if settings.hull_push is not None:
+            return settings.hull_push
+        return HULL_PUSH * self.hull_width(settings)
 
     def clip_range(self, camera: Camera, settings: Settings) -> tuple[float, float]:
         """Near and far planes that hold the model, its hull and the light

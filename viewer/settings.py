@@ -146,6 +146,11 @@ class Settings:
         Inverted-hull width, in pixels (constant on screen) or world units;
         ``hull_width`` None means 2 px, or 0.4% of the model's diagonal in
         world units.
+    hull_push
+        In pixel units, how far the hull is pushed back along the view ray,
+        in pixels' worth of depth, so it loses the depth test against the
+        model's front faces where parts meet (no specks); None means
+        ``scene.HULL_PUSH`` times the width.
     hull_labels : dict label -> factor
         Per-label hull thickness factors (0 turns a part's hull off).
     line_kinds, line_width, hidden, color_lines_by_kind
@@ -193,6 +198,7 @@ class Settings:
     outlines: frozenset = frozenset({"hull"})
     outline_color: tuple = (0.0, 0.0, 0.0)
     hull_width: float | None = None
+    hull_push: float | None = None
     hull_units: str = "px"
     hull_labels: dict = field(default_factory=dict)
     line_kinds: tuple = DRAW_KINDS
@@ -248,6 +254,8 @@ class Settings:
         self.outlines = frozenset(_names("outlines", self.outlines, OUTLINES, allow_none=True))
         if self.hull_width is not None:
             self.hull_width = _number("hull_width", self.hull_width, 0.0)
+        if self.hull_push is not None:
+            self.hull_push = _number("hull_push", self.hull_push, 0.0)
         if not isinstance(self.hull_labels, dict):
             raise ViewerError(f"hull_labels must map label names to factors, got {self.hull_labels!r}")
         self.hull_labels = {str(k): _number(f"hull_labels.{k}", v, 0.0) for k, v in self.hull_labels.items()}
