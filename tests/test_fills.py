@@ -48,7 +48,7 @@ def viewer_bands(h, m, cam, light_pos):
 
     s = Settings(mode="toon", ambient=0.0, colors={n: (1.0, 1.0, 1.0) for n in m.label_names},
                  base_color=(1.0, 1.0, 1.0), light_position=tuple(light_pos), outlines=frozenset(), specular=False,
-                 show_light=False).validate()
+                 show_light=False, msaa=0).validate()
     grey = h.frame(cam, s)[..., 0].astype(np.float64) / 255.0
     return np.argmin(np.abs(grey[..., None] - np.asarray(TOON_LEVELS)), axis=-1)
 

@@ -74,8 +74,10 @@ def gbuf(model, camera, ctx):
 
 
 def base_settings(**changes) -> Settings:
-    """No outline, no light cube, the light at ``LIGHT``: shading alone."""
-    s = Settings(outlines=frozenset(), show_light=False, light_position=LIGHT, light_paused=True)
+    """No outline, no light cube, the light at ``LIGHT``: shading alone;
+    one sample per pixel, so every pixel is one of the shading's exact
+    colours (multisampling is tested on its own)."""
+    s = Settings(outlines=frozenset(), show_light=False, light_position=LIGHT, light_paused=True, msaa=0)
     return s.replace(**changes) if changes else s.validate()
 
 
@@ -346,7 +348,7 @@ def test_object_space_lines_are_the_svg_of_linegeo_draw(tmp_path, character):
     assert linegeo.cli.main(["draw", "-o", str(svg), "--png", str(png), "--size", "256x256"]) == 0
     out = tmp_path / "v.png"
     assert view_main(["--headless", "--out", str(out), "--size", "256x256", "--outline", "lines",
-                      "--outline-color", "#ff00ff", "--line-width", "1", "--no-light-cube"]) == 0
+                      "--outline-color", "#ff00ff", "--line-width", "1", "--no-light-cube", "--msaa", "0"]) == 0
     ours = colour_mask(np.asarray(Image.open(out).convert("RGB")), MAGENTA)
     svg_px = np.asarray(Image.open(png).convert("RGB")).min(-1) < 200  # cairosvg's strokes
     m = match(ours, svg_px, 1.5)
@@ -515,7 +517,7 @@ def test_the_viewer_draws_the_curvature_lines_of_linegeo_draw(tmp_path, characte
     assert linegeo.cli.main(["draw", "-o", str(svg), "--png", str(png), "--size", "256x256", "--lines", kinds]) == 0
     out = tmp_path / "v.png"
     assert view_main(["--headless", "--out", str(out), "--size", "256x256", "--outline", "lines", "--lines", kinds,
-                      "--outline-color", "#ff00ff", "--line-width", "1", "--no-light-cube"]) == 0
+                      "--outline-color", "#ff00ff", "--line-width", "1", "--no-light-cube", "--msaa", "0"]) == 0
     ours = colour_mask(np.asarray(Image.open(out).convert("RGB")), MAGENTA)
     svg_px = np.asarray(Image.open(png).convert("RGB")).min(-1) < 200
     assert svg_px.sum() > 50
@@ -523,3 +525,27 @@ def test_the_viewer_draws_the_curvature_lines_of_linegeo_draw(tmp_path, characte
     assert m.precision > 0.9 and m.recall > 0.9, m
     with pytest.raises(ViewerError, match="isophote"):
         load_settings(None, {"line_kinds": ["isophote"]})
+
+
+@pytest.mark.parametrize("samples", [0, 4])
+def test_msaa_shades_the_silhouette_and_leaves_flat_regions_flat(sphere, samples):
+    # flat shading: the sphere lit from the eye in toon mode with one band is
+    # one colour inside, white outside; 4x MSAA puts in-between shades on
+    # the silhouette only, one sample per pixel none anywhere
+    cam = sphere_camera()
+    s = resolved(sphere, mode="toon", thresholds=(0.5,), levels=(1.0, 1.0), specular=False, msaa=samples)
+    img = sphere.frame(cam, s).astype(int)
+    inside = np.hypot(*np.meshgrid(np.arange(cam.width) + 0.5 - cam.width / 2,
+                                   np.arange(cam.height) + 0.5 - cam.height / 2)) < silhouette_radius(cam) - 2
+    colours = {tuple(c) for c in img[inside].tolist()}
+    assert len(colours) == 1  # a flat region: no in-between shade
+    body = np.array(colours.pop())
+    white = np.array([255, 255, 255])
+    t = ((img - body) @ (white - body)) / ((white - body) @ (white - body))
+    between = (t > 0.05) & (t < 0.95)
+    ring = ndimage.binary_dilation(inside, iterations=6) & ~inside
+    if samples:
+        assert between[ring].sum() > 2 * silhouette_radius(cam)  # round the edge, most of its length
+        assert between[~ring].sum() == 0
+    else:
+        assert between.sum() == 0

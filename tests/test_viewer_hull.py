@@ -50,7 +50,7 @@ def hull_pixels(model, push, ctx):
     specks = covered = rim = 0
     with Headless(Scene.from_model(model), ctx=ctx) as h:
         s = Settings(mode="toon", outlines=frozenset({"hull"}), outline_color=MAGENTA, hull_width=2.0,
-                     hull_push=push, show_light=False, specular=False).validate()
+                     hull_push=push, show_light=False, specular=False, msaa=0).validate()
         for cam in oracle.cameras(1.25 * R, c, False, size=SIZE):
             img = h.frame(cam, s)
             hull = (img[..., 0] == 255) & (img[..., 1] == 0) & (img[..., 2] == 255)

@@ -98,6 +98,7 @@ def build_parser() -> argparse.ArgumentParser:
     g = p.add_argument_group("outlines")
     g.add_argument("--outline", metavar="METHODS", help="hull,lines,screen (any of them) or none (default hull)")
     g.add_argument("--split", action="store_true", help="the outline methods side by side (2 x 2 panels)")
+    g.add_argument("--msaa", type=int, metavar="N", help="samples per pixel: 0 (off), 2, 4 (default) or 8")
     g.add_argument("--outline-color", metavar="COLOUR", help="outline colour (default black)")
     g.add_argument("--hull-width", type=float, metavar="W", help="hull width (default 2 px, or 0.4%% of the "
                                                                    "diagonal in world units)")
@@ -126,7 +127,8 @@ _DIRECT = {
     "light_height": "light_height", "light_speed": "light_speed", "specular_model": "specular_model",
     "shininess": "shininess", "specular_labels": "specular_labels", "flat_threshold": "flat_threshold",
     "flat_color": "flat_color", "outline": "outlines", "outline_color": "outline_color",
-    "hull_width": "hull_width", "hull_units": "hull_units", "hull_push": "hull_push", "lines": "line_kinds", "line_width": "line_width",
+    "hull_width": "hull_width", "hull_units": "hull_units", "hull_push": "hull_push", "msaa": "msaa",
+    "lines": "line_kinds", "line_width": "line_width",
     "hidden": "hidden", "screen_detectors": "screen_detectors", "screen_operator": "screen_operator",
     "depth_threshold": "depth_threshold", "normal_angle": "normal_angle", "screen_width": "screen_width",
     "crease_angle": "crease_angle",

@@ -24,7 +24,7 @@ def _window_config_class():
         aspect_ratio = None  # the camera follows the window's shape
         resizable = True
         vsync = True
-        samples = 0  # hard toon edges; the G-buffer is not multisampled either
+        samples = 4  # (Settings.msaa: set by create) the G-buffer has targets of its own, single-sample
         log_level = logging.WARNING
         clear_color = None
 
@@ -114,6 +114,7 @@ def create(scene, settings, camera, target=None, up=None, window_args=()):
     cls.scene, cls.start_settings, cls.start_camera = scene, settings, camera
     cls.start_target, cls.start_up = target, up
     cls.window_size = camera.size
+    cls.samples = settings.msaa if settings.msaa > 1 else 0
     # never empty: moderngl-window parses sys.argv (ours) when given no arguments
     args = ["--size", f"{camera.width}x{camera.height}", *window_args]
     return mglw.create_window_config_instance(cls, args=args)

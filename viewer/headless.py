@@ -58,36 +58,55 @@ class Headless:
         with _current(self.ctx):
             self.renderer = Renderer(self.ctx, scene, self.settings)
         self._fbos: dict = {}
+        self._last = None  # the framebuffer the last frame can be read from
 
-    def _fbo(self, size):
-        fbo = self._fbos.get(size)
-        if fbo is None:
-            for old in self._fbos.values():  # one size at a time is the common case
-                for a in (*old.color_attachments, old.depth_attachment):
-                    a.release()
-                old.release()
-            self._fbos.clear()
-            colour = self.ctx.renderbuffer(size, 4)
-            depth = self.ctx.depth_renderbuffer(size)
-            fbo = self._fbos[size] = self.ctx.framebuffer([colour], depth)
-        return fbo
+    def _fbo(self, size, samples=0):
+        """The frame's framebuffer (multisampled with ``samples`` > 1) and
+        the single-sample one it resolves into for reading."""
+        key = (size, samples)
+        found = self._fbos.get(key)
+        if found is None:
+            self._release_fbos()  # one size at a time is the common case
+            n = samples if samples > 1 else 0
+            colour = self.ctx.renderbuffer(size, 4, samples=n)
+            depth = self.ctx.depth_renderbuffer(size, samples=n)
+            fbo = self.ctx.framebuffer([colour], depth)
+            resolve = fbo if not n else self.ctx.framebuffer([self.ctx.renderbuffer(size, 4)])
+            found = self._fbos[key] = (fbo, resolve)
+        return found
+
+    def _release_fbos(self):
+        done = set()
+        for fbo, resolve in self._fbos.values():
+            for f in (fbo, resolve):
+                if id(f) in done:
+                    continue
+                done.add(id(f))
+                for a in (*f.color_attachments, f.depth_attachment):
+                    if a is not None:
+                        a.release()
+                f.release()
+        self._fbos.clear()
 
     def draw(self, camera: Camera, settings: Settings | None = None, text=None):
         """Render one frame into the offscreen framebuffer (no read back)."""
         settings = settings or self.settings
         with _current(self.ctx):  # other contexts may have been made current since
-            fbo = self._fbo(camera.size)
+            fbo, resolve = self._fbo(camera.size, settings.msaa)
             if settings.split:
                 self.renderer.render_split(camera, settings, fbo)
             else:
                 self.renderer.render(camera, settings, fbo, text=text)
-        return fbo
+            if resolve is not fbo:
+                self.ctx.copy_framebuffer(resolve, fbo)  # the samples averaged into one pixel each
+            self._last = resolve
+        return resolve
 
     def read(self, camera: Camera) -> np.ndarray:
         """The last frame as ``(H, W, 3)`` uint8, row 0 at the top."""
         W, H = camera.size
         with _current(self.ctx):
-            data = self._fbo(camera.size).read(components=3, viewport=(0, 0, W, H))
+            data = self._last.read(components=3, viewport=(0, 0, W, H))
         return np.frombuffer(data, np.uint8).reshape(H, W, 3)[::-1].copy()
 
     def frame(self, camera: Camera, settings: Settings | None = None, text=None) -> np.ndarray:
@@ -113,11 +132,7 @@ class Headless:
     def release(self) -> None:
         with _current(self.ctx):
             self.renderer.release()
-            for fbo in self._fbos.values():
-                for a in (*fbo.color_attachments, fbo.depth_attachment):
-                    a.release()
-                fbo.release()
-            self._fbos.clear()
+            self._release_fbos()
         if self.own:
             self.ctx.release()
 

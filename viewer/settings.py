@@ -26,6 +26,9 @@ from pathlib import Path
 from linegeo import DRAW_KINDS, LinegeoError
 from linegeo.lights import TOON_LEVELS, TOON_THRESHOLDS
 
+#: the multisample counts a frame may have (0 and 1: none)
+MSAA = (0, 1, 2, 4, 8)
+
 MODES = ("diffuse", "toon", "specular", "flat-specular")
 OUTLINES = ("hull", "lines", "screen")
 SPECULAR_MODELS = ("phong", "blinn")
@@ -163,6 +166,10 @@ class Settings:
     crease_angle : float
         Creases for the object-space lines, the shading normals and the
         hull's miters.
+    msaa : int
+        Samples per pixel of the frame (0 or 1: off; 2, 4 or 8): anti-aliased
+        edges, lines and hull.  The screen-space detectors' G-buffer (its
+        integer face ids) stays single-sample in its own targets.
     split : bool
         Show the outline methods side by side (2 x 2 panels).
     """
@@ -211,12 +218,15 @@ class Settings:
     screen_operator: str = "sobel"
     screen_width: int = 2
     crease_angle: float = 30.0
+    msaa: int = 4
     split: bool = False
 
     # -- checks ---------------------------------------------------------------
     def validate(self) -> "Settings":
         """Check every value; returns ``self`` (normalised in place)."""
         _choice("mode", self.mode, MODES)
+        if isinstance(self.msaa, bool) or self.msaa not in MSAA:
+            raise ViewerError(f"msaa must be one of {', '.join(map(str, MSAA))} samples, got {self.msaa!r}")
         _choice("specular_model", self.specular_model, SPECULAR_MODELS)
         _choice("hull_units", self.hull_units, HULL_UNITS)
         _choice("hidden", self.hidden, HIDDEN)
