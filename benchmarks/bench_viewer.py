@@ -4,8 +4,12 @@ shading of the same mesh, at 1024 x 1024:
     python benchmarks/bench_viewer.py [--size 1024x1024] [--frames 15] [--big-frames 5]
                                       [--subdivisions 8] [--skip-big]
 
-Meshes: the bundled character and the ~1.3M-face noisy sphere
-(``meshes.noisy_sphere(8)``).  A frame is every pass of the method, timed
+Meshes: the bundled character, an 81,920-face noisy sphere
+(``meshes.noisy_sphere(6)``) and the ~1.3M-face one (``meshes.noisy_sphere(8)``).
+"live lines" are the object-space lines made every frame (while the camera
+moves: mesh contours per view plus the static lines, depth-tested); the
+goal (issue 19): toon shading with the hull and live lines within 1.5x of
+toon shading alone.  A frame is every pass of the method, timed
 to ``ctx.finish()`` (no read back); the median of the frames after one
 warm-up frame, the methods taking turns.  One-off work is reported
 apart: the inverted hull (``linegeo.inverted_hull``) and the object-space
@@ -27,8 +31,12 @@ sys.path.insert(0, os.path.dirname(__file__))
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from meshes import noisy_sphere  # noqa: E402
 
-METHODS = (("plain", frozenset()), ("hull", frozenset({"hull"})), ("lines", frozenset({"lines"})),
-           ("screen", frozenset({"screen"})), ("all three", frozenset({"hull", "lines", "screen"})))
+#: (name, outlines, how the object-space lines are made: "sync" is the exact
+#: drawing, made once; "live" the lines made every frame, as while the camera moves)
+METHODS = (("plain", frozenset(), "sync"), ("hull", frozenset({"hull"}), "sync"),
+           ("lines", frozenset({"lines"}), "sync"), ("live lines", frozenset({"lines"}), "live"),
+           ("hull + live lines", frozenset({"hull", "lines"}), "live"),
+           ("screen", frozenset({"screen"}), "sync"), ("all three", frozenset({"hull", "lines", "screen"}), "sync"))
 
 
 def bench_mesh(name, scene, size, rounds, ctx):
@@ -41,28 +49,29 @@ def bench_mesh(name, scene, size, rounds, ctx):
 
     cam = Camera.frame(scene.model, size=size)
     base = Settings(mode="toon", show_light=False, light_paused=True).validate()
-    settings = {m: base.replace(outlines=o) for m, o in METHODS}
-    times = {m: [] for m, _ in METHODS}
+    settings = {m: base.replace(outlines=o) for m, o, _ in METHODS}
+    mode = {m: how for m, _, how in METHODS}
+    times = {m: [] for m, _, _ in METHODS}
     setup = {}
     with Headless(scene, base, ctx) as h:
-        for method, _ in METHODS:  # the one-off work of each method, then its first frame
+        for method, _, _ in METHODS:  # the one-off work of each method, then its first frame
             t0 = time.perf_counter()
             if method == "hull":
                 scene.hull(base.hull_labels, base.crease_angle)  # linegeo.inverted_hull
             elif method == "lines":
                 h.renderer.lines.compute(cam)  # linegeo.draw, redone only when the camera stops
             one_off = time.perf_counter() - t0
-            h.draw(cam, settings[method])
+            h.draw(cam, settings[method], lines=mode[method])
             h.finish()
             setup[method] = (one_off, time.perf_counter() - t0 - one_off)
         for _ in range(rounds):  # one frame of every method per round
-            for method, _ in METHODS:
+            for method, _, _ in METHODS:
                 t = time.perf_counter()
-                h.draw(cam, settings[method])
+                h.draw(cam, settings[method], lines=mode[method])
                 h.finish()
                 times[method].append(time.perf_counter() - t)
     med = {m: statistics.median(v) for m, v in times.items()}
-    return [(name, len(scene.model.faces), m, med[m], med[m] / med["plain"], *setup[m]) for m, _ in METHODS]
+    return [(name, len(scene.model.faces), m, med[m], med[m] / med["plain"], *setup[m]) for m, _, _ in METHODS]
 
 
 def main(argv=None):
@@ -71,6 +80,7 @@ def main(argv=None):
     ap.add_argument("--frames", type=int, default=15, help="timed frames per method, bundled character")
     ap.add_argument("--big-frames", type=int, default=5, help="timed frames per method, the big mesh")
     ap.add_argument("--subdivisions", type=int, default=8)
+    ap.add_argument("--mid-subdivisions", type=int, default=6, help="a mid-size mesh too (6: 81,920 faces; 0: none)")
     ap.add_argument("--skip-big", action="store_true")
     args = ap.parse_args(argv)
     size = tuple(int(x) for x in args.size.lower().split("x"))
@@ -83,6 +93,10 @@ def main(argv=None):
     ctx = create_context()
     rows = []
     rows += bench_mesh("character", Scene.from_path(None), size, args.frames, ctx)
+    if args.mid_subdivisions:
+        V, F = noisy_sphere(args.mid_subdivisions)
+        rows += bench_mesh("noisy_sphere_mid", Scene.from_model(linegeo.load((V, F), name="mid")), size,
+                           args.frames, ctx)
     if not args.skip_big:
         t = time.perf_counter()
         V, F = noisy_sphere(args.subdivisions)

@@ -73,6 +73,9 @@ def gbuf(model, camera, ctx):
     return gbuffer(model, camera, ctx)
 
 
+MAGENTA_F = (1.0, 0.0, 1.0)
+
+
 def base_settings(**changes) -> Settings:
     """No outline, no light cube, the light at ``LIGHT``: shading alone;
     one sample per pixel, so every pixel is one of the shading's exact
@@ -510,8 +513,7 @@ def test_controller_cycle_and_orbit(character):
 
 def test_the_viewer_draws_the_curvature_lines_of_linegeo_draw(tmp_path, character):
     """Suggestive contours and ridges in the viewer's object-space lines are
-    ``linegeo draw``'s; the light's lines are refused (they would have to
-    follow the moving light)."""
+    ``linegeo draw``'s."""
     svg, png = tmp_path / "d.svg", tmp_path / "d.png"
     kinds = "suggestive,ridge"
     assert linegeo.cli.main(["draw", "-o", str(svg), "--png", str(png), "--size", "256x256", "--lines", kinds]) == 0
@@ -523,8 +525,36 @@ def test_the_viewer_draws_the_curvature_lines_of_linegeo_draw(tmp_path, characte
     assert svg_px.sum() > 50
     m = match(ours, svg_px, 1.5)
     assert m.precision > 0.9 and m.recall > 0.9, m
-    with pytest.raises(ViewerError, match="isophote"):
-        load_settings(None, {"line_kinds": ["isophote"]})
+
+
+def test_live_lines_are_linegeo_draws_visible_lines(character):
+    """While the camera moves the viewer draws the lines made every frame,
+    their visibility by the depth test: they lie on ``linegeo.draw``'s
+    visible lines for that view."""
+    m = character.scene.model
+    kinds = ("silhouette", "crease", "material")
+    for eye in ((2.0, 3.0, -1.5), (-2.5, 1.5, 2.0)):
+        cam = Camera.look_at(eye, (0.0, 1.0, 0.0), up=(0, 1, 0), fov=35.0, size=(256, 256))
+        s = resolved(character, outlines={"lines"}, outline_color=MAGENTA_F, line_width=1.0, line_kinds=kinds)
+        ours = colour_mask(character.frame(cam, s, lines="live"), MAGENTA)
+        ref = rasterize(linegeo.draw(m, cam, lines=kinds)) > 0
+        got = match(ours, ref, 1.5)
+        assert got.precision > 0.9 and got.recall > 0.9, got
+
+
+def test_isophotes_follow_the_moving_light(character):
+    m = character.scene.model
+    cam = Camera.frame(m, size=(256, 256))
+    images = []
+    for light in ((2.0, 3.0, 2.5), (-2.5, 2.5, -1.0)):
+        s = resolved(character, outlines={"lines"}, outline_color=MAGENTA_F, line_width=1.0,
+                     line_kinds=("isophote",), light_position=light)
+        ours = colour_mask(character.frame(cam, s), MAGENTA)  # (exact mode: the light's lines are live always)
+        ref = rasterize(linegeo.draw(m, cam, lines=["isophote"], light=light)) > 0
+        got = match(ours, ref, 1.5)
+        assert ref.sum() > 100 and got.precision > 0.9 and got.recall > 0.9, got
+        images.append(ours)
+    assert (images[0] != images[1]).mean() > 0.01
 
 
 @pytest.mark.parametrize("samples", [0, 4])

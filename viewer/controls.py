@@ -261,7 +261,12 @@ class Controller:
         cache = cache or self.line_cache
         if cache is None:
             return
-        cache.configure(self.settings.line_kinds, self.settings.crease_angle)
+        from .renderer import exact_kinds
+
+        exact = exact_kinds(self.settings.line_kinds)
+        if not exact:  # only the light's lines: live, nothing to compute
+            return
+        cache.configure(exact, self.settings.crease_angle)
         if self._pool is None:
             self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="linegeo-draw")
         for cam in cameras:

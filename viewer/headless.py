@@ -88,15 +88,17 @@ class Headless:
                 f.release()
         self._fbos.clear()
 
-    def draw(self, camera: Camera, settings: Settings | None = None, text=None):
-        """Render one frame into the offscreen framebuffer (no read back)."""
+    def draw(self, camera: Camera, settings: Settings | None = None, text=None, lines="sync"):
+        """Render one frame into the offscreen framebuffer (no read back).
+        ``lines``: the object-space lines exact (``"sync"``: ``linegeo.draw``)
+        or ``"live"`` (made every frame, as while the camera moves)."""
         settings = settings or self.settings
         with _current(self.ctx):  # other contexts may have been made current since
             fbo, resolve = self._fbo(camera.size, settings.msaa)
             if settings.split:
-                self.renderer.render_split(camera, settings, fbo)
+                self.renderer.render_split(camera, settings, fbo, lines=lines)
             else:
-                self.renderer.render(camera, settings, fbo, text=text)
+                self.renderer.render(camera, settings, fbo, text=text, lines=lines)
             if resolve is not fbo:
                 self.ctx.copy_framebuffer(resolve, fbo)  # the samples averaged into one pixel each
             self._last = resolve
@@ -109,9 +111,9 @@ class Headless:
             data = self._last.read(components=3, viewport=(0, 0, W, H))
         return np.frombuffer(data, np.uint8).reshape(H, W, 3)[::-1].copy()
 
-    def frame(self, camera: Camera, settings: Settings | None = None, text=None) -> np.ndarray:
+    def frame(self, camera: Camera, settings: Settings | None = None, text=None, lines="sync") -> np.ndarray:
         """Render and read one frame."""
-        self.draw(camera, settings, text)
+        self.draw(camera, settings, text, lines)
         return self.read(camera)
 
     def edge_mask(self, camera: Camera, settings: Settings | None = None) -> np.ndarray:

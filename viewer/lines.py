@@ -91,3 +91,77 @@ class LineCache:
                 while len(self._items) > self.size:
                     self._items.popitem(last=False)
         return d
+
+
+#: one record per live segment: 3D end points (world), kind code
+LIVE_DTYPE = np.dtype([("a", "f4", 3), ("b", "f4", 3), ("kind", "i4")])
+
+class LiveLines:
+    """Object-space lines made every frame, for while the camera (or the
+    light) moves: the static lines of the model once, and per frame the
+    mesh contours of the view (``linegeo.silhouette_edges``, a few ms on a
+    large mesh), the view's suggestive contours and apparent ridges when
+    asked, and the isophotes and the terminator of the frame's light at the
+    toon thresholds.  Visibility is left to the GPU: a depth test against
+    the model's depth buffer, with a small offset (``lines3d.vert.glsl``).
+    The exact ``linegeo.draw`` result replaces them once the camera rests.
+    """
+
+    def __init__(self, model, kinds, crease_angle: float = 30.0):
+        self.model = model
+        self.configure(kinds, crease_angle)
+
+    def configure(self, kinds, crease_angle) -> None:
+        kinds, crease_angle = tuple(kinds), float(crease_angle)
+        if getattr(self, "_key", None) == (kinds, crease_angle):
+            return
+        self._key = (kinds, crease_angle)
+        self.kinds, self.crease_angle = kinds, crease_angle
+        self._static = self._static_records()
+
+    def _static_records(self) -> np.ndarray:
+        from linegeo.intersections import crossings
+        from linegeo.lines import Kind, kind_code
+
+        m, parts = self.model, []
+        wanted = {kind_code(k) for k in self.kinds}
+        edges = linegeo.feature_edges(m, self.crease_angle)
+        mine = np.isin(edges.kinds, [int(k) for k in wanted if k in (Kind.BOUNDARY, Kind.CREASE, Kind.MATERIAL,
+                                                                       Kind.NONMANIFOLD)])
+        parts.append(_records(m.vertices[edges.pairs[mine, 0]], m.vertices[edges.pairs[mine, 1]], edges.kinds[mine]))
+        if Kind.INTERSECTION in wanted:
+            c = crossings(m)
+            parts.append(_records(c.points[c.pairs[:, 0]], c.points[c.pairs[:, 1]], int(Kind.INTERSECTION)))
+        if Kind.RIDGE in wanted or Kind.VALLEY in wanted:
+            r = linegeo.ridges_valleys(m)
+            r = r.select(np.isin(r.kinds, [int(k) for k in wanted]))
+            parts.append(_records(r.points[r.pairs[:, 0]], r.points[r.pairs[:, 1]], r.kinds))
+        return np.concatenate(parts)
+
+    def records(self, camera: Camera, light=None) -> np.ndarray:
+        """The frame's segments: the static ones and the view's (and the
+        light's, when isophotes or the terminator are asked)."""
+        from linegeo.lights import TOON_THRESHOLDS
+
+        m, parts = self.model, [self._static]
+        if "silhouette" in self.kinds:
+            sil = linegeo.silhouette_edges(m, camera, boundary=False)
+            parts.append(_records(m.vertices[sil.pairs[:, 0]], m.vertices[sil.pairs[:, 1]], sil.kinds))
+        if "suggestive" in self.kinds:
+            s = linegeo.suggestive_contours(m, camera)
+            parts.append(_records(s.points[s.pairs[:, 0]], s.points[s.pairs[:, 1]], s.kinds))
+        if "apparent-ridge" in self.kinds:
+            s = linegeo.apparent_ridges(m, camera)
+            parts.append(_records(s.points[s.pairs[:, 0]], s.points[s.pairs[:, 1]], s.kinds))
+        levels = (TOON_THRESHOLDS if "isophote" in self.kinds else ()) + ((0.0,) if "terminator" in self.kinds
+                                                                          else ())
+        if levels and light is not None:
+            iso = linegeo.isophotes(m, linegeo.Light.point(light), sorted(levels), crease_angle=self.crease_angle)
+            parts.append(_records(iso.points[iso.pairs[:, 0]], iso.points[iso.pairs[:, 1]], iso.kinds))
+        return np.concatenate(parts)
+
+
+def _records(a, b, kinds) -> np.ndarray:
+    rec = np.zeros(len(a), LIVE_DTYPE)
+    rec["a"], rec["b"], rec["kind"] = a, b, kinds
+    return rec

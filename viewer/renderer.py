@@ -28,7 +28,7 @@ from linegeo.lines import Kind
 from linegeo.screen import shader_source
 from linegeo.svg import DEFAULT_STYLE, OTHER_KIND_STYLE
 
-from .lines import LineCache, segment_records
+from .lines import LIVE_DTYPE, LineCache, LiveLines, segment_records
 from .scene import Scene, cube_triangles
 from .settings import MAX_BANDS, MODES, Settings
 
@@ -39,6 +39,20 @@ LABEL_TEX_WIDTH = 4096
 
 #: tile size of one max-depth reduction pass (BLOCK in maxdepth.frag.glsl)
 MAX_BLOCK = 16
+
+#: the lines that follow the light: drawn live every frame, never exact
+LIGHT_KINDS = ("isophote", "terminator")
+
+#: the live lines' pull towards the eye along their rays, in model
+#: diagonals (lines3d.vert.glsl): a line a little behind a thin part shows
+#: through it, the price of winning against the faces it lies on
+LIVE_PULL = 0.01
+
+
+def exact_kinds(kinds) -> tuple:
+    """The kinds the exact drawing (``linegeo.draw``) holds: all but the light's."""
+    return tuple(k for k in kinds if k not in LIGHT_KINDS)
+
 
 #: the split view's panels, left to right, top to bottom
 PANELS = (("shading only", frozenset()), ("inverted hull", frozenset({"hull"})),
@@ -135,12 +149,14 @@ class Renderer:
     def __init__(self, ctx, scene: Scene, settings: Settings | None = None):
         self.ctx, self.scene = ctx, scene
         settings = settings or Settings()
-        self.lines = LineCache(scene.model, settings.line_kinds, settings.crease_angle)
+        self.lines = LineCache(scene.model, exact_kinds(settings.line_kinds), settings.crease_angle)
+        self.live = LiveLines(scene.model, settings.line_kinds, settings.crease_angle)
         prog = lambda v, f: ctx.program(vertex_shader=v, fragment_shader=f)  # noqa: E731
         self.p_shade = prog(viewer_shader("shade.vert.glsl"), viewer_shader("shade.frag.glsl"))
         self.p_hull = prog(viewer_shader("hull.vert.glsl"), viewer_shader("solid.frag.glsl"))
         self.p_solid = prog(viewer_shader("solid.vert.glsl"), viewer_shader("solid.frag.glsl"))
         self.p_lines = prog(viewer_shader("lines.vert.glsl"), viewer_shader("lines.frag.glsl"))
+        self.p_live = prog(viewer_shader("lines3d.vert.glsl"), viewer_shader("lines.frag.glsl"))
         # the screen-space outline renders with linegeo's own G-buffer shaders
         self.p_gbuffer = prog(shader_source("gbuffer.vert"), shader_source("gbuffer.frag"))
         full = viewer_shader("fullscreen.vert.glsl")
@@ -163,6 +179,7 @@ class Renderer:
         self._seg_key = None
         self._seg_buf = self._seg_vao = None
         self._seg_count = 0
+        self._live_buf = self._live_vao = None
         self._targets: dict = {}
         self._texts: dict = {}
 
@@ -396,10 +413,16 @@ class Renderer:
             self._full[p].render(vertices=3)
 
         if "lines" in outlines:
-            drawing = lines
+            drawing, exact = lines, exact_kinds(settings.line_kinds)
             if isinstance(lines, str):
-                self.lines.configure(settings.line_kinds, settings.crease_angle)
-                drawing = self.lines.compute(camera) if lines == "sync" else self.lines.get(camera)
+                self.lines.configure(exact, settings.crease_angle)
+                drawing = None if lines == "live" or not exact else (
+                    self.lines.compute(camera) if lines == "sync" else self.lines.get(camera))
+            # while the exact drawing is not there (the camera moves), the live
+            # lines; the light's lines follow the light, live always
+            live = tuple(k for k in settings.line_kinds if drawing is None or k in LIGHT_KINDS)
+            if live:
+                self._draw_live(camera, settings, live, light, view, proj, (W, H))
             if drawing is not None:
                 self._draw_lines(drawing, settings, (W, H))
 
@@ -418,6 +441,46 @@ class Renderer:
             self.draw_text(text, (vp[0] + 6, vp[1] + H - 6))
         ctx.scissor = None
 
+    def _draw_live(self, camera, settings, kinds, light, view, proj, size):
+        """The live lines (``LiveLines``) of ``kinds``, depth-tested against
+        the model drawn in this frame."""
+        self.live.configure(kinds, settings.crease_angle)
+        rec = self.live.records(camera, light)
+        if not len(rec):
+            return
+        data = rec.tobytes()
+        if self._live_buf is None or self._live_buf.size < len(data):
+            if self._live_buf is not None:
+                self._live_vao.release()
+                self._live_buf.release()
+            self._live_buf = self.ctx.buffer(reserve=max(2 * len(data), 1 << 16), dynamic=True)
+            self._live_vao = self.ctx.vertex_array(self.p_live, [
+                (self._quad, "2f", "in_corner"), (self._live_buf, "3f 3f 1i/i", "in_a", "in_b", "in_kind")])
+        self._live_buf.write(data)
+        ctx, p = self.ctx, self.p_live
+        _matrix(p, "view", view)
+        _matrix(p, "projection", proj)
+        _set(p, "viewport", (float(size[0]), float(size[1])))
+        _set(p, "width", float(settings.line_width))
+        _set(p, "pull", LIVE_PULL * float(self.scene.model.scale))
+        self._line_colours(p, settings)
+        ctx.enable(ctx.DEPTH_TEST | ctx.BLEND)
+        ctx.blend_func = ctx.SRC_ALPHA, ctx.ONE_MINUS_SRC_ALPHA
+        ctx.depth_func = "<="
+        self._live_vao.render(mode=ctx.TRIANGLE_STRIP, vertices=4, instances=len(rec))
+        ctx.depth_func = "<"
+        ctx.disable(ctx.DEPTH_TEST | ctx.BLEND)
+
+    def _line_colours(self, p, settings):
+        """The lines' colour uniforms: the outline colour, or the SVG's per kind."""
+        kinds = np.zeros((16, 3))  # (the shader's kind_colors[16])
+        kinds[:] = settings.outline_color
+        for k in Kind:
+            kinds[int(k)] = _hex(DEFAULT_STYLE.get(k.label, OTHER_KIND_STYLE)["stroke"])
+        _set(p, "color", (*settings.outline_color, 1.0))
+        _set(p, "by_kind", bool(settings.color_lines_by_kind))
+        _set(p, "kind_colors", kinds)
+
     def _draw_lines(self, drawing, settings, size):
         hidden = settings.hidden == "dashed"
         vao, n = self._segments(drawing, hidden)
@@ -426,16 +489,10 @@ class Renderer:
         ctx, p = self.ctx, self.p_lines
         style = DEFAULT_STYLE
         dash, gap = (float(x) for x in style["hidden"]["dash"].split())
-        kinds = np.zeros((16, 3))  # (the shader's kind_colors[16])
-        kinds[:] = settings.outline_color
-        for k in Kind:
-            kinds[int(k)] = _hex(style.get(k.label, OTHER_KIND_STYLE)["stroke"])
         _set(p, "viewport", (float(size[0]), float(size[1])))
         _set(p, "width", float(settings.line_width))
         _set(p, "hidden_scale", float(style["hidden"]["width_scale"]))
-        _set(p, "color", (*settings.outline_color, 1.0))
-        _set(p, "by_kind", bool(settings.color_lines_by_kind))
-        _set(p, "kind_colors", kinds)
+        self._line_colours(p, settings)
         _set(p, "dash", dash)
         _set(p, "gap", gap)
         _set(p, "hidden_opacity", float(style["hidden"]["opacity"]))
@@ -499,9 +556,9 @@ class Renderer:
         for g in groups:
             for o in g:
                 o.release()
-        for o in (self._materials, self._label_tex, self._seg_vao, self._seg_buf):
+        for o in (self._materials, self._label_tex, self._seg_vao, self._seg_buf, self._live_vao, self._live_buf):
             if o is not None:
                 o.release()
-        for p in (self.p_shade, self.p_hull, self.p_solid, self.p_lines, self.p_gbuffer, self.p_clear, self.p_max,
+        for p in (self.p_shade, self.p_hull, self.p_solid, self.p_lines, self.p_live, self.p_gbuffer, self.p_clear, self.p_max,
                   self.p_edges, self.p_composite, self.p_overlay):
             p.release()

@@ -36,10 +36,10 @@ HULL_UNITS = ("px", "world")
 HIDDEN = ("omit", "dashed")
 DETECTORS = ("depth", "normal", "label")
 OPERATORS = ("sobel", "roberts")
-#: the object-space kinds the viewer draws: every kind but the light's (the
-#: isophotes and the terminator would have to follow the moving light)
+#: the object-space kinds the viewer draws; the isophotes (at the toon
+#: thresholds) and the terminator follow the moving light, drawn live
 LINE_KINDS = ("silhouette", "boundary", "crease", "material", "nonmanifold", "intersection", "suggestive", "ridge",
-              "valley", "apparent-ridge")
+              "valley", "apparent-ridge", "isophote", "terminator")
 
 #: most bands the shader holds (uniform arrays are fixed size)
 MAX_BANDS = 16
