@@ -173,6 +173,8 @@ class Renderer:
         self._quad = ctx.buffer(quad.tobytes())
         self._objects = [cube, self._quad]
         self._mesh_key = self._mesh = None
+        self._runs = []
+        self._textures = None
         self._hull_key = self._hull = None
         self._mat_key = self._materials = None
         self._label_tex = None
@@ -189,15 +191,58 @@ class Renderer:
             if self._mesh is not None:
                 for o in self._mesh:
                     o.release()
-            vbo = self.ctx.buffer(self.scene.corners(crease_angle).tobytes())
+            rec, self._runs = self.scene.corners(crease_angle)
+            vbo = self.ctx.buffer(rec.tobytes())
             # one buffer, two views: the shading attributes, and linegeo's
             # G-buffer attributes (position, face normal, face id)
-            shade = self.ctx.vertex_array(self.p_shade, [(vbo, "3f 16x 3f 1i", "in_position", "in_normal",
-                                                          "in_label")])
-            gbuf = self.ctx.vertex_array(self.p_gbuffer, [(vbo, "3f 3f 1i 16x", "in_position", "in_normal",
+            shade = self.ctx.vertex_array(self.p_shade, [(vbo, "3f 16x 3f 1i 2f 4f", "in_position", "in_normal",
+                                                          "in_label", "in_uv", "in_color")])
+            gbuf = self.ctx.vertex_array(self.p_gbuffer, [(vbo, "3f 3f 1i 40x", "in_position", "in_normal",
                                                            "in_face")])
             self._mesh, self._mesh_key = (shade, gbuf, vbo), crease_angle
         return self._mesh[0], self._mesh[1]
+
+    def _group_textures(self):
+        """A texture per material group with an image (None for the others)."""
+        if self._textures is None:
+            surface = self.scene.surface
+            self._textures = []
+            for img in (surface.images if surface is not None else []):
+                tex = None
+                if img is not None:
+                    h, w = img.shape[:2]
+                    tex = self.ctx.texture((w, h), 4, data=np.ascontiguousarray(img[::-1]).tobytes())
+                    tex.build_mipmaps()
+                    tex.filter = (self.ctx.LINEAR_MIPMAP_LINEAR, self.ctx.LINEAR)
+                    tex.repeat_x = tex.repeat_y = True
+                self._textures.append(tex)
+        return self._textures
+
+    def _shade_groups(self, shade):
+        """Draw the shading pass one material group at a time: the opaque and
+        masked ones, then the blended ones over them (no depth writes)."""
+        ctx, p, surface = self.ctx, self.p_shade, self.scene.surface
+        textures = self._group_textures()
+        runs = sorted(self._runs, key=lambda r: surface is not None and r[0] >= 0 and surface.alpha[r[0]] == 2)
+        for g, first, count in runs:  # (one per material: a few)
+            tex = textures[g] if g >= 0 else None
+            mode = int(surface.alpha[g]) if g >= 0 else 0
+            _set(p, "has_texture", tex is not None)
+            _set(p, "has_factor", g >= 0)
+            _set(p, "factor", tuple(map(float, surface.factors[g])) if g >= 0 else (1.0, 1.0, 1.0, 1.0))
+            _set(p, "alpha_mode", mode)
+            _set(p, "cutoff", float(surface.cutoff[g]) if g >= 0 else 0.5)
+            if tex is not None:
+                tex.use(1)
+                _set(p, "base_tex", 1)
+            if mode == 2:
+                ctx.enable(ctx.BLEND)
+                ctx.blend_func = ctx.SRC_ALPHA, ctx.ONE_MINUS_SRC_ALPHA
+                ctx.depth_mask = False
+            shade.render(first=first, vertices=count)
+            if mode == 2:
+                ctx.disable(ctx.BLEND)
+                ctx.depth_mask = True
 
     def _hull_vao(self, settings):
         key = (tuple(sorted(settings.hull_labels.items())), settings.crease_angle)
@@ -378,7 +423,7 @@ class Renderer:
         _set(p, "specular_color", settings.specular_color)
         _set(p, "flat_threshold", float(settings.flat_threshold))
         _set(p, "flat_color", settings.flat_color)
-        shade.render()
+        self._shade_groups(shade)
 
         outline = (*settings.outline_color, 1.0)
         if "hull" in outlines:
@@ -556,7 +601,8 @@ class Renderer:
         for g in groups:
             for o in g:
                 o.release()
-        for o in (self._materials, self._label_tex, self._seg_vao, self._seg_buf, self._live_vao, self._live_buf):
+        for o in (self._materials, self._label_tex, self._seg_vao, self._seg_buf, self._live_vao, self._live_buf,
+                  *(self._textures or ())):
             if o is not None:
                 o.release()
         for p in (self.p_shade, self.p_hull, self.p_solid, self.p_lines, self.p_live, self.p_gbuffer, self.p_clear, self.p_max,

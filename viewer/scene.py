@@ -7,6 +7,7 @@ OpenGL.
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -20,6 +21,7 @@ from linegeo.bundled import bundled_character
 from linegeo.normals import corner_normals  # (the shading normals: isophotes' and the planar map's too)
 
 from .materials import label_colors, mesh_colors
+from .textures import Surface, has_visuals, read_surface
 from .settings import Settings, ViewerError
 
 #: the bundled character (``linegeo.cli.BUNDLED``)
@@ -34,20 +36,35 @@ BUNDLED = bundled_character()
 #: is in front of another (docs/viewer.md measures both)
 HULL_PUSH = 1.0
 
-CORNER_DTYPE = np.dtype([("p", "f4", 3), ("n", "f4", 3), ("f", "i4"), ("s", "f4", 3), ("l", "i4")])
+CORNER_DTYPE = np.dtype([("p", "f4", 3), ("n", "f4", 3), ("f", "i4"), ("s", "f4", 3), ("l", "i4"),
+                         ("uv", "f4", 2), ("c", "f4", 4)])
 
 
-def corner_buffer(model: Model, crease_angle: float = 30.0) -> np.ndarray:
-    """The ``CORNER_DTYPE`` records of ``model``: 3 per face, in face order."""
+def corner_buffer(model: Model, crease_angle: float = 30.0, surface: Surface | None = None):
+    """The ``CORNER_DTYPE`` records of ``model``, 3 per face, the faces in
+    runs of one material group (``surface``; -1 first, then in order), and
+    the runs as ``(group, first corner, corners)``."""
     F = model.faces
     m = len(F)
+    group = surface.group if surface is not None else np.full(m, -1, np.int32)
+    order = np.argsort(group, kind="stable")
     rec = np.zeros(3 * m, CORNER_DTYPE)
-    rec["p"] = model.vertices[F.ravel()]
-    rec["n"] = np.repeat(model.face_normals, 3, axis=0)
-    rec["f"] = np.repeat(np.arange(m, dtype=np.int32), 3)
-    rec["s"] = corner_normals(model, crease_angle).reshape(-1, 3)
-    rec["l"] = np.repeat(model.labels.astype(np.int32), 3)
-    return rec
+    Fo = F[order]
+    rec["p"] = model.vertices[Fo.ravel()]
+    rec["n"] = np.repeat(model.face_normals[order], 3, axis=0)
+    rec["f"] = np.repeat(order.astype(np.int32), 3)
+    rec["s"] = corner_normals(model, crease_angle)[order].reshape(-1, 3)
+    rec["l"] = np.repeat(model.labels[order].astype(np.int32), 3)
+    rec["c"] = 1.0
+    if surface is not None:
+        rec["uv"] = surface.uv[order].reshape(-1, 2)
+    if model.vertex_colors is not None:
+        rec["c"] = model.vertex_colors[Fo.ravel()].astype(np.float32) / 255.0
+    g = group[order]
+    starts = np.flatnonzero(np.r_[True, g[1:] != g[:-1]]) if m else np.zeros(0, np.int64)
+    counts = np.diff(np.r_[starts, m])
+    runs = [(int(g[a]), 3 * int(a), 3 * int(n)) for a, n in zip(starts.tolist(), counts.tolist())]
+    return rec, runs
 
 
 def cube_triangles() -> np.ndarray:
@@ -73,6 +90,9 @@ class Scene:
         Bounding radius about ``centre``.
     source : str
         Where the model came from (for messages).
+    surface : textures.Surface or None
+        The file's textures and base colours per corner (glTF, OBJ with
+        ``map_Kd``); None: the label colours alone.
     """
 
     model: Model
@@ -81,6 +101,7 @@ class Scene:
     radius: float
     source: str = "mesh"
     file_colors: dict = field(default_factory=dict)
+    surface: Surface | None = None
     _cache: dict = field(default_factory=dict, repr=False)
 
     @classmethod
@@ -98,7 +119,12 @@ class Scene:
         colours; ``up`` overrides the file format's up axis."""
         path = Path(path) if path else BUNDLED
         model = linegeo.load(path, up=up)
-        return cls.from_model(model, settings, mesh_colors(path), str(path))
+        scene = cls.from_model(model, settings, mesh_colors(path), str(path))
+        if has_visuals(path):
+            scene.surface = read_surface(model, path)
+            for note in scene.surface.notes:  # (one line each: a texture that failed)
+                print(f"linegeo-view: warning: {note}", file=sys.stderr)
+        return scene
 
     def label_index(self, names) -> np.ndarray:
         """Label codes of ``names``; an unknown name is an error listing the labels."""
@@ -114,10 +140,11 @@ class Scene:
         return label_colors(self.model.label_names, self.file_colors, settings.colors, settings.base_color)
 
     # -- derived buffers (built on first use) ---------------------------------
-    def corners(self, crease_angle: float) -> np.ndarray:
+    def corners(self, crease_angle: float):
+        """``(records, runs)``: ``corner_buffer`` of the model and its surface."""
         key = ("corners", float(crease_angle))
         if key not in self._cache:
-            self._cache[key] = corner_buffer(self.model, crease_angle)
+            self._cache[key] = corner_buffer(self.model, crease_angle, self.surface)
         return self._cache[key]
 
     def hull(self, per_label: dict, crease_angle: float):

@@ -1,6 +1,9 @@
 #version 330
 // Diffuse (Lambert), toon bands, and the specular steps on top of the bands.
 //   c = kd * (ambient + (1 - ambient) * I),  I = max(U, 0) or band(U),  U = L.N
+// kd is the material's colour: the label's, or a glTF material's base
+// colour factor times its texture's texel, times the vertex colour, in every
+// mode (the seed's shader multiplies color.xyz by the shading).
 // The ambient is added after quantisation: every band moves by the same
 // amount, so the bands stay as many and as far apart as configured.
 const int MAX_BANDS = 16;
@@ -26,9 +29,17 @@ uniform float specular_strength;
 uniform vec3 specular_color;
 uniform float flat_threshold;
 uniform vec3 flat_color;
+uniform bool has_texture;    // this material group's base colour texture
+uniform bool has_factor;     // the group's own base colour (else the label's)
+uniform vec4 factor;
+uniform sampler2D base_tex;
+uniform int alpha_mode;      // 0 OPAQUE, 1 MASK, 2 BLEND (glTF)
+uniform float cutoff;
 
 in vec3 v_world;
 in vec3 v_normal;
+in vec2 v_uv;
+in vec4 v_color;
 flat in int v_label;
 out vec4 frag_color;
 
@@ -49,7 +60,10 @@ void main() {
     float U = dot(N, L);
     float I = (mode == DIFFUSE) ? max(U, 0.0) : band(U);
     vec4 mat = texelFetch(materials, ivec2(v_label, 0), 0);
-    vec3 c = mat.rgb * (ambient + (1.0 - ambient) * I);
+    vec4 base = (has_factor ? factor : vec4(mat.rgb, 1.0)) * v_color;
+    if (has_texture) base *= texture(base_tex, v_uv);
+    if (alpha_mode == 1 && base.a < cutoff) discard;
+    vec3 c = base.rgb * (ambient + (1.0 - ambient) * I);
     if (mode >= SPECULAR && specular_on && mat.a > 0.5 && U > 0.0) {
         float s = (specular_model == 0)
             ? pow(max(dot(reflect(-L, N), V), 0.0), shininess)
@@ -60,5 +74,5 @@ void main() {
             c = flat_color;  // one flat colour, hard edge
         }
     }
-    frag_color = vec4(c, 1.0);
+    frag_color = vec4(c, alpha_mode == 2 ? base.a : 1.0);
 }

@@ -7,12 +7,18 @@ uniform mat4 projection;
 in vec3 in_position;
 in vec3 in_normal;
 in int in_label;
+in vec2 in_uv;
+in vec4 in_color;
 out vec3 v_world;
 out vec3 v_normal;
+out vec2 v_uv;
+out vec4 v_color;
 flat out int v_label;
 void main() {
     v_world = in_position;
     v_normal = in_normal;
     v_label = in_label;
+    v_uv = in_uv;
+    v_color = in_color;
     gl_Position = projection * view * vec4(in_position, 1.0);
 }
