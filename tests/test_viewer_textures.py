@@ -165,3 +165,26 @@ def test_an_obj_with_map_kd_is_textured(tmp_path, ctx):
     red = (np.abs(img - RED).max(axis=1) < 40).sum()
     blue = (np.abs(img - BLUE).max(axis=1) < 40).sum()
     assert red > 1000 and blue > 1000 and 0.6 < red / blue < 1.6
+
+
+def test_a_y_up_file_orbits_its_up_axis_and_resets_to_its_framed_view(tmp_path):
+    from viewer.controls import Controller
+    from viewer.scene import Scene
+    from viewer.settings import Settings
+
+    scene = Scene.from_path(textured_scene(tmp_path / "up.glb"))
+    up = np.asarray(scene.model.up)
+    assert tuple(up) == (0.0, 1.0, 0.0)
+    start = Camera.frame(scene.model, size=(200, 150))
+    assert np.dot(start.rotation[1], up) > 0.9  # framed upright in +Y
+    c = Controller(scene, Settings().validate(), start)
+    h0 = np.dot(c.camera().eye - c.target, up)
+    c.drag(120, 0)  # a sideways drag turns the camera about +Y: its height stays
+    assert abs(np.dot(c.camera().eye - c.target, up) - h0) < 1e-9
+    assert not np.allclose(c.camera().eye, start.eye)
+    c.reset()
+    assert np.allclose(c.camera().eye, start.eye) and np.allclose(c.camera().forward, start.forward)
+    # the light's orbit turns about +Y too: its height along +Y is light_height radii above the centre
+    for angle in (0.0, 90.0, 200.0):
+        pos = scene.light_position(Settings(light_angle=angle).validate())
+        assert np.dot(pos - scene.centre, up) == pytest.approx(Settings().light_height * scene.radius)
