@@ -3,6 +3,7 @@ its labels and its edge topology, computed once and shared by every view."""
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -320,7 +321,7 @@ def check_extent(bounds):
                         "(beyond, squared distances overflow)")
 
 
-def load(source, labels=None, weld=True, name=None, up=None, objects=None) -> Model:
+def load(source, labels=None, weld=True, name=None, up=None, objects=None, pose=None) -> Model:
     """Load a triangle mesh (or a scene of several) and prepare it for line
     extraction.
 
@@ -348,6 +349,11 @@ def load(source, labels=None, weld=True, name=None, up=None, objects=None) -> Mo
         name their own: glTF one object per node that holds a mesh (with
         the node's world transform), OBJ one per ``o`` (or per ``g`` where
         there is no ``o``), other formats one per file.
+    pose : (animation, time), optional
+        For a rigged glTF: the mesh posed at ``time`` seconds of
+        ``animation`` (its index or name; None: the rest pose), skinned on
+        the CPU as the viewer skins it on the GPU (``linegeo.skins``).  The
+        objects are the mesh nodes, the labels the materials.
 
     Returns
     -------
@@ -362,6 +368,8 @@ def load(source, labels=None, weld=True, name=None, up=None, objects=None) -> Mo
         axis, labels or objects of the wrong length.
     """
     up = format_up(source[0] if _is_list_of_sources(source) else source) if up is None else up_vector(up)
+    if pose is not None:
+        return _posed(source, pose, labels, weld, name, up)
     raw = read_source(source, labels, objects)
     if name is None:
         name = Path(source).name if isinstance(source, (str, Path)) else "mesh"
@@ -422,6 +430,28 @@ def load(source, labels=None, weld=True, name=None, up=None, objects=None) -> Mo
     if len(V) == n_in:  # no vertex merged: the box is the input's (cached as the property would)
         model.__dict__["bounds"] = bounds
     return model
+
+
+def _posed(source, pose, labels, weld, name, up) -> Model:
+    """``load(path, pose=(animation, time))``: the rig posed, then loaded as arrays."""
+    from .skins import posed, read_rig
+
+    if not isinstance(source, (str, Path)):
+        raise MeshError("pose= needs the path of a glTF file")
+    try:
+        animation, time = pose
+        time = float(time)
+    except (TypeError, ValueError):
+        raise MeshError(f"pose must be (animation, time in seconds), got {pose!r}") from None
+    if not np.isfinite(time):
+        raise MeshError(f"the pose's time must be a finite number of seconds, got {time!r}")
+    rig = read_rig(source)
+    if animation is not None:
+        rig.animation_index(animation)  # (checked: a clear error for a name the file lacks)
+    V, F, face_labels, face_objects = posed(rig, animation, time)
+    model = load((V, F), labels=face_labels if labels is None else labels, weld=weld,
+                 name=Path(source).name if name is None else name, up=up, objects=face_objects)
+    return dataclasses.replace(model, source=str(source))
 
 
 def _split_objects(V, F, colors, face_objects):
