@@ -74,6 +74,38 @@ def bench_mesh(name, scene, size, rounds, ctx):
     return [(name, len(scene.model.faces), m, med[m], med[m] / med["plain"], *setup[m]) for m, _, _ in METHODS]
 
 
+def bench_skinned(size, rounds, ctx, cache):
+    """Rows for a rigged cylinder of ~72,000 faces (the tests' two-bone rig,
+    finer): toon shading of the bind pose against the same, skinned in the
+    vertex shader while its animation plays."""
+    sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "tests"))
+    import rigs
+    from linegeo import Camera
+
+    from viewer import Headless, Scene, Settings
+
+    os.makedirs(cache, exist_ok=True)
+    path = rigs.write_rig(os.path.join(cache, "rig_72k.glb"), rings=601, sides=60)
+    scene = Scene.from_path(path)
+    cam = Camera.frame(scene.model, size=size)
+    base = Settings(mode="toon", show_light=False, light_paused=True, outlines=frozenset()).validate()
+    cases = {"plain": base.replace(animation=None), "skinned": base.replace(animation_time=0.6),
+             "skinned + hull": base.replace(animation_time=0.6, outlines=frozenset({"hull"}))}
+    times = {k: [] for k in cases}
+    with Headless(scene, base, ctx) as h:
+        for s in cases.values():
+            h.draw(cam, s)
+            h.finish()
+        for _ in range(rounds):
+            for k, s in cases.items():
+                t = time.perf_counter()
+                h.draw(cam, s)
+                h.finish()
+                times[k].append(time.perf_counter() - t)
+    med = {k: statistics.median(v) for k, v in times.items()}
+    return [("rigged cylinder", len(scene.model.faces), k, med[k], med[k] / med["plain"], 0.0, 0.0) for k in cases]
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--size", default="1024x1024")
@@ -97,6 +129,7 @@ def main(argv=None):
         V, F = noisy_sphere(args.mid_subdivisions)
         rows += bench_mesh("noisy_sphere_mid", Scene.from_model(linegeo.load((V, F), name="mid")), size,
                            args.frames, ctx)
+    rows += bench_skinned(size, args.frames, ctx, os.path.join(os.path.dirname(__file__), ".cache"))
     if not args.skip_big:
         t = time.perf_counter()
         V, F = noisy_sphere(args.subdivisions)

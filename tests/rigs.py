@@ -39,10 +39,10 @@ def weights_of(V):
     return J, W
 
 
-def write_rig(path):
+def write_rig(path, rings=21, sides=24):
     import pygltflib as g
 
-    V, F = cylinder()
+    V, F = cylinder(rings=rings, sides=sides)
     J, W = weights_of(V)
     ibm = np.stack([np.eye(4), np.eye(4)])
     ibm[1, :3, 3] = -PIVOT  # the child's bind: at y = 1

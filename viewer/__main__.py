@@ -87,6 +87,11 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--pause", action="store_true", help="start with the light paused")
     g.add_argument("--no-light-cube", action="store_true", help="do not draw the light's cube")
 
+    g = p.add_argument_group("animation (a rigged glTF)")
+    g.add_argument("--animation", type=int, metavar="N", help="which animation plays (default 0)")
+    g.add_argument("--animation-time", type=float, metavar="S", help="start this many seconds in (default 0)")
+    g.add_argument("--pause-animation", action="store_true", help="start with the animation paused")
+
     g = p.add_argument_group("specular")
     g.add_argument("--specular-model", choices=SPECULAR_MODELS, help="phong or blinn (default blinn)")
     g.add_argument("--shininess", type=float, help="specular exponent (default 40)")
@@ -131,10 +136,11 @@ _DIRECT = {
     "lines": "line_kinds", "line_width": "line_width",
     "hidden": "hidden", "screen_detectors": "screen_detectors", "screen_operator": "screen_operator",
     "depth_threshold": "depth_threshold", "normal_angle": "normal_angle", "screen_width": "screen_width",
-    "crease_angle": "crease_angle",
+    "crease_angle": "crease_angle", "animation": "animation", "animation_time": "animation_time",
 }
 _FLAGS = {"pause": ("light_paused", True), "no_light_cube": ("show_light", False), "no_specular": ("specular", False),
-          "kind_colors": ("color_lines_by_kind", True), "split": ("split", True)}
+          "kind_colors": ("color_lines_by_kind", True), "split": ("split", True),
+          "pause_animation": ("animation_paused", True)}
 
 
 def settings_from_args(args):

@@ -154,13 +154,16 @@ class Headless:
 
 
 def advance(settings: Settings, seconds: float) -> Settings:
-    """``settings`` with the light moved on by ``seconds`` of its orbit
-    (unchanged while paused)."""
+    """``settings`` with the light moved on by ``seconds`` of its orbit and
+    the animation by ``seconds`` of its time (each unless paused)."""
     import dataclasses
 
-    if settings.light_paused or settings.light_speed == 0:
-        return settings
-    return dataclasses.replace(settings, light_angle=(settings.light_angle + settings.light_speed * seconds) % 360.0)
+    out = settings
+    if not settings.light_paused and settings.light_speed:
+        out = dataclasses.replace(out, light_angle=(settings.light_angle + settings.light_speed * seconds) % 360.0)
+    if settings.animation is not None and not settings.animation_paused and settings.animation_speed:
+        out = dataclasses.replace(out, animation_time=out.animation_time + settings.animation_speed * seconds)
+    return out
 
 
 def render_frames(scene: Scene, camera: Camera, settings: Settings, frames: int = 1, fps: float = 30.0,

@@ -19,6 +19,7 @@ whose centre is ``(col + 0.5, row + 0.5)`` in ``Camera.project``.
 from __future__ import annotations
 
 import dataclasses
+import re
 from pathlib import Path
 
 import numpy as np
@@ -29,7 +30,7 @@ from linegeo.screen import shader_source
 from linegeo.svg import DEFAULT_STYLE, OTHER_KIND_STYLE
 
 from .lines import LIVE_DTYPE, LineCache, LiveLines, segment_records
-from .scene import Scene, cube_triangles
+from .scene import CORNER_DTYPE, Scene, cube_triangles
 from .settings import MAX_BANDS, MODES, Settings
 
 SHADERS = Path(__file__).resolve().parent / "shaders"
@@ -60,8 +61,10 @@ PANELS = (("shading only", frozenset()), ("inverted hull", frozenset({"hull"})),
 
 
 def viewer_shader(name: str) -> str:
-    """Text of a shader in ``viewer/shaders``."""
-    return (SHADERS / name).read_text()
+    """Text of a shader in ``viewer/shaders``, with ``// #include X`` lines
+    replaced by ``X``'s text (GLSL has no include)."""
+    text = (SHADERS / name).read_text()
+    return re.sub(r"^// #include (\S+)$", lambda m: (SHADERS / m.group(1)).read_text(), text, flags=re.M)
 
 
 def _hex(colour: str) -> tuple:
@@ -157,6 +160,8 @@ class Renderer:
         self.p_solid = prog(viewer_shader("solid.vert.glsl"), viewer_shader("solid.frag.glsl"))
         self.p_lines = prog(viewer_shader("lines.vert.glsl"), viewer_shader("lines.frag.glsl"))
         self.p_live = prog(viewer_shader("lines3d.vert.glsl"), viewer_shader("lines.frag.glsl"))
+        self.p_capture = ctx.program(vertex_shader=viewer_shader("skin_capture.vert.glsl"),
+                                     varyings=["out_position"])
         # the screen-space outline renders with linegeo's own G-buffer shaders
         self.p_gbuffer = prog(shader_source("gbuffer.vert"), shader_source("gbuffer.frag"))
         full = viewer_shader("fullscreen.vert.glsl")
@@ -182,6 +187,7 @@ class Renderer:
         self._seg_buf = self._seg_vao = None
         self._seg_count = 0
         self._live_buf = self._live_vao = None
+        self._posed_live = None
         self._targets: dict = {}
         self._texts: dict = {}
 
@@ -195,12 +201,45 @@ class Renderer:
             vbo = self.ctx.buffer(rec.tobytes())
             # one buffer, two views: the shading attributes, and linegeo's
             # G-buffer attributes (position, face normal, face id)
-            shade = self.ctx.vertex_array(self.p_shade, [(vbo, "3f 16x 3f 1i 2f 4f", "in_position", "in_normal",
-                                                          "in_label", "in_uv", "in_color")])
-            gbuf = self.ctx.vertex_array(self.p_gbuffer, [(vbo, "3f 3f 1i 40x", "in_position", "in_normal",
+            shade = self.ctx.vertex_array(self.p_shade, [(vbo, "3f 16x 3f 1i 2f 4f 3f 4i 4f", "in_position",
+                                                          "in_normal", "in_label", "in_uv", "in_color", "in_bind",
+                                                          "in_joints", "in_weights")])
+            gbuf = self.ctx.vertex_array(self.p_gbuffer, [(vbo, "3f 3f 1i 84x", "in_position", "in_normal",
                                                            "in_face")])
             self._mesh, self._mesh_key = (shade, gbuf, vbo), crease_angle
         return self._mesh[0], self._mesh[1]
+
+    def _skin(self, pose):
+        """The joint palette of ``pose`` (``(animation, time)``, or None for
+        the model as loaded) into the shading, hull and capture programs."""
+        palette = None if pose is None else self.scene.skinning.palette(*pose)
+        for p in (self.p_shade, self.p_hull, self.p_capture):
+            _set(p, "skinned", palette is not None)
+            if palette is not None:
+                u = p.get("joint_matrices", None)
+                if u is not None:
+                    u.write(np.ascontiguousarray(palette.transpose(0, 2, 1)).tobytes())  # GL is column-major
+
+    def skinned_positions(self, settings: Settings) -> np.ndarray:
+        """``(3m, 3)``: every corner's position as the vertex shaders skin it
+        for ``settings``' pose, read back by transform feedback (the model's
+        corners in the shading buffer's order)."""
+        shade, _ = self._mesh_vaos(settings.crease_angle)
+        self._skin(self.scene.pose(settings))
+        vbo = self._mesh[2]
+        vao = self.ctx.vertex_array(self.p_capture, [(vbo, "3f 56x 3f 4i 4f", "in_position", "in_bind",
+                                                      "in_joints", "in_weights")])
+        n = vbo.size // CORNER_DTYPE.itemsize
+        out = self.ctx.buffer(reserve=12 * n)
+        # a draw call needs a complete framebuffer, even with the rasterizer
+        # off (a surfaceless EGL context has none of its own)
+        fbo = self.ctx.simple_framebuffer((1, 1))
+        fbo.use()
+        vao.transform(out, mode=self.ctx.POINTS, vertices=n)
+        data = np.frombuffer(out.read(), np.float32).reshape(n, 3).copy()
+        for o in (vao, out, fbo):
+            o.release()
+        return data
 
     def _group_textures(self):
         """A texture per material group with an image (None for the others)."""
@@ -251,11 +290,16 @@ class Renderer:
                 for o in self._hull:
                     o.release()
             V, D, f, F = self.scene.hull(settings.hull_labels, settings.crease_angle)
-            rec = np.zeros(len(V), [("p", "f4", 3), ("d", "f4", 3), ("f", "f4")])
+            rec = np.zeros(len(V), [("p", "f4", 3), ("d", "f4", 3), ("f", "f4"), ("b", "f4", 3), ("j", "i4", 4),
+                                    ("w", "f4", 4)])
             rec["p"], rec["d"], rec["f"] = V, D, f
+            sk = self.scene.skinning
+            if sk is not None:  # (the hull's vertices are the model's)
+                rec["b"], rec["j"], rec["w"] = sk.bind, sk.joints, sk.weights
             vbo, ibo = self.ctx.buffer(rec.tobytes()), self.ctx.buffer(F.tobytes())
-            vao = self.ctx.vertex_array(self.p_hull, [(vbo, "3f 3f 1f", "in_position", "in_direction",
-                                                       "in_factor")], index_buffer=ibo, index_element_size=4)
+            vao = self.ctx.vertex_array(self.p_hull, [(vbo, "3f 3f 1f 3f 4i 4f", "in_position", "in_direction",
+                                                       "in_factor", "in_bind", "in_joints", "in_weights")],
+                                        index_buffer=ibo, index_element_size=4)
             self._hull, self._hull_key = (vao, vbo, ibo), key
         return self._hull[0]
 
@@ -387,6 +431,8 @@ class Renderer:
         view, proj = camera.view_matrix(), camera.projection_matrix(near, far)
         light = scene.light_position(settings)
         shade, _ = self._mesh_vaos(settings.crease_angle)
+        pose = scene.pose(settings)
+        self._skin(pose)
         edges = self.screen_edges(camera, settings, (near, far)) if "screen" in outlines else None
 
         fbo.use()
@@ -457,7 +503,12 @@ class Renderer:
             _set(p, "color", outline)
             self._full[p].render(vertices=3)
 
-        if "lines" in outlines:
+        if "lines" in outlines and pose is not None and not (pose[1] == 0.0 and settings.animation_paused):
+            # an animated pose: the live lines of the posed mesh (the exact
+            # drawing is of the model as loaded)
+            self._draw_live(camera, settings, settings.line_kinds, light, view, proj, (W, H),
+                            model=scene.model_at(pose))
+        elif "lines" in outlines:
             drawing, exact = lines, exact_kinds(settings.line_kinds)
             if isinstance(lines, str):
                 self.lines.configure(exact, settings.crease_angle)
@@ -486,11 +537,17 @@ class Renderer:
             self.draw_text(text, (vp[0] + 6, vp[1] + H - 6))
         ctx.scissor = None
 
-    def _draw_live(self, camera, settings, kinds, light, view, proj, size):
-        """The live lines (``LiveLines``) of ``kinds``, depth-tested against
-        the model drawn in this frame."""
-        self.live.configure(kinds, settings.crease_angle)
-        rec = self.live.records(camera, light)
+    def _draw_live(self, camera, settings, kinds, light, view, proj, size, model=None):
+        """The live lines (``LiveLines``) of ``kinds`` (of ``model``: a posed
+        one; default the scene's), depth-tested against the model drawn in
+        this frame."""
+        live = self.live
+        if model is not None and model is not self.scene.model:
+            if self._posed_live is None or self._posed_live.model is not model:
+                self._posed_live = LiveLines(model, kinds, settings.crease_angle)
+            live = self._posed_live
+        live.configure(kinds, settings.crease_angle)
+        rec = live.records(camera, light)
         if not len(rec):
             return
         data = rec.tobytes()
@@ -605,6 +662,6 @@ class Renderer:
                   *(self._textures or ())):
             if o is not None:
                 o.release()
-        for p in (self.p_shade, self.p_hull, self.p_solid, self.p_lines, self.p_live, self.p_gbuffer, self.p_clear, self.p_max,
+        for p in (self.p_shade, self.p_hull, self.p_solid, self.p_lines, self.p_live, self.p_capture, self.p_gbuffer, self.p_clear, self.p_max,
                   self.p_edges, self.p_composite, self.p_overlay):
             p.release()

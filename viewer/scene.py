@@ -21,6 +21,7 @@ from linegeo.bundled import bundled_character
 from linegeo.normals import corner_normals  # (the shading normals: isophotes' and the planar map's too)
 
 from .materials import label_colors, mesh_colors
+from .skinning import Skinning
 from .textures import Surface, has_visuals, read_surface
 from .settings import Settings, ViewerError
 
@@ -37,10 +38,10 @@ BUNDLED = bundled_character()
 HULL_PUSH = 1.0
 
 CORNER_DTYPE = np.dtype([("p", "f4", 3), ("n", "f4", 3), ("f", "i4"), ("s", "f4", 3), ("l", "i4"),
-                         ("uv", "f4", 2), ("c", "f4", 4)])
+                         ("uv", "f4", 2), ("c", "f4", 4), ("b", "f4", 3), ("j", "i4", 4), ("w", "f4", 4)])
 
 
-def corner_buffer(model: Model, crease_angle: float = 30.0, surface: Surface | None = None):
+def corner_buffer(model: Model, crease_angle: float = 30.0, surface: Surface | None = None, skinning=None):
     """The ``CORNER_DTYPE`` records of ``model``, 3 per face, the faces in
     runs of one material group (``surface``; -1 first, then in order), and
     the runs as ``(group, first corner, corners)``."""
@@ -60,11 +61,28 @@ def corner_buffer(model: Model, crease_angle: float = 30.0, surface: Surface | N
         rec["uv"] = surface.uv[order].reshape(-1, 2)
     if model.vertex_colors is not None:
         rec["c"] = model.vertex_colors[Fo.ravel()].astype(np.float32) / 255.0
+    if skinning is not None:
+        corners = Fo.ravel()
+        rec["b"], rec["j"], rec["w"] = skinning.bind[corners], skinning.joints[corners], skinning.weights[corners]
     g = group[order]
     starts = np.flatnonzero(np.r_[True, g[1:] != g[:-1]]) if m else np.zeros(0, np.int64)
     counts = np.diff(np.r_[starts, m])
     runs = [(int(g[a]), 3 * int(a), 3 * int(n)) for a, n in zip(starts.tolist(), counts.tolist())]
     return rec, runs
+
+
+def _rig_of(path):
+    """A glTF's rig when it has skins and animations (and pygltflib is
+    there), else None."""
+    if path.suffix.lower() not in (".glb", ".gltf"):
+        return None
+    try:
+        from linegeo.skins import read_rig
+
+        rig = read_rig(path)
+    except Exception:  # (no pygltflib, or a file it cannot read: the bind pose, as trimesh reads it)
+        return None
+    return rig if rig.skins and rig.animations else None
 
 
 def cube_triangles() -> np.ndarray:
@@ -93,6 +111,9 @@ class Scene:
     surface : textures.Surface or None
         The file's textures and base colours per corner (glTF, OBJ with
         ``map_Kd``); None: the label colours alone.
+    skinning : skinning.Skinning or None
+        A rigged glTF's skins and animations, per model vertex (the model
+        then comes from ``linegeo.load(path, pose=(None, 0))``).
     """
 
     model: Model
@@ -102,6 +123,7 @@ class Scene:
     source: str = "mesh"
     file_colors: dict = field(default_factory=dict)
     surface: Surface | None = None
+    skinning: Skinning | None = None
     _cache: dict = field(default_factory=dict, repr=False)
 
     @classmethod
@@ -118,8 +140,10 @@ class Scene:
         """Load a mesh file (default: the bundled character) and its
         colours; ``up`` overrides the file format's up axis."""
         path = Path(path) if path else BUNDLED
-        model = linegeo.load(path, up=up)
+        rig = _rig_of(path)
+        model = linegeo.load(path, up=up) if rig is None else linegeo.load(path, up=up, pose=(None, 0.0))
         scene = cls.from_model(model, settings, mesh_colors(path), str(path))
+        scene.skinning = None if rig is None else Skinning.of(rig, model)
         if has_visuals(path):
             scene.surface = read_surface(model, path)
             for note in scene.surface.notes:  # (one line each: a texture that failed)
@@ -144,7 +168,28 @@ class Scene:
         """``(records, runs)``: ``corner_buffer`` of the model and its surface."""
         key = ("corners", float(crease_angle))
         if key not in self._cache:
-            self._cache[key] = corner_buffer(self.model, crease_angle, self.surface)
+            self._cache[key] = corner_buffer(self.model, crease_angle, self.surface, self.skinning)
+        return self._cache[key]
+
+    def pose(self, settings: Settings):
+        """``(animation, time)`` for ``settings``, or None: no rig, or no animation."""
+        if self.skinning is None or settings.animation is None:
+            return None
+        a = int(settings.animation) % len(self.skinning.names())
+        d, t = self.skinning.duration(a), float(settings.animation_time)
+        if d <= 0:
+            return a, 0.0
+        wrapped = t % d  # (looping; a time at the very end shows the end)
+        return a, d if wrapped == 0.0 and t > 0 else wrapped
+
+    def model_at(self, pose):
+        """The model posed on the CPU (``linegeo.load(path, pose=...)``), the
+        last few kept."""
+        key = ("posed", pose)
+        if key not in self._cache:
+            for k in [k for k in self._cache if k[0] == "posed"][:-3]:
+                del self._cache[k]
+            self._cache[key] = linegeo.load(self.source, up=self.model.up, pose=pose)
         return self._cache[key]
 
     def hull(self, per_label: dict, crease_angle: float):

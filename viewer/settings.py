@@ -166,6 +166,10 @@ class Settings:
     crease_angle : float
         Creases for the object-space lines, the shading normals and the
         hull's miters.
+    animation, animation_time, animation_paused, animation_speed
+        A rigged glTF's animation (index; None: the bind pose), the time in
+        it (seconds, wrapping at its end), whether it is paused, and its
+        speed (1: real time).
     msaa : int
         Samples per pixel of the frame (0 or 1: off; 2, 4 or 8): anti-aliased
         edges, lines and hull.  The screen-space detectors' G-buffer (its
@@ -219,12 +223,21 @@ class Settings:
     screen_width: int = 2
     crease_angle: float = 30.0
     msaa: int = 4
+    animation: int | None = 0
+    animation_time: float = 0.0
+    animation_paused: bool = False
+    animation_speed: float = 1.0
     split: bool = False
 
     # -- checks ---------------------------------------------------------------
     def validate(self) -> "Settings":
         """Check every value; returns ``self`` (normalised in place)."""
         _choice("mode", self.mode, MODES)
+        if self.animation is not None:
+            self.animation = int(_number("animation", self.animation, 0.0))
+        self.animation_time = _number("animation_time", self.animation_time, 0.0)
+        self.animation_speed = _number("animation_speed", self.animation_speed, 0.0)
+        self.animation_paused = bool(self.animation_paused)
         if isinstance(self.msaa, bool) or self.msaa not in MSAA:
             raise ViewerError(f"msaa must be one of {', '.join(map(str, MSAA))} samples, got {self.msaa!r}")
         _choice("specular_model", self.specular_model, SPECULAR_MODELS)

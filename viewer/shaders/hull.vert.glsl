@@ -10,6 +10,7 @@
 // offset shell pokes through the model's front faces, and pushed back it
 // loses the depth test there, while beyond the silhouette nothing of the
 // model is in front of it.
+// #include skin.glsl
 uniform mat4 view;
 uniform mat4 projection;
 uniform float width;
@@ -21,13 +22,20 @@ in vec3 in_direction;
 in float in_factor;
 void main() {
     mat4 pv = projection * view;
+    vec3 position = in_position;
+    vec3 direction = in_direction;
+    if (skinned) {
+        mat4 M = skin_matrix();
+        position = (M * vec4(in_bind, 1.0)).xyz;
+        direction = mat3(M) * in_direction;
+    }
     if (!pixel_units) {
-        gl_Position = pv * vec4(in_position + in_direction * (in_factor * width), 1.0);
+        gl_Position = pv * vec4(position + direction * (in_factor * width), 1.0);
         return;
     }
-    vec4 eye = view * vec4(in_position, 1.0);
+    vec4 eye = view * vec4(position, 1.0);
     vec4 clip = projection * eye;
-    vec4 n_clip = pv * vec4(in_direction, 0.0);
+    vec4 n_clip = pv * vec4(direction, 0.0);
     // the derivative of clip.xy / clip.w along the normal, in pixels
     vec2 d = (n_clip.xy * clip.w - clip.xy * n_clip.w) * viewport;
     float len = length(d);
