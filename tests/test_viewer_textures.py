@@ -188,3 +188,48 @@ def test_a_y_up_file_orbits_its_up_axis_and_resets_to_its_framed_view(tmp_path):
     for angle in (0.0, 90.0, 200.0):
         pos = scene.light_position(Settings(light_angle=angle).validate())
         assert np.dot(pos - scene.centre, up) == pytest.approx(Settings().light_height * scene.radius)
+
+
+def test_mask_cuts_out_below_its_cutoff_and_a_bad_texture_warns_once(tmp_path, ctx, capfd):
+    from viewer.headless import Headless
+    from viewer.scene import Scene
+
+    # a quad whose texture is opaque on its left half and 20% opaque on its right
+    quad = trimesh.Trimesh([[-1, 0, -1], [1, 0, -1], [1, 0, 1], [-1, 0, 1]], [[0, 2, 1], [0, 3, 2]], process=False)
+    img = np.zeros((8, 8, 4), np.uint8)
+    img[..., :3] = GREEN
+    img[:, :4, 3], img[:, 4:, 3] = 255, 50
+    mat = trimesh.visual.material.PBRMaterial(baseColorTexture=Image.fromarray(img, "RGBA"), name="leaf",
+                                              alphaMode="MASK", alphaCutoff=0.5)
+    quad.visual = trimesh.visual.TextureVisuals(uv=[[0, 0], [1, 0], [1, 1], [0, 1]], material=mat)
+    scene = trimesh.Scene()
+    scene.add_geometry(quad, node_name="leaf")
+    scene.export(str(tmp_path / "leaf.glb"))
+    s = Scene.from_path(tmp_path / "leaf.glb")
+    assert s.surface.alpha[0] == 1
+    cam = Camera.look_at((0.0, 3.0, 0.0), (0, 0, 0), up=(0, 0, -1), fov=50.0, size=(100, 100))
+    with Headless(s, flat(), ctx) as h:
+        out = h.frame(cam, flat()).astype(int)
+    green = np.abs(out - GREEN).max(axis=-1) < 10
+    white = (out == 255).all(axis=-1)
+    cols = np.flatnonzero(green.sum(axis=0) > 5)  # (glTF's default sampler repeats: the far edge wraps)
+    # one half drawn, the other cut out (not blended): green and white only, the green a half
+    assert green.sum() > 800 and (green | white).mean() > 0.98
+    assert 30 < len(cols) < 45  # about half of the quad's 72 columns
+    # a texture that cannot be decoded: one warning line, the flat colour
+    from viewer import textures
+
+    class Broken:
+        name = "skin"
+        baseColorFactor = [255, 0, 0, 255]
+
+        @property
+        def baseColorTexture(self):
+            return self
+
+        def convert(self, mode):
+            raise OSError("truncated PNG")
+
+    rgba, factor, mode, cutoff, notes = textures._material(Broken())
+    assert rgba is None and factor == (1.0, 0.0, 0.0, 1.0)
+    assert notes == ["texture of 'skin' not loaded (truncated PNG): its flat colour is used"]

@@ -113,6 +113,9 @@ def build_parser() -> argparse.ArgumentParser:
                         "parts meet (default: one hull width; 0: as before)")
     g.add_argument("--lines", metavar="KINDS", help=f"object-space kinds (default {','.join(DRAW_KINDS)})")
     g.add_argument("--line-width", type=float, metavar="PX", help="object-space line width (default 2)")
+    g.add_argument("--live-lines", action="store_true",
+                   help="headless: the live lines (made each frame, visibility by the depth test: what the window "
+                        "shows while the camera moves) instead of linegeo.draw's")
     g.add_argument("--hidden", choices=HIDDEN, help="hidden object-space lines: omit (default) or dashed")
     g.add_argument("--kind-colors", action="store_true", help="object-space lines coloured by kind")
     g.add_argument("--screen-detectors", metavar="LIST", help=f"{','.join(DETECTORS)} (default all)")
@@ -206,9 +209,9 @@ def run_headless(args, scene, settings, camera) -> int:
                 from .controls import Controller
 
                 c = Controller(scene, s, camera)
-                image = h.frame(camera, s, text=c.text())
+                image = h.frame(camera, s, text=c.text(), lines="live" if args.live_lines else "sync")
             else:
-                image = h.frame(camera, s)
+                image = h.frame(camera, s, lines="live" if args.live_lines else "sync")
             times.append(time.perf_counter() - t0)
             path = out_path(args.out, i, args.frames)
             if "{frame" in str(args.out):

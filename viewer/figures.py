@@ -16,7 +16,7 @@ IMAGES = Path(__file__).resolve().parents[1] / "docs" / "images"
 
 #: the view of every picture: three-quarter front, far enough back that the
 #: light's cube is in the frame
-VIEW = ["--size", "480x400", "--eye=1.7,-4.3,2.2", "--target=0,0,1.05", "--light=1.4,-1.6,2.1", "--pause"]
+VIEW = ["--size", "480x400", "--eye=1.7,2.2,4.3", "--target=0,1.05,0", "--light=1.4,2.1,1.6", "--pause"]
 
 FIGURES = {
     "viewer_diffuse": ["--mode", "diffuse", "--outline", "none"],
@@ -26,6 +26,10 @@ FIGURES = {
                              "--outline", "none"],
     "viewer_hull": ["--outline", "hull", "--hull-width", "2.5"],
     "viewer_lines": ["--outline", "lines", "--hidden", "dashed", "--kind-colors", "--line-width", "1.6"],
+    "viewer_lines_exact": ["--outline", "lines", "--kind-colors", "--line-width", "1.6"],
+    "viewer_lines_live": ["--outline", "lines", "--kind-colors", "--line-width", "1.6", "--live-lines"],
+    "viewer_isophotes": ["--outline", "lines", "--lines", "silhouette,isophote", "--kind-colors", "--line-width",
+                         "1.4", "--live-lines"],
     "viewer_screen": ["--outline", "screen", "--outline-color", "#202040"],
     "viewer_split": ["--split", "--size", "800x640"],
 }
