@@ -96,3 +96,18 @@ def test_the_animations_keys_and_clock(rigged):
     assert c.settings.animation_time == pytest.approx(0.1)
     c.press("N")  # one animation: the next is itself, from its start
     assert scene.pose(c.settings) == (0, 0.0)
+
+
+def test_the_lines_follow_the_pose(rigged, ctx):
+    from viewer.headless import Headless
+
+    path, scene = rigged
+    cam = Camera.look_at((0.6, 1.2, 5.0), (0.5, 1.2, 0.0), up=(0, 1, 0), fov=40.0, size=(240, 240))
+    s = settings(1.0, outlines=frozenset({"lines"}), outline_color=(1.0, 0.0, 1.0), line_width=1.0,
+                 line_kinds=("silhouette", "boundary"))
+    with Headless(scene, s, ctx) as h:
+        img = h.frame(cam, s)
+    ours = (img[..., 0] == 255) & (img[..., 1] == 0) & (img[..., 2] == 255)
+    ref = rasterize(linegeo.draw(linegeo.load(path, pose=("bend", 1.0)), cam, lines=["silhouette", "boundary"])) > 0
+    got = match(ours, ref, 1.5)
+    assert got.precision > 0.9 and got.recall > 0.9, got

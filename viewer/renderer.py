@@ -29,7 +29,7 @@ from linegeo.lines import Kind
 from linegeo.screen import shader_source
 from linegeo.svg import DEFAULT_STYLE, OTHER_KIND_STYLE
 
-from .lines import LIVE_DTYPE, LineCache, LiveLines, segment_records
+from .lines import LineCache, LiveLines, segment_records
 from .scene import CORNER_DTYPE, Scene, cube_triangles
 from .settings import MAX_BANDS, MODES, Settings
 
@@ -224,7 +224,7 @@ class Renderer:
         """``(3m, 3)``: every corner's position as the vertex shaders skin it
         for ``settings``' pose, read back by transform feedback (the model's
         corners in the shading buffer's order)."""
-        shade, _ = self._mesh_vaos(settings.crease_angle)
+        self._mesh_vaos(settings.crease_angle)
         self._skin(self.scene.pose(settings))
         vbo = self._mesh[2]
         vao = self.ctx.vertex_array(self.p_capture, [(vbo, "3f 56x 3f 4i 4f", "in_position", "in_bind",
@@ -503,9 +503,9 @@ class Renderer:
             _set(p, "color", outline)
             self._full[p].render(vertices=3)
 
-        if "lines" in outlines and pose is not None and not (pose[1] == 0.0 and settings.animation_paused):
-            # an animated pose: the live lines of the posed mesh (the exact
-            # drawing is of the model as loaded)
+        if "lines" in outlines and pose is not None:
+            # a pose: the live lines of the posed mesh (the exact drawing is
+            # of the model as loaded)
             self._draw_live(camera, settings, settings.line_kinds, light, view, proj, (W, H),
                             model=scene.model_at(pose))
         elif "lines" in outlines:

@@ -183,13 +183,21 @@ class Scene:
         return a, d if wrapped == 0.0 and t > 0 else wrapped
 
     def model_at(self, pose):
-        """The model posed on the CPU (``linegeo.load(path, pose=...)``), the
-        last few kept."""
+        """The model posed on the CPU: its vertices skinned as the shaders
+        skin them (``linegeo.skins.skin_vertices`` with the frame's palette),
+        its faces, labels and objects kept; the last few kept."""
+        from linegeo.skins import skin_vertices
+
         key = ("posed", pose)
         if key not in self._cache:
             for k in [k for k in self._cache if k[0] == "posed"][:-3]:
                 del self._cache[k]
-            self._cache[key] = linegeo.load(self.source, up=self.model.up, pose=pose)
+            sk, m = self.skinning, self.model
+            V = skin_vertices(sk.bind.astype(np.float64), sk.joints, sk.weights.astype(np.float64),
+                              sk.palette(*pose).astype(np.float64))
+            self._cache[key] = linegeo.load((V, m.faces), weld=False, up=m.up, name=m.name,
+                                            labels=np.asarray(m.label_names)[m.labels],
+                                            objects=np.asarray(m.object_names)[m.objects])
         return self._cache[key]
 
     def hull(self, per_label: dict, crease_angle: float):
