@@ -36,8 +36,9 @@ def ctx():
 def settings(t, **changes):
     from viewer.settings import Settings
 
-    return Settings(mode="toon", ambient=1.0, outlines=frozenset(), specular=False, show_light=False, msaa=0,
-                    animation=0, animation_time=t, animation_paused=True, **changes).validate()
+    base = dict(mode="toon", ambient=1.0, outlines=frozenset(), specular=False, show_light=False, msaa=0,
+                animation=0, animation_time=t, animation_paused=True)
+    return Settings(**{**base, **changes}).validate()
 
 
 @pytest.mark.parametrize("t", [0.0, 0.3, 0.75, 1.0])
