@@ -117,7 +117,7 @@ class LiveLines:
             return
         self._key = (kinds, crease_angle)
         self.kinds, self.crease_angle = kinds, crease_angle
-        self._static = self._static_records()
+        self._static = None  # (made on the first frame that draws them)
 
     def _static_records(self) -> np.ndarray:
         from linegeo.intersections import crossings
@@ -143,6 +143,8 @@ class LiveLines:
         light's, when isophotes or the terminator are asked)."""
         from linegeo.lights import TOON_THRESHOLDS
 
+        if self._static is None:
+            self._static = self._static_records()
         m, parts = self.model, [self._static]
         if "silhouette" in self.kinds:
             sil = linegeo.silhouette_edges(m, camera, boundary=False)
