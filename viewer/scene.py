@@ -28,15 +28,17 @@ from .settings import Settings, ViewerError
 #: the bundled character (``linegeo.cli.BUNDLED``)
 BUNDLED = bundled_character()
 
-#: one record per un-indexed triangle corner, shared by the G-buffer pass
-#: (position, face normal, face id: ``linegeo.screen.triangle_buffer``'s
-#: layout) and the shading pass (position, shading normal, label)
 #: the pixel-wide hull's push back along the view ray, in hull widths
 #: (``Settings.hull_push``): enough to hide the shell where it pokes through
 #: at concave junctions, little enough to keep the outlines where one part
 #: is in front of another (docs/viewer.md measures both)
 HULL_PUSH = 1.0
 
+#: one record per un-indexed triangle corner, shared by the G-buffer pass
+#: (position, face normal, face id: ``linegeo.screen.triangle_buffer``'s
+#: layout, then 84 bytes it skips) and the shading pass (position, shading
+#: normal, label, texture coordinates, vertex colour, and the skinning's
+#: bind position, joints and weights)
 CORNER_DTYPE = np.dtype([("p", "f4", 3), ("n", "f4", 3), ("f", "i4"), ("s", "f4", 3), ("l", "i4"),
                          ("uv", "f4", 2), ("c", "f4", 4), ("b", "f4", 3), ("j", "i4", 4), ("w", "f4", 4)])
 
