@@ -45,6 +45,11 @@ class Crossings:
     edges : (N,) int64
         The mesh edge each point lies on (where the curve passes from a
         face to its neighbour), -1 for none.
+    on_edges : (K, 2) int64
+        Every ``(point, mesh edge)`` where a point lies on an edge of one
+        of its segments' faces: ``edges`` and, where a curve passes through
+        an edge of both surfaces at once (a sphere's edge crossing a
+        box's diagonal), the other surface's edge too.
     """
 
     points: np.ndarray
@@ -52,6 +57,7 @@ class Crossings:
     faces: np.ndarray
     n_faces: int
     edges: np.ndarray
+    on_edges: np.ndarray = None
 
     def __len__(self) -> int:
         return len(self.pairs)
@@ -107,10 +113,36 @@ def crossings(model: Model, self_intersections: bool = False) -> Crossings:
                 P, F, K = P[~touch], F[~touch], K[~touch]
             # The ends by their keys: equal keys have bit-identical points.
             keys, first, inverse = np.unique(K.reshape(-1, 3), axis=0, return_index=True, return_inverse=True)
-            found = Crossings(P.reshape(-1, 3)[first], inverse.reshape(-1, 2).astype(np.int64), F,
-                              len(model.faces), edge_ids(model, keys[:, :2]))
+            points, pairs = P.reshape(-1, 3)[first], inverse.reshape(-1, 2).astype(np.int64)
+            found = Crossings(points, pairs, F, len(model.faces), edge_ids(model, keys[:, :2]),
+                              points_on_edges(model, points, pairs, F))
         model.cache.crossings[key] = found
     return found
+
+
+def points_on_edges(model: Model, points, pairs, faces) -> np.ndarray:
+    """``(K, 2)`` ``(point, mesh edge)`` for every end of every crossing
+    segment that lies (to 1e-9 of the model's size) on a side of one of
+    the segment's two faces."""
+    S = len(pairs)
+    if not S:
+        return np.zeros((0, 2), np.int64)
+    V, F = model.vertices, model.faces
+    p = np.repeat(pairs.reshape(-1), 2)  # (4S,): each end, once per face of its segment
+    f = np.column_stack([faces[:, 0], faces[:, 1], faces[:, 0], faces[:, 1]]).reshape(-1)
+    X = points[p]
+    hits = []
+    for side in range(3):  # (a triangle's three sides)
+        a, b = V[F[f, side]], V[F[f, (side + 1) % 3]]
+        d = b - a
+        dd = np.einsum("ij,ij->i", d, d)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = np.clip(np.einsum("ij,ij->i", X - a, d) / dd, 0.0, 1.0)
+        gap = np.linalg.norm(a + np.nan_to_num(t)[:, None] * d - X, axis=1)
+        on = gap <= 1e-9 * model.scale
+        hits.append(np.column_stack([p[on], model.topology.face_edges[f[on], side]]))
+    out = np.concatenate(hits)
+    return np.unique(out, axis=0) if len(out) else out
 
 
 def edge_ids(model: Model, pairs) -> np.ndarray:

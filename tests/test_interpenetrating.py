@@ -49,6 +49,18 @@ def spheres_as_one_object():
     return linegeo.load((m.vertices, m.faces), up="z")
 
 
+def box_ball_rod():
+    """Axis-aligned parts whose edges meet exactly: the ball's vertices lie
+    in the box's faces, and the rod's vertical edge meets the box's
+    diagonal where the box/rod curve passes: a point on an edge of both
+    surfaces at once (their crossings' degenerate cases)."""
+    scene = trimesh.Scene()
+    scene.add_geometry(trimesh.creation.box(), node_name="box")
+    scene.add_geometry(trimesh.creation.icosphere(3, radius=0.6).apply_translation((0.5, 0.3, 0.3)), node_name="ball")
+    scene.add_geometry(trimesh.creation.cylinder(0.3, 2.0).apply_translation((-0.3, 0, 0)), node_name="rod")
+    return linegeo.load(scene, up="z")
+
+
 def self_crossing_tube():
     """One surface crossing itself: only ``self_intersections`` sees it."""
     import meshes
@@ -59,6 +71,7 @@ def self_crossing_tube():
 SCENES = {"spheres": (spheres, 5.0, False), "capsule through torus": (capsule_through_torus, 5.0, False),
           "plate through box": (plate_through_box, 5.0, False),
           "spheres, one object": (spheres_as_one_object, 5.0, False),
+          "box, ball and rod, edges meeting": (box_ball_rod, 5.0, False),
           "self-crossing tube": (self_crossing_tube, 4.0, True)}
 
 

@@ -26,5 +26,9 @@ class IntersectionLines(LineSource):
         contour = np.zeros(len(view.model.topology.edges) + 1, bool)
         contour[view.contour] = True
         cut = contour[found.edges]  # (-1: the last, never a contour)
+        if found.on_edges is not None and len(found.on_edges):
+            # a point on an edge of both surfaces: either may be the contour
+            on = contour[found.on_edges[:, 1]]
+            cut[found.on_edges[on, 0]] = True
         return Segments(found.points, found.pairs, np.full(len(found), int(Kind.INTERSECTION), np.int8),
                         found.faces, cut=cut)
