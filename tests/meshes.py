@@ -367,3 +367,17 @@ def figure_eight_tube(r=0.1, k=24, n=400):
     v00, v01, v10, v11 = i * k + j, i * k + (j + 1) % k, (i + 1) % n * k + j, (i + 1) % n * k + (j + 1) % k
     F = np.r_[np.c_[v00.ravel(), v10.ravel(), v11.ravel()], np.c_[v00.ravel(), v11.ravel(), v01.ravel()]]
     return V, F
+
+
+def box_ball_rod():
+    """A trimesh scene of axis-aligned parts whose edges meet exactly: a
+    unit box, a ball whose vertices lie in the box's faces, and a rod whose
+    vertical edge meets the box's diagonal where the box/rod curve passes
+    (the crossings' degenerate cases)."""
+    import trimesh
+
+    scene = trimesh.Scene()
+    scene.add_geometry(trimesh.creation.box(), node_name="box")
+    scene.add_geometry(trimesh.creation.icosphere(3, radius=0.6).apply_translation((0.5, 0.3, 0.3)), node_name="ball")
+    scene.add_geometry(trimesh.creation.cylinder(0.3, 2.0).apply_translation((-0.3, 0, 0)), node_name="rod")
+    return scene

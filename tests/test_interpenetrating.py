@@ -50,15 +50,10 @@ def spheres_as_one_object():
 
 
 def box_ball_rod():
-    """Axis-aligned parts whose edges meet exactly: the ball's vertices lie
-    in the box's faces, and the rod's vertical edge meets the box's
-    diagonal where the box/rod curve passes: a point on an edge of both
-    surfaces at once (their crossings' degenerate cases)."""
-    scene = trimesh.Scene()
-    scene.add_geometry(trimesh.creation.box(), node_name="box")
-    scene.add_geometry(trimesh.creation.icosphere(3, radius=0.6).apply_translation((0.5, 0.3, 0.3)), node_name="ball")
-    scene.add_geometry(trimesh.creation.cylinder(0.3, 2.0).apply_translation((-0.3, 0, 0)), node_name="rod")
-    return linegeo.load(scene, up="z")
+    """Axis-aligned parts whose edges meet exactly (``meshes.box_ball_rod``)."""
+    import meshes
+
+    return linegeo.load(meshes.box_ball_rod(), up="z")
 
 
 def self_crossing_tube():

@@ -54,6 +54,7 @@ def character():
 
 MODELS = {
     "cube": (lambda: linegeo.load(trimesh.creation.box()), 4.0),
+    "aligned": (lambda: linegeo.load(meshes.box_ball_rod(), up="z"), 5.0),
     "torus": (labelled_torus, 4.0),
     "scene": (generic_scene, 5.0),
     "character": (character, None),
@@ -198,7 +199,7 @@ def region_agreement(m, cam, gb):
     return ok[far].mean()
 
 
-@pytest.mark.parametrize("name", ["cube", "torus", "scene", "character"])
+@pytest.mark.parametrize("name", ["cube", "torus", "scene", "aligned", "character"])
 def test_regions_agree_with_the_item_buffer(name):
     ctx = context_or_skip()
     try:
