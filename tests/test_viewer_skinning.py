@@ -112,3 +112,17 @@ def test_the_lines_follow_the_pose(rigged, ctx):
     ref = rasterize(linegeo.draw(linegeo.load(path, pose=("bend", 1.0)), cam, lines=["silhouette", "boundary"])) > 0
     got = match(ours, ref, 1.5)
     assert got.precision > 0.9 and got.recall > 0.9, got
+
+
+def test_the_screen_space_outline_follows_the_pose(rigged, ctx):
+    from viewer.headless import Headless
+
+    path, scene = rigged
+    cam = Camera.look_at((0.6, 1.2, 5.0), (0.5, 1.2, 0.0), up=(0, 1, 0), fov=40.0, size=(240, 240))
+    s = settings(1.0, outlines=frozenset({"screen"}), outline_color=(1.0, 0.0, 1.0), screen_width=1)
+    with Headless(scene, s, ctx) as h:
+        img = h.frame(cam, s)
+    ours = (img[..., 0] == 255) & (img[..., 1] == 0) & (img[..., 2] == 255)
+    ref = rasterize(linegeo.draw(linegeo.load(path, pose=("bend", 1.0)), cam, lines=["silhouette", "boundary"])) > 0
+    got = match(ours, ref, 1.5)
+    assert got.precision > 0.8 and got.recall > 0.8, got

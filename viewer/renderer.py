@@ -162,8 +162,11 @@ class Renderer:
         self.p_live = prog(viewer_shader("lines3d.vert.glsl"), viewer_shader("lines.frag.glsl"))
         self.p_capture = ctx.program(vertex_shader=viewer_shader("skin_capture.vert.glsl"),
                                      varyings=["out_position"])
-        # the screen-space outline renders with linegeo's own G-buffer shaders
-        self.p_gbuffer = prog(shader_source("gbuffer.vert"), shader_source("gbuffer.frag"))
+        # the screen-space outline renders with linegeo's own G-buffer
+        # shaders, built with the skinning in front (for a posed character)
+        gvert = shader_source("gbuffer.vert").replace(
+            "#version 330\n", "#version 330\n#define SKINNED\n" + viewer_shader("skin.glsl") + "\n", 1)
+        self.p_gbuffer = prog(gvert, shader_source("gbuffer.frag"))
         full = viewer_shader("fullscreen.vert.glsl")
         self.p_clear = prog(full, viewer_shader("clear.frag.glsl"))
         self.p_max = prog(full, viewer_shader("maxdepth.frag.glsl"))
@@ -204,8 +207,8 @@ class Renderer:
             shade = self.ctx.vertex_array(self.p_shade, [(vbo, "3f 16x 3f 1i 2f 4f 3f 4i 4f", "in_position",
                                                           "in_normal", "in_label", "in_uv", "in_color", "in_bind",
                                                           "in_joints", "in_weights")])
-            gbuf = self.ctx.vertex_array(self.p_gbuffer, [(vbo, "3f 3f 1i 84x", "in_position", "in_normal",
-                                                           "in_face")])
+            gbuf = self.ctx.vertex_array(self.p_gbuffer, [(vbo, "3f 3f 1i 40x 3f 4i 4f", "in_position", "in_normal",
+                                                           "in_face", "in_bind", "in_joints", "in_weights")])
             self._mesh, self._mesh_key = (shade, gbuf, vbo), crease_angle
         return self._mesh[0], self._mesh[1]
 
@@ -213,7 +216,7 @@ class Renderer:
         """The joint palette of ``pose`` (``(animation, time)``, or None for
         the model as loaded) into the shading, hull and capture programs."""
         palette = None if pose is None else self.scene.skinning.palette(*pose)
-        for p in (self.p_shade, self.p_hull, self.p_capture):
+        for p in (self.p_shade, self.p_hull, self.p_capture, self.p_gbuffer):
             _set(p, "skinned", palette is not None)
             if palette is not None:
                 u = p.get("joint_matrices", None)

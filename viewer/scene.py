@@ -36,7 +36,7 @@ HULL_PUSH = 1.0
 
 #: one record per un-indexed triangle corner, shared by the G-buffer pass
 #: (position, face normal, face id: ``linegeo.screen.triangle_buffer``'s
-#: layout, then 84 bytes it skips) and the shading pass (position, shading
+#: layout, and the skinning's fields) and the shading pass (position, shading
 #: normal, label, texture coordinates, vertex colour, and the skinning's
 #: bind position, joints and weights)
 CORNER_DTYPE = np.dtype([("p", "f4", 3), ("n", "f4", 3), ("f", "i4"), ("s", "f4", 3), ("l", "i4"),
