@@ -126,3 +126,18 @@ def test_the_screen_space_outline_follows_the_pose(rigged, ctx):
     ref = rasterize(linegeo.draw(linegeo.load(path, pose=("bend", 1.0)), cam, lines=["silhouette", "boundary"])) > 0
     got = match(ours, ref, 1.5)
     assert got.precision > 0.8 and got.recall > 0.8, got
+
+
+def test_a_paused_pose_gets_the_exact_drawing_a_playing_one_live_lines(rigged, ctx):
+    from viewer.headless import Headless
+
+    path, scene = rigged
+    cam = Camera.look_at((0.6, 1.2, 5.0), (0.5, 1.2, 0.0), up=(0, 1, 0), fov=40.0, size=(160, 160))
+    s = settings(0.6, outlines=frozenset({"lines"}), line_kinds=("silhouette",))
+    with Headless(scene, s, ctx) as h:
+        h.frame(cam, s)
+        cache = h.renderer.lines
+        assert cache.model is scene.model_at(scene.pose(s)) and cache.get(cam) is not None
+        playing = s.replace(animation_paused=False)
+        h.frame(cam, playing)  # (live lines: nothing asked of linegeo.draw)
+        assert h.renderer._posed_live is not None

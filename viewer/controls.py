@@ -258,8 +258,9 @@ class Controller:
         """How the renderer gets object-space lines this frame: ``"cached"``
         (drawn if a worker has finished them for this camera).  Requests the
         drawings once the camera has rested."""
+        playing = self.scene.pose(self.settings) is not None and not self.settings.animation_paused
         if "lines" in self.settings.outlines or self.settings.split:
-            if not self.moving():
+            if not self.moving() and not playing:  # (a playing animation's lines are live)
                 self.request_lines(self.cameras())
         return "cached"
 

@@ -61,12 +61,14 @@ class LineCache:
         self._items: OrderedDict = OrderedDict()
         self._lock = threading.Lock()
 
-    def configure(self, kinds, crease_angle) -> None:
-        """New line kinds or crease angle: forget the drawings made before."""
+    def configure(self, kinds, crease_angle, model=None) -> None:
+        """New line kinds, crease angle or model (a posed one): forget the
+        drawings made before."""
         kinds, crease_angle = tuple(kinds), float(crease_angle)
+        model = self.model if model is None else model
         with self._lock:
-            if (kinds, crease_angle) != (self.kinds, self.crease_angle):
-                self.kinds, self.crease_angle = kinds, crease_angle
+            if (kinds, crease_angle) != (self.kinds, self.crease_angle) or model is not self.model:
+                self.kinds, self.crease_angle, self.model = kinds, crease_angle, model
                 self._items.clear()
 
     def get(self, camera: Camera) -> Drawing | None:
@@ -83,10 +85,10 @@ class LineCache:
         d = self.get(camera)
         if d is not None:
             return d
-        kinds, angle = self.kinds, self.crease_angle
-        d = linegeo.draw(self.model, camera, lines=kinds, crease_angle=angle)
+        kinds, angle, model = self.kinds, self.crease_angle, self.model
+        d = linegeo.draw(model, camera, lines=kinds, crease_angle=angle)
         with self._lock:
-            if (kinds, angle) == (self.kinds, self.crease_angle):
+            if (kinds, angle) == (self.kinds, self.crease_angle) and model is self.model:
                 self._items[(camera_key(camera), kinds, angle)] = d
                 while len(self._items) > self.size:
                     self._items.popitem(last=False)

@@ -506,22 +506,22 @@ class Renderer:
             _set(p, "color", outline)
             self._full[p].render(vertices=3)
 
-        if "lines" in outlines and pose is not None:
-            # a pose: the live lines of the posed mesh (the exact drawing is
-            # of the model as loaded)
-            self._draw_live(camera, settings, settings.line_kinds, light, view, proj, (W, H),
-                            model=scene.model_at(pose))
+        posed = None if pose is None else scene.model_at(pose)
+        if "lines" in outlines and posed is not None and not settings.animation_paused:
+            # a playing animation: the live lines of the frame's pose
+            self._draw_live(camera, settings, settings.line_kinds, light, view, proj, (W, H), model=posed)
         elif "lines" in outlines:
+            # at rest (a paused pose too): linegeo.draw of the mesh shown
             drawing, exact = lines, exact_kinds(settings.line_kinds)
             if isinstance(lines, str):
-                self.lines.configure(exact, settings.crease_angle)
+                self.lines.configure(exact, settings.crease_angle, posed if posed is not None else scene.model)
                 drawing = None if lines == "live" or not exact else (
                     self.lines.compute(camera) if lines == "sync" else self.lines.get(camera))
             # while the exact drawing is not there (the camera moves), the live
             # lines; the light's lines follow the light, live always
             live = tuple(k for k in settings.line_kinds if drawing is None or k in LIGHT_KINDS)
             if live:
-                self._draw_live(camera, settings, live, light, view, proj, (W, H))
+                self._draw_live(camera, settings, live, light, view, proj, (W, H), model=posed)
             if drawing is not None:
                 self._draw_lines(drawing, settings, (W, H))
 
