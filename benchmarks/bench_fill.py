@@ -96,8 +96,8 @@ def main(argv=None):
         med = {k: statistics.median(v) for k, v in
                {"plain": plain, "filled": filled, "draw": inproc["draw"], "map_fill": inproc["map_fill"]}.items()}
         rows.append((name, inproc["faces"], med))
-    print(f"| mesh | map faces | `linegeo draw` | `draw --fill label` | ratio (goal <= 2) | `draw()` | "
-          f"`planar_map` + filled SVG | ratio |")
+    print("| mesh | map faces | `linegeo draw` | `draw --fill label` | ratio (goal <= 2) | `draw()` | "
+          "`planar_map` + filled SVG | ratio |")
     print("|---|---:|---:|---:|---:|---:|---:|---:|")
     for name, faces, m in rows:
         print(f"| {name} | {faces} | {m['plain']:.3f} s | {m['filled']:.3f} s | {m['filled'] / m['plain']:.2f}x | "

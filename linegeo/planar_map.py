@@ -654,7 +654,6 @@ def _assemble(drawing, model, seg, arr, faces, shown) -> PlanarMap:
     n_obj = int(max(obj.max(initial=0), 0)) + 2
     key = (kind + 2) * n_obj + (obj + 1)
     pts, po, segs, so, closed = _kernels.chain_segments(pairs, key, nv)
-    E = len(po) - 1
     degree = np.bincount(pairs.reshape(-1), minlength=nv)
     # each sub-edge's 3D ends, and depths
     s0 = _perspective_param(arr["t0"], seg["za"][sg], seg["zb"][sg], drawing.camera.perspective) if len(seg["za"]) \

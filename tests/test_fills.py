@@ -3,7 +3,6 @@ the toon viewer's own raster image, fills against the planar map and the
 material colours, hatching clipped to its regions and clear of every line,
 and the bad inputs."""
 
-import re
 import xml.etree.ElementTree as ET
 
 import numpy as np
@@ -13,7 +12,6 @@ import trimesh
 from scipy import ndimage
 
 import linegeo
-from linegeo import Kind
 from linegeo.compare import rasterize
 from linegeo.errors import LinegeoError
 from linegeo.fills import HATCH_LAYER, face_colors, hatch_lines

@@ -161,9 +161,7 @@ def _match(model, corners, uvs, owner) -> Surface:
     """Each model face's source face (the nearest centre) and corners."""
     from scipy.spatial import cKDTree
 
-    F = model.faces
-    m = len(F)
-    P = model.vertices[F]  # (m, 3, 3)
+    P = model.vertices[model.faces]  # (m, 3, 3)
     dist, idx = cKDTree(corners.mean(axis=1)).query(P.mean(axis=1))
     ok = dist <= 1e-6 * model.scale
     src = corners[idx]  # (m, 3, 3)
