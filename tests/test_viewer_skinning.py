@@ -141,3 +141,17 @@ def test_a_paused_pose_gets_the_exact_drawing_a_playing_one_live_lines(rigged, c
         playing = s.replace(animation_paused=False)
         h.frame(cam, playing)  # (live lines: nothing asked of linegeo.draw)
         assert h.renderer._posed_live is not None
+
+
+def test_an_animation_the_file_lacks_is_a_one_line_error(rigged, tmp_path, capfd):
+    from viewer.__main__ import main
+
+    path, _ = rigged
+    out = tmp_path / "x.png"
+    for args, said in ((["--animation", "5", str(path)], "the file has 1 (0 bend)"),
+                       (["--animation", "0"], "has no skinned animation"),
+                       (["--animation-time", "-1", str(path)], "animation_time must be")):
+        assert main(["--headless", "--out", str(out), *args]) == 2
+        err = capfd.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and err[0].startswith("linegeo-view: error: ") and said in err[0]
+        assert not out.exists()

@@ -249,12 +249,25 @@ def run_window(args, scene, settings, camera) -> int:
     return 0
 
 
+def check_animation(args, scene) -> None:
+    """An animation asked for by number must be one the file has."""
+    if getattr(args, "animation", None) is None:
+        return
+    names = scene.skinning.names() if scene.skinning is not None else []
+    if not names:
+        raise ViewerError(f"--animation {args.animation}: {scene.source} has no skinned animation")
+    if not 0 <= args.animation < len(names):
+        raise ViewerError(f"--animation {args.animation}: the file has {len(names)} "
+                          f"({', '.join(f'{i} {n}' for i, n in enumerate(names))})")
+
+
 def _run(args) -> int:
     from .scene import Scene
 
     settings = settings_from_args(args)
     scene = Scene.from_path(args.mesh, settings, up=args.up_axis)
     check_labels(scene, settings)
+    check_animation(args, scene)
     camera = make_camera(args, scene.model)
     try:
         if args.headless:
