@@ -148,7 +148,7 @@ def cmd_draw(args) -> int:
     timings.update({f"draw_{k}": v for k, v in drawing.timings.items()})
     timings["draw"] = time.perf_counter() - t
     regions = None
-    if args.fill or args.hatch is not None:
+    if args.fill or args.hatch is not None or args.map:
         from .planar_map import planar_map
 
         t = time.perf_counter()
@@ -179,6 +179,10 @@ def cmd_draw(args) -> int:
     }
     if regions is not None:
         summary["planar_map"] = regions.summary()
+    if args.map:
+        from .files import savez
+
+        outputs.append((Path(args.map), lambda p: savez(p, regions.arrays())))
     if args.json:
         outputs.append((Path(args.json), lambda p: Path(p).write_text(json.dumps(summary, indent=2))))
     progress.step("writing files")
@@ -371,6 +375,8 @@ def build_parser(argv=None) -> argparse.ArgumentParser:
                         "spacing=PX,angle=DEG,margin=PX,by=band|label|object,cross, or a .toml/.json file")
     g.add_argument("--style", metavar="FILE", help="stroke styles (.toml or .json): widths and colours per kind, "
                                                    "hidden levels, outline, depth, taper")
+    g.add_argument("--map", metavar="FILE.npz", help="write the planar map (vertices, edges, faces with what each "
+                                                     "shows, their polygons) as .npz")
     g.add_argument("--plotter", action="store_true",
                    help="one stroke width per layer (no widths varying along a line), as a pen plotter draws")
     d.set_defaults(func=cmd_draw)

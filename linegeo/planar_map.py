@@ -174,6 +174,30 @@ class PlanarMap:
 
         return map_document(self)
 
+    def arrays(self) -> dict:
+        """The map as named arrays for ``np.savez`` (data for research): the
+        vertex and edge arrays, the faces' attributes, and their polygons as
+        rings in CSR form (``ring_points``, ``ring_offsets``, the face of
+        each ring and whether it is a hole; the first ring of a face is its
+        shell)."""
+        import shapely
+
+        rings, face = shapely.get_rings(self.faces, return_index=True)
+        xy, ring = shapely.get_coordinates(rings, return_index=True)
+        counts = np.bincount(ring, minlength=len(rings))
+        first = np.r_[True, face[1:] != face[:-1]] if len(face) else np.zeros(0, bool)
+        return {"vertex_pixels": self.vertex_pixels, "vertex_points": self.vertex_points,
+                "vertex_types": self.vertex_types, "vertex_degrees": self.vertex_degrees,
+                "edge_vertices": self.edge_vertices, "edge_offsets": self.edge_offsets,
+                "edge_pixels": self.edge_pixels, "edge_points": self.edge_points, "edge_kinds": self.edge_kinds,
+                "edge_objects": self.edge_objects, "edge_pieces": self.edge_pieces, "edge_faces": self.edge_faces,
+                "face_areas": self.face_areas, "face_points": self.face_points, "face_hits": self.face_hits,
+                "face_objects": self.face_objects, "face_labels": self.face_labels, "face_bands": self.face_bands,
+                "ring_points": xy, "ring_offsets": np.concatenate([[0], np.cumsum(counts)]).astype(np.int64),
+                "ring_faces": face.astype(np.int64), "ring_holes": ~first,
+                "object_names": np.asarray(self.object_names, dtype=str),
+                "label_names": np.asarray(self.label_names, dtype=str)}
+
     def summary(self) -> dict:
         types = np.bincount(self.vertex_types.astype(np.int64), minlength=len(VertexType))
         return {"vertices": {t.label: int(types[t]) for t in VertexType if types[t]},

@@ -232,3 +232,27 @@ def test_bad_input():
         linegeo.planar_map(d, "mesh.obj")
     with pytest.raises(LinegeoError, match="object, a label or a band"):
         linegeo.planar_map(d, m).face_of("colour")
+
+
+def test_the_map_as_data_from_the_command_line(tmp_path):
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = Path(sys.executable).with_name("linegeo")
+    cmd = [str(script)] if script.exists() else [sys.executable, "-m", "linegeo.cli"]
+    out = tmp_path / "map.npz"
+    proc = subprocess.run(cmd + ["draw", "-o", str(tmp_path / "d.svg"), "--size", "200x150", "--map", str(out)],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    a = np.load(out)
+    # the rings rebuild the faces: shells less holes tile the image
+    pts, off, face, hole = a["ring_points"], a["ring_offsets"], a["ring_faces"], a["ring_holes"]
+    area = np.zeros(len(a["face_areas"]))
+    for r in range(len(off) - 1):  # (rings of a small map)
+        ring = shapely.LinearRing(pts[off[r]:off[r + 1]])
+        area[face[r]] += (-1 if hole[r] else 1) * shapely.Polygon(ring).area
+    np.testing.assert_allclose(area, a["face_areas"], rtol=1e-9)
+    assert area.sum() == pytest.approx(200 * 150)
+    assert set(a["label_names"]) == {"skin", "clothes", "eyes", "nose", "hat", "band"}
+    assert (a["edge_faces"][a["edge_kinds"] >= 0] >= 0).all()
