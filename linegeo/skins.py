@@ -100,6 +100,15 @@ def read_rig(path) -> Rig:
         g = pygltflib.GLTF2().load(str(path))
     except Exception as exc:  # (the library's own errors: one line)
         raise MeshError(f"cannot read {path.name} as glTF: {' '.join(str(exc).split())}") from None
+    try:
+        return _rig(g, path)
+    except (IndexError, KeyError, TypeError, ValueError, AttributeError, OSError) as exc:
+        # (an index past its array, a missing buffer file, a value of the wrong shape)
+        raise MeshError(f"{path.name}: a malformed glTF ({type(exc).__name__}: {' '.join(str(exc).split())})") \
+            from None
+
+
+def _rig(g, path) -> Rig:
     blobs = _buffers(g, path)
     N = len(g.nodes)
     parents = np.full(N, -1, np.int64)
@@ -123,6 +132,9 @@ def read_rig(path) -> Rig:
             ibm = _accessor(g, sk.inverseBindMatrices, blobs).reshape(-1, 4, 4).transpose(0, 2, 1)
         else:
             ibm = np.tile(np.eye(4), (len(joints), 1, 1))
+        if len(joints) == 0 or joints.min() < 0 or joints.max() >= N or len(ibm) != len(joints):
+            raise MeshError(f"{path.name}: a skin's joints are not nodes of the file, or its inverse bind "
+                            f"matrices are not one per joint")
         rig.skins.append((joints, ibm.astype(np.float64)))
     for i, n in enumerate(g.nodes):
         if n.mesh is None:
@@ -139,6 +151,10 @@ def read_rig(path) -> Rig:
             if skin >= 0 and a.JOINTS_0 is not None and a.WEIGHTS_0 is not None:
                 joints = _accessor(g, a.JOINTS_0, blobs).astype(np.int64)
                 weights = _accessor(g, a.WEIGHTS_0, blobs).astype(np.float64)
+                if joints.shape != (len(V), 4) or weights.shape != (len(V), 4) or not np.isfinite(weights).all():
+                    raise MeshError(f"{path.name}: JOINTS_0 and WEIGHTS_0 must give 4 finite values per vertex")
+                if not 0 <= skin < len(rig.skins):
+                    raise MeshError(f"{path.name}: node {i} names skin {skin}, which the file lacks")
                 total = weights.sum(axis=1, keepdims=True)
                 weights = np.divide(weights, total, out=np.zeros_like(weights), where=total > 0)
             else:
@@ -152,9 +168,15 @@ def read_rig(path) -> Rig:
             if ch.target.path not in ("translation", "rotation", "scale") or ch.target.node is None:
                 continue  # (morph-target weights are not posed here)
             s = an.samplers[ch.sampler]
-            channels.append(Channel(int(ch.target.node), ch.target.path,
-                                    _accessor(g, s.input, blobs).astype(np.float64).reshape(-1),
-                                    _accessor(g, s.output, blobs).astype(np.float64),
+            times = _accessor(g, s.input, blobs).astype(np.float64).reshape(-1)
+            values = _accessor(g, s.output, blobs).astype(np.float64)
+            width = {"translation": 3, "rotation": 4, "scale": 3}[ch.target.path]
+            keys = (3 if (s.interpolation or "").upper() == "CUBICSPLINE" else 1) * len(times)
+            if not 0 <= ch.target.node < N or not len(times) or values.size != keys * width \
+                    or not np.isfinite(times).all() or not np.isfinite(values).all() or (np.diff(times) < 0).any():
+                raise MeshError(f"{path.name}: animation {an.name or k!r} has a channel whose node, key times "
+                                f"or values are not right")
+            channels.append(Channel(int(ch.target.node), ch.target.path, times, values.reshape(keys, width),
                                     (s.interpolation or "LINEAR").upper()))
         duration = max((float(c.times.max()) for c in channels if len(c.times)), default=0.0)
         rig.animations.append((an.name or f"animation{k}", channels, duration))

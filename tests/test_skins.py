@@ -79,3 +79,21 @@ def test_bad_poses(rig_path, tmp_path):
         linegeo.load(bad, pose=(None, 0))
     world = world_matrices(read_rig(rig_path), "bend", 1.0)
     assert np.allclose(world[2][:3, 3], rigs.PIVOT + [0.5, 0, 0])
+
+
+@pytest.mark.parametrize("spoil, said", [
+    (lambda g: setattr(g.skins[0], "joints", [1, 99]), "joints are not nodes"),
+    (lambda g: setattr(g.animations[0].channels[0].target, "node", 99), "channel whose node"),
+    (lambda g: setattr(g.nodes[0], "skin", 3), "malformed glTF|names skin 3"),
+    (lambda g: setattr(g.accessors[2], "count", 5), "JOINTS_0 and WEIGHTS_0"),
+    (lambda g: setattr(g.meshes[0].primitives[0].attributes, "POSITION", 40), "malformed glTF"),
+])
+def test_a_spoilt_rig_is_a_clear_error(rig_path, tmp_path, spoil, said):
+    import pygltflib
+
+    g = pygltflib.GLTF2().load(str(rig_path))
+    spoil(g)
+    bad = tmp_path / "bad.glb"
+    g.save_binary(str(bad))
+    with pytest.raises(MeshError, match=said):
+        linegeo.load(bad, pose=("bend", 0.5))
