@@ -140,8 +140,8 @@ def cmd_draw(args) -> int:
     # cheapest ray count), and the hidden pieces need not be kept; drawn,
     # they keep their full QI in data-qi.
     omit = args.hidden == "omit"
-    style = _style_of(args)
-    lines, bounds_only = _lines_for_fill(args, model)
+    style, hatch = _style_of(args), _hatch_of(args)
+    lines, bounds_only = _lines_for_fill(args, model, hatch)
     drawing = draw(model, camera, lines=lines, crease_angle=args.crease_angle, smooth=args.smooth,
                    max_qi=1 if omit else None, hidden=not omit, roles=dict(args.role or ()),
                    objects=args.objects, self_intersections=args.self_intersections, **surface_options(args))
@@ -161,7 +161,7 @@ def cmd_draw(args) -> int:
     t = time.perf_counter()
     text, report = svg_document(drawing, style=style, hidden=args.hidden, join=args.join,
                                 metadata={"crease_angle": args.crease_angle, "smooth": args.smooth},
-                                fill=args.fill, palette=_palette_of(args), hatch=_hatch_of(args), regions=regions,
+                                fill=args.fill, palette=_palette_of(args), hatch=hatch, regions=regions,
                                 model=model)
     timings["svg"] = time.perf_counter() - t
     outputs = [(Path(args.output), lambda p: Path(p).write_text(text, encoding="utf-8"))]
@@ -212,14 +212,13 @@ def _style_of(args) -> dict:
     return style
 
 
-def _lines_for_fill(args, model):
+def _lines_for_fill(args, model, hatch):
     """The kinds to draw, and those added only to bound the regions: a fill
     or hatching by band needs the isophotes (the bands' boundaries) in the
     planar map, but they are not stroked unless ``--lines`` asks."""
     from .drawing import check_kinds, default_kinds
     from .lines import Kind
 
-    hatch = _hatch_of(args)
     lit = args.light is not None or args.light_direction is not None
     # hatching with no "by" goes by band where there is a light
     by_band = args.fill == "band" or (hatch is not None and hatch.get("by", "band" if lit else "label") == "band")

@@ -33,24 +33,28 @@ def read_mtl(path) -> dict:
     return out
 
 
-def obj_colors(path) -> dict:
-    """Colours of the materials an OBJ file's ``mtllib`` lines name."""
+def mtl_libraries(path) -> list:
+    """The MTL files an OBJ file's ``mtllib`` lines name that exist.
+
+    A regular-expression scan of the head, where exporters put ``mtllib``,
+    and of the whole file only when the head has none (a scanned mesh's OBJ
+    has millions of lines)."""
     path = Path(path)
-    out = {}
-    # a regular-expression scan of the head, where exporters put mtllib, and
-    # of the whole file only when the head has none (a scanned mesh's OBJ
-    # has millions of lines)
+    pattern = re.compile(rb"^mtllib[ \t]+([^\r\n]+)", re.M)
     with open(path, "rb") as f:
         text = f.read(1 << 20)
-        found = list(re.finditer(rb"^mtllib[ \t]+([^\r\n]+)", text, re.M))
+        found = pattern.findall(text)
         if not found and len(text) == 1 << 20:
-            text += f.read()
-            found = list(re.finditer(rb"^mtllib[ \t]+([^\r\n]+)", text, re.M))
-    for match in found:
-        for lib in match.group(1).decode("utf-8", "replace").split():
-            mtl = path.parent / lib
-            if mtl.is_file():
-                out.update(read_mtl(mtl))
+            found = pattern.findall(text + f.read())
+    libs = [path.parent / lib for line in found for lib in line.decode("utf-8", "replace").split()]
+    return [mtl for mtl in libs if mtl.is_file()]
+
+
+def obj_colors(path) -> dict:
+    """Colours of the materials an OBJ file's ``mtllib`` lines name."""
+    out = {}
+    for mtl in mtl_libraries(path):
+        out.update(read_mtl(mtl))
     return out
 
 

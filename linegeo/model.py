@@ -3,7 +3,6 @@ its labels and its edge topology, computed once and shared by every view."""
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -434,7 +433,7 @@ def load(source, labels=None, weld=True, name=None, up=None, objects=None, pose=
 
 def _posed(source, pose, labels, weld, name, up) -> Model:
     """``load(path, pose=(animation, time))``: the rig posed, then loaded as arrays."""
-    from .skins import posed, read_rig
+    from .skins import posed_model, read_rig
 
     if not isinstance(source, (str, Path)):
         raise MeshError("pose= needs the path of a glTF file")
@@ -445,13 +444,7 @@ def _posed(source, pose, labels, weld, name, up) -> Model:
         raise MeshError(f"pose must be (animation, time in seconds), got {pose!r}") from None
     if not np.isfinite(time):
         raise MeshError(f"the pose's time must be a finite number of seconds, got {time!r}")
-    rig = read_rig(source)
-    if animation is not None:
-        rig.animation_index(animation)  # (checked: a clear error for a name the file lacks)
-    V, F, face_labels, face_objects = posed(rig, animation, time)
-    model = load((V, F), labels=face_labels if labels is None else labels, weld=weld,
-                 name=Path(source).name if name is None else name, up=up, objects=face_objects)
-    return dataclasses.replace(model, source=str(source))
+    return posed_model(read_rig(source), animation, time, source, labels, weld, name, up)
 
 
 def _split_objects(V, F, colors, face_objects):

@@ -328,18 +328,16 @@ def _meetings(seg: dict) -> dict:
     e1, e2 = EPS / l1, EPS / l2
     hit = crossing & (t >= -e1) & (t <= 1 + e1) & (u >= -e2) & (u <= 1 + e2)
     I, J, T, U = [i[hit]], [j[hit]], [np.clip(t[hit], 0, 1)], [np.clip(u[hit], 0, 1)]
-    # parallel pairs meet where an end of one lies on the other
+    # parallel pairs meet where an end of one lies on the other: each end
+    # of i projected on j, then each end of j on i (the parameters swapped)
     par = np.flatnonzero(~crossing)
-    for end_of_i in (0.0, 1.0):
-        p = a[i[par]] + end_of_i * d1[par]
-        s, dist = _project(p, a[j[par]], d2[par])
-        m = dist <= EPS
-        I.append(i[par][m]); J.append(j[par][m]); T.append(np.full(m.sum(), end_of_i)); U.append(s[m])
-    for end_of_j in (0.0, 1.0):
-        p = a[j[par]] + end_of_j * d2[par]
-        s, dist = _project(p, a[i[par]], d1[par])
-        m = dist <= EPS
-        I.append(i[par][m]); J.append(j[par][m]); T.append(s[m]); U.append(np.full(m.sum(), end_of_j))
+    pi, pj, di, dj = i[par], j[par], d1[par], d2[par]
+    for own, other, d_own, d_other, swap in ((pi, pj, di, dj, False), (pj, pi, dj, di, True)):
+        for end in (0.0, 1.0):
+            s, dist = _project(a[own] + end * d_own, a[other], d_other)
+            m = dist <= EPS
+            here = (np.full(m.sum(), end), s[m])
+            I.append(pi[m]); J.append(pj[m]); T.append(here[swap]); U.append(here[not swap])
     i, j, t, u = (np.concatenate(x) for x in (I, J, T, U))
     # snap to an end within EPS: a line's end on another line is that end
     L1, L2 = np.hypot(*(b[i] - a[i]).T), np.hypot(*(b[j] - a[j]).T)

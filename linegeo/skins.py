@@ -14,9 +14,9 @@ animations aside, so they are read here with pygltflib:
   coordinates, skinned by linear blend skinning (glTF's: a skinned mesh
   takes its joints' matrices and ignores its own node's), as arrays.
 
-``linegeo.load(path, pose=(animation, time))`` loads that posed mesh; the
-viewer skins the same way in its vertex shader, with the matrices of
-``joint_matrices``.
+``linegeo.load(path, pose=(animation, time))`` loads that posed mesh
+(``posed_model``); the viewer skins the same way in its vertex shader, with
+the matrices of ``joint_matrices``.
 """
 
 from __future__ import annotations
@@ -332,3 +332,23 @@ def posed(rig: Rig, animation=None, time: float = 0.0):
     labels = np.repeat(np.array([p.material for p in rig.primitives]), counts)
     objects = np.repeat(np.array([rig.names[p.node] for p in rig.primitives]), counts)
     return np.concatenate(Vs), np.concatenate(Fs), labels, objects
+
+
+def posed_model(rig: Rig, animation, time: float, source, labels=None, weld=True, name=None, up=None):
+    """``rig`` (read from ``source``) posed at ``time`` of ``animation`` and
+    loaded as a ``Model``: objects the mesh nodes, labels the materials (or
+    ``labels``), ``up`` the format's (+Y) unless given.  What
+    ``load(path, pose=...)`` does once the file is read; the viewer, which
+    keeps the rig, calls it itself."""
+    import dataclasses
+
+    from .axes import format_up, up_vector
+    from .model import load
+
+    if animation is not None:
+        rig.animation_index(animation)  # (checked: a clear error for a name the file lacks)
+    V, F, face_labels, face_objects = posed(rig, animation, time)
+    model = load((V, F), labels=face_labels if labels is None else labels, weld=weld,
+                 name=Path(source).name if name is None else name,
+                 up=format_up(source) if up is None else up_vector(up), objects=face_objects)
+    return dataclasses.replace(model, source=str(source))

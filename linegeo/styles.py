@@ -30,7 +30,7 @@ from __future__ import annotations
 import math
 
 from .errors import LinegeoError
-from .fills import parse_color
+from .fills import hex_color, parse_color
 
 #: default stroke colour and width (px) per kind, and the other tables
 DEFAULT_STYLE = {
@@ -95,9 +95,8 @@ def check_style(style) -> dict:
 def _checked(table, key, value):
     where = f"style {table}.{key}"
     if key == "stroke":
-        parse_color(value, where)
-        return str(value) if isinstance(value, str) else "#%02x%02x%02x" % tuple(
-            int(round(255 * c)) for c in parse_color(value, where))
+        rgb = parse_color(value, where)
+        return str(value) if isinstance(value, str) else hex_color(rgb)
     if key == "dash":
         parts = str(value).replace(",", " ").split()
         try:

@@ -1,7 +1,18 @@
-"""Checks shared by the command-line tests: how a clean failure looks and
-what files a run left."""
+"""Shared by the command-line tests: running the ``linegeo`` command, how a
+clean failure looks, and what files a run left."""
 
+import subprocess
+import sys
 from pathlib import Path
+
+SCRIPT = Path(sys.executable).with_name("linegeo")
+
+
+def run_linegeo(*args, cwd=None, timeout=120):
+    """The installed ``linegeo`` console script (else ``python -m
+    linegeo.cli``) run with ``args`` as a real subprocess."""
+    cmd = [str(SCRIPT)] if SCRIPT.exists() else [sys.executable, "-m", "linegeo.cli"]
+    return subprocess.run(cmd + [str(a) for a in args], capture_output=True, text=True, cwd=cwd, timeout=timeout)
 
 
 def assert_clean_failure(proc, status=None):

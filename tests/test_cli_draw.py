@@ -7,8 +7,6 @@ from __future__ import annotations
 
 import json
 import subprocess
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -19,16 +17,11 @@ import linegeo
 from linegeo.cli import BUNDLED
 
 import meshes
-from clitools import assert_clean_failure, files_under
+from clitools import assert_clean_failure, files_under, run_linegeo
 from test_svg import ink_mask, read_svg, sample_lines
 
-SCRIPT = Path(sys.executable).with_name("linegeo")
-
-
 def run_draw(*args, cwd):
-    cmd = [str(SCRIPT)] if SCRIPT.exists() else [sys.executable, "-m", "linegeo.cli"]
-    return subprocess.run(cmd + ["draw"] + [str(a) for a in args], capture_output=True, text=True, cwd=cwd,
-                          timeout=120)
+    return run_linegeo("draw", *args, cwd=cwd)
 
 
 def run_main(argv, capfd):

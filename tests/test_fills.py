@@ -20,7 +20,7 @@ from linegeo.materials import model_colors
 
 import meshes
 import oracle
-from clitools import assert_clean_failure, files_under
+from clitools import assert_clean_failure, files_under, run_linegeo
 from glskip import context_or_skip
 
 SVG = "{http://www.w3.org/2000/svg}"
@@ -232,16 +232,6 @@ def test_cli_bad_region_input_is_one_line(tmp_path, args, match):
     assert_clean_failure(proc, 2)
     assert match in proc.stderr
     assert files_under(tmp_path) == before  # nothing written
-
-
-def run_linegeo(*args, cwd):
-    import subprocess
-    import sys
-    from pathlib import Path
-
-    script = Path(sys.executable).with_name("linegeo")
-    cmd = [str(script)] if script.exists() else [sys.executable, "-m", "linegeo.cli"]
-    return subprocess.run(cmd + [str(a) for a in args], capture_output=True, text=True, cwd=cwd, timeout=120)
 
 
 def test_cli_vector_toon_shading(tmp_path):

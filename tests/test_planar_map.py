@@ -235,15 +235,10 @@ def test_bad_input():
 
 
 def test_the_map_as_data_from_the_command_line(tmp_path):
-    import subprocess
-    import sys
-    from pathlib import Path
+    from clitools import run_linegeo
 
-    script = Path(sys.executable).with_name("linegeo")
-    cmd = [str(script)] if script.exists() else [sys.executable, "-m", "linegeo.cli"]
     out = tmp_path / "map.npz"
-    proc = subprocess.run(cmd + ["draw", "-o", str(tmp_path / "d.svg"), "--size", "200x150", "--map", str(out)],
-                          capture_output=True, text=True, timeout=120)
+    proc = run_linegeo("draw", "-o", tmp_path / "d.svg", "--size", "200x150", "--map", out)
     assert proc.returncode == 0, proc.stderr
     a = np.load(out)
     # the rings rebuild the faces: shells less holes tile the image

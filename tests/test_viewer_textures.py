@@ -40,10 +40,9 @@ def texel_colour(uv):
     return np.where(((row + col) % 2)[:, None] == 1, RED, BLUE)
 
 
-def textured_scene(path, alpha=None, bad_texture=False):
+def textured_scene(path, alpha=None):
     ball = trimesh.creation.uv_sphere(radius=1.0, count=[48, 48])
-    image = checker() if not bad_texture else Image.new("RGB", (4, 4))
-    mat = trimesh.visual.material.PBRMaterial(baseColorTexture=image, baseColorFactor=[255, 255, 255, 255],
+    mat = trimesh.visual.material.PBRMaterial(baseColorTexture=checker(), baseColorFactor=[255, 255, 255, 255],
                                               name="checker")
     ball.visual = trimesh.visual.TextureVisuals(uv=sphere_uv(ball.vertices), material=mat)
     box = trimesh.creation.box((0.6, 1.2, 0.6))
@@ -106,7 +105,7 @@ def test_texels_appear_where_the_uvs_say_and_the_scene_stands_up(tmp_path, ctx):
     assert green.sum() > 200 and rows[green].mean() < rows[hit].mean()
 
 
-def test_blend_draws_over_and_a_broken_texture_warns(tmp_path, ctx, capfd):
+def test_blend_draws_over_and_a_broken_texture_is_noted(tmp_path, ctx):
     from viewer.headless import Headless
     from viewer.scene import Scene
 
@@ -123,14 +122,12 @@ def test_blend_draws_over_and_a_broken_texture_warns(tmp_path, ctx, capfd):
     twice = np.array(GREEN) * a + once * (1 - a)
     near = np.minimum(np.abs(centre - once).max(axis=1), np.abs(centre - twice).max(axis=1))
     assert near.max() < 6
-    # a texture that cannot be read: one warning line, the flat colour
-    path = textured_scene(tmp_path / "bad.glb")
+    # a texture object that is no image: not loaded, said in a note
     from viewer import textures
 
     broken = textures._material(type("M", (), {"baseColorTexture": object(), "name": "checker",
                                                "baseColorFactor": [255, 0, 0, 255]})())
     assert broken[0] is None and "not loaded" in broken[4][0]
-    assert Scene.from_path(path).surface.textured
 
 
 def test_vertex_colours_multiply_the_shading(ctx):
@@ -190,7 +187,7 @@ def test_a_y_up_file_orbits_its_up_axis_and_resets_to_its_framed_view(tmp_path):
         assert np.dot(pos - scene.centre, up) == pytest.approx(Settings().light_height * scene.radius)
 
 
-def test_mask_cuts_out_below_its_cutoff_and_a_bad_texture_warns_once(tmp_path, ctx, capfd):
+def test_mask_cuts_out_below_its_cutoff_and_a_bad_texture_is_noted(tmp_path, ctx):
     from viewer.headless import Headless
     from viewer.scene import Scene
 

@@ -130,14 +130,14 @@ class LiveLines:
         edges = linegeo.feature_edges(m, self.crease_angle)
         mine = np.isin(edges.kinds, [int(k) for k in wanted if k in (Kind.BOUNDARY, Kind.CREASE, Kind.MATERIAL,
                                                                        Kind.NONMANIFOLD)])
-        parts.append(_records(m.vertices[edges.pairs[mine, 0]], m.vertices[edges.pairs[mine, 1]], edges.kinds[mine]))
+        parts.append(_records(m.vertices, edges.pairs[mine], edges.kinds[mine]))
         if Kind.INTERSECTION in wanted:
             c = crossings(m)
-            parts.append(_records(c.points[c.pairs[:, 0]], c.points[c.pairs[:, 1]], int(Kind.INTERSECTION)))
+            parts.append(_records(c.points, c.pairs, int(Kind.INTERSECTION)))
         if Kind.RIDGE in wanted or Kind.VALLEY in wanted:
             r = linegeo.ridges_valleys(m)
             r = r.select(np.isin(r.kinds, [int(k) for k in wanted]))
-            parts.append(_records(r.points[r.pairs[:, 0]], r.points[r.pairs[:, 1]], r.kinds))
+            parts.append(_records(r.points, r.pairs, r.kinds))
         return np.concatenate(parts)
 
     def records(self, camera: Camera, light=None) -> np.ndarray:
@@ -150,22 +150,23 @@ class LiveLines:
         m, parts = self.model, [self._static]
         if "silhouette" in self.kinds:
             sil = linegeo.silhouette_edges(m, camera, boundary=False)
-            parts.append(_records(m.vertices[sil.pairs[:, 0]], m.vertices[sil.pairs[:, 1]], sil.kinds))
+            parts.append(_records(m.vertices, sil.pairs, sil.kinds))
         if "suggestive" in self.kinds:
             s = linegeo.suggestive_contours(m, camera)
-            parts.append(_records(s.points[s.pairs[:, 0]], s.points[s.pairs[:, 1]], s.kinds))
+            parts.append(_records(s.points, s.pairs, s.kinds))
         if "apparent-ridge" in self.kinds:
             s = linegeo.apparent_ridges(m, camera)
-            parts.append(_records(s.points[s.pairs[:, 0]], s.points[s.pairs[:, 1]], s.kinds))
+            parts.append(_records(s.points, s.pairs, s.kinds))
         levels = (TOON_THRESHOLDS if "isophote" in self.kinds else ()) + ((0.0,) if "terminator" in self.kinds
                                                                           else ())
         if levels and light is not None:
             iso = linegeo.isophotes(m, linegeo.Light.point(light), sorted(levels), crease_angle=self.crease_angle)
-            parts.append(_records(iso.points[iso.pairs[:, 0]], iso.points[iso.pairs[:, 1]], iso.kinds))
+            parts.append(_records(iso.points, iso.pairs, iso.kinds))
         return np.concatenate(parts)
 
 
-def _records(a, b, kinds) -> np.ndarray:
-    rec = np.zeros(len(a), LIVE_DTYPE)
-    rec["a"], rec["b"], rec["kind"] = a, b, kinds
+def _records(points, pairs, kinds) -> np.ndarray:
+    """``LIVE_DTYPE`` records of the segments ``pairs`` of ``points``."""
+    rec = np.zeros(len(pairs), LIVE_DTYPE)
+    rec["a"], rec["b"], rec["kind"] = points[pairs[:, 0]], points[pairs[:, 1]], kinds
     return rec

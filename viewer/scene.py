@@ -18,7 +18,8 @@ from linegeo import Camera, Model
 from linegeo.axes import up_frame
 from linegeo.bundled import bundled_character
 
-from linegeo.normals import corner_normals  # (the shading normals: isophotes' and the planar map's too)
+from linegeo.normals import corner_normals
+from linegeo.skins import posed_model  # (the shading normals: isophotes' and the planar map's too)
 
 from .materials import label_colors, mesh_colors
 from .skinning import Skinning
@@ -143,13 +144,16 @@ class Scene:
         colours; ``up`` overrides the file format's up axis."""
         path = Path(path) if path else BUNDLED
         rig = _rig_of(path)
-        model = linegeo.load(path, up=up) if rig is None else linegeo.load(path, up=up, pose=(None, 0.0))
-        scene = cls.from_model(model, settings, mesh_colors(path), str(path))
+        model = linegeo.load(path, up=up) if rig is None else posed_model(rig, None, 0.0, path, up=up)
+        surface = read_surface(model, path) if has_visuals(path) else None
+        gltf = path.suffix.lower() in (".glb", ".gltf")
+        # (a glTF's material colours are its surface's factors: not read again)
+        colors = surface.colors if surface is not None and gltf else mesh_colors(path)
+        scene = cls.from_model(model, settings, colors, str(path))
+        scene.surface = surface
         scene.skinning = None if rig is None else Skinning.of(rig, model)
-        if has_visuals(path):
-            scene.surface = read_surface(model, path)
-            for note in scene.surface.notes:  # (one line each: a texture that failed)
-                print(f"linegeo-view: warning: {note}", file=sys.stderr)
+        for note in surface.notes if surface is not None else ():  # (one line each: a texture that failed)
+            print(f"linegeo-view: warning: {note}", file=sys.stderr)
         return scene
 
     def label_index(self, names) -> np.ndarray:

@@ -43,6 +43,9 @@ class Surface:
     cutoff : (G,) float32
         Each group's alpha cutoff (MASK).
     names : list of str
+    colors : dict
+        Each material's base colour (RGB) where the file gives one: the
+        label colours of a glTF, so it is not read a third time for them.
     notes : list of str
         What could not be read (a texture that failed to load).
     """
@@ -54,6 +57,7 @@ class Surface:
     alpha: np.ndarray
     cutoff: np.ndarray
     names: list = field(default_factory=list)
+    colors: dict = field(default_factory=dict)
     notes: list = field(default_factory=list)
 
     @classmethod
@@ -71,20 +75,14 @@ def has_visuals(path) -> bool:
     second read: glTF always; OBJ when one of its MTL files has ``map_Kd``."""
     import re
 
+    from linegeo.materials import mtl_libraries
+
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix in (".glb", ".gltf"):
         return True
-    if suffix != ".obj":
-        return False
-    with open(path, "rb") as f:
-        head = f.read(1 << 20)
-    for match in re.finditer(rb"^mtllib[ \t]+([^\r\n]+)", head, re.M):
-        for lib in match.group(1).decode("utf-8", "replace").split():
-            mtl = path.parent / lib
-            if mtl.is_file() and re.search(rb"^\s*map_Kd\s", mtl.read_bytes(), re.M):
-                return True
-    return False
+    return suffix == ".obj" and any(re.search(rb"^\s*map_Kd\s", mtl.read_bytes(), re.M)
+                                    for mtl in mtl_libraries(path))
 
 
 def read_surface(model, path) -> Surface:
@@ -123,6 +121,7 @@ def read_surface(model, path) -> Surface:
     owner = np.concatenate([np.full(len(p[0]), p[2], np.int32) for p in parts])
     out = _match(model, corners, uvs, owner)
     out.names = [gr[0] for gr in groups]
+    out.colors = {gr[0]: tuple(gr[2][:3]) for gr in groups if gr[2] is not None}
     out.images = [gr[1] for gr in groups]
     out.factors = np.array([gr[2] if gr[2] is not None else (1.0, 1.0, 1.0, 1.0) for gr in groups], np.float32)
     out.alpha = np.array([ALPHA_MODES.index(gr[3]) for gr in groups], np.int32)
